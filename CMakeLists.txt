@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.20)
+project(foliate VERSION 0.1.0 LANGUAGES CXX)
+
+option(FOLIATE_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(FOLIATE_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" OFF)
+set(FOLIATE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH
+    "Folder holding the real test meshes unpacked by scripts/setup (data/meshes/*.off)")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # CGAL warns without a build type, and Debug CGAL/Eigen code is far too slow for the tests.
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_program(FOLIATE_CCACHE ccache)
+if(FOLIATE_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${FOLIATE_CCACHE}")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(FoliateDependencies)
+# Static stage libraries: one self-contained binary, and no rpath games in CI.
+set(BUILD_SHARED_LIBS OFF)
+
+add_library(foliate_warnings INTERFACE)
+target_compile_options(foliate_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(src/foliate)
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/apps/foliate/CMakeLists.txt")
+  add_subdirectory(apps/foliate)
+endif()
+
+if(FOLIATE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FOLIATE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

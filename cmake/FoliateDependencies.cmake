@@ -1,0 +1,62 @@
+# Every dependency comes from a Debian 12 package through find_package. A missing one stops
+# configuration with the name of the apt package that provides it (scripts/setup installs them all).
+
+macro(foliate_require found package)
+  if(NOT ${found})
+    message(FATAL_ERROR "foliate: missing dependency; install the Debian package '${package}' "
+                        "(scripts/setup installs everything: sudo scripts/setup)")
+  endif()
+endmacro()
+
+find_package(Eigen3 3.4 QUIET NO_MODULE)
+foliate_require(Eigen3_FOUND libeigen3-dev)
+
+find_package(TBB QUIET CONFIG)
+foliate_require(TBB_FOUND libtbb-dev)
+
+find_package(CGAL QUIET)
+foliate_require(CGAL_FOUND libcgal-dev)
+
+# Without CONFIG, CGAL's own FindOpenMesh.cmake is picked up and fails (method notes, section 6).
+find_package(OpenMesh QUIET CONFIG)
+foliate_require(OpenMesh_FOUND libopenmesh-dev)
+
+# OpenVDB ships only a Find module, and that module needs Boost.Iostreams.
+find_package(Boost 1.74 QUIET COMPONENTS iostreams)
+foliate_require(Boost_FOUND libboost-iostreams-dev)
+list(APPEND CMAKE_MODULE_PATH "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB" "/usr/lib/cmake/OpenVDB")
+find_package(OpenVDB QUIET)
+foliate_require(OpenVDB_FOUND libopenvdb-dev)
+
+find_package(CLI11 QUIET CONFIG)
+foliate_require(CLI11_FOUND libcli11-dev)
+
+find_package(nlohmann_json 3.10 QUIET CONFIG)
+foliate_require(nlohmann_json_FOUND nlohmann-json3-dev)
+
+find_package(PNG QUIET)
+foliate_require(PNG_FOUND libpng-dev)
+
+# SuiteSparse 5.12 has no CMake config: find CHOLMOD by hand for Eigen's CholmodSupport.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(CHOLMOD_LIBRARY cholmod)
+foliate_require(CHOLMOD_INCLUDE_DIR libsuitesparse-dev)
+foliate_require(CHOLMOD_LIBRARY libsuitesparse-dev)
+if(NOT TARGET foliate_cholmod)
+  add_library(foliate_cholmod INTERFACE)
+  target_include_directories(foliate_cholmod SYSTEM INTERFACE "${CHOLMOD_INCLUDE_DIR}")
+  target_link_libraries(foliate_cholmod INTERFACE "${CHOLMOD_LIBRARY}")
+endif()
+
+# Spectra is header-only and installs a CMake config.
+find_package(Spectra QUIET CONFIG)
+foliate_require(Spectra_FOUND libspectra-dev)
+
+if(FOLIATE_BUILD_TESTS)
+  find_package(Catch2 2 QUIET CONFIG)
+  foliate_require(Catch2_FOUND catch2)
+endif()
+if(FOLIATE_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET CONFIG)
+  foliate_require(benchmark_FOUND libbenchmark-dev)
+endif()

@@ -1,0 +1,39 @@
+#pragma once
+// The interface both backends implement (FEM on tets, level set on OpenVDB). The shared driver
+// (flow/driver.hpp) owns the time loop, the injection rate, the stopping test and leaf emission.
+#include <map>
+#include <string>
+
+#include "foliate/core/progress.hpp"
+#include "foliate/core/stats.hpp"
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate {
+
+class FlowBackend {
+ public:
+  virtual ~FlowBackend() = default;
+
+  /// "fem" or "levelset", as in report.json.
+  virtual std::string name() const = 0;
+
+  /// Discretizes the domain bounded by `inverted_boundary` (closed, outward-oriented, in inverted
+  /// coordinates, enclosing the unit ball and so the source at the origin).
+  virtual void initialize(const SurfaceMesh& inverted_boundary, Interrupter& interrupter) = 0;
+
+  /// One step of the Hele-Shaw injection flow (paper, Eqs. 6 to 8): solve Laplace Phi = Q delta_0 with
+  /// Phi = 0 on the free surface, and move the surface by dtau * u_n, u_n = -dPhi/dn. `injection_rate` is
+  /// Q < 0 (injection); the enclosed volume grows by |Q| dtau.
+  virtual void advance(double injection_rate, double dtau, Interrupter& interrupter) = 0;
+
+  /// The current free surface in inverted coordinates: closed and outward-oriented.
+  virtual SurfaceMesh free_surface() const = 0;
+
+  /// Per-stage timings and counters accumulated since initialize().
+  virtual const Stats& stats() const = 0;
+
+  /// The backend's options with their values, for the report (booleans as 0/1).
+  virtual std::map<std::string, double> option_values() const = 0;
+};
+
+}  // namespace foliate

@@ -1,0 +1,105 @@
+#include "foliate/flow/driver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/shape.hpp"
+
+namespace foliate {
+namespace {
+
+FlowStep measure(int step, double time, double q, double injected, SurfaceMesh surface) {
+  FlowStep s;
+  s.step = step;
+  s.time = time;
+  s.injection_rate = q;
+  s.injected_volume = injected;
+  s.inverted_volume = enclosed_volume(surface);
+  const RadialExtent r = radial_extent(surface, Vec3::Zero());
+  s.rho = r.min;
+  s.sphericity = r.deviation();
+  s.surface = std::move(surface);
+  return s;
+}
+
+void check_options(const FlowOptions& o) {
+  if (!(o.dtau > 0)) throw UsageError("flow: dtau must be positive");
+  if (!(o.alpha > 0 && o.alpha < 1)) throw UsageError("flow: alpha must lie in (0, 1)");
+  if (!(o.sphericity_tolerance > 0)) throw UsageError("flow: the sphericity tolerance must be positive");
+  if (o.max_steps < 1) throw UsageError("flow: max_steps must be at least 1");
+  if (o.time_budget_s < 0) throw UsageError("flow: the time budget cannot be negative");
+  if (!(o.max_gain_change > 1)) throw UsageError("flow: max_gain_change must be greater than 1");
+}
+
+}  // namespace
+
+double sphere_injection_rate(double rho, double alpha, double dtau) {
+  return 4.0 * M_PI * (std::pow(1.0 + alpha, 3) - 1.0) * rho * rho * rho / (3.0 * dtau);
+}
+
+FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, const FlowOptions& options,
+                    Interrupter& interrupter, const StepCallback& on_step) {
+  check_options(options);
+  const auto begin = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(); };
+
+  FlowResult result;
+  try {
+    backend.initialize(inverted_boundary, interrupter);
+    result.steps.push_back(measure(0, 0.0, 0.0, 0.0, backend.free_surface()));
+    if (on_step) on_step(result.steps.back());
+
+    // Section 3.1: |Q| follows the sphere law for the current closest distance rho, times a gain that
+    // corrects for the domain not being a ball: the gain is scaled by requested / achieved move.
+    double gain = 1.0;
+    while (true) {
+      const FlowStep& last = result.steps.back();
+      if (last.sphericity <= options.sphericity_tolerance) {
+        result.converged = true;
+        result.stop_reason = "sphericity";
+        break;
+      }
+      if (last.step >= options.max_steps) {
+        result.stop_reason = "max_steps";
+        break;
+      }
+      if (options.time_budget_s > 0 && elapsed() > options.time_budget_s) {
+        result.stop_reason = "time_budget";
+        break;
+      }
+      check_interrupt(interrupter, "the flow");
+      const double q = -gain * sphere_injection_rate(last.rho, options.alpha, options.dtau);
+      backend.advance(q, options.dtau, interrupter);
+      FlowStep next = measure(last.step + 1, last.time + options.dtau, q,
+                              last.injected_volume + std::abs(q) * options.dtau, backend.free_surface());
+      if (!std::isfinite(next.inverted_volume) || next.surface.empty()) {
+        throw SolverError("flow: the free surface became empty or non-finite at step " + std::to_string(next.step));
+      }
+      const double requested = options.alpha * last.rho;
+      const double achieved = next.rho - last.rho;
+      const double ratio = achieved > 0 ? requested / achieved : options.max_gain_change;
+      gain *= std::clamp(ratio, 1.0 / options.max_gain_change, options.max_gain_change);
+      result.steps.push_back(std::move(next));
+      if (on_step) on_step(result.steps.back());
+    }
+  } catch (const Interrupted& e) {
+    result.stop_reason = "interrupted";
+    result.error = e.what();
+  } catch (const SolverError& e) {
+    result.stop_reason = "solver_error";
+    result.error = e.what();
+  }
+  if (result.steps.empty() && !result.error.empty()) {
+    // Nothing to keep: the failure happened while setting up, so report it as the error it is.
+    if (result.stop_reason == "interrupted") throw Interrupted(result.error);
+    throw SolverError(result.error);
+  }
+  result.stats = backend.stats();
+  result.stats.add_seconds("flow_total", elapsed());
+  return result;
+}
+
+}  // namespace foliate

@@ -1,0 +1,61 @@
+#pragma once
+// The shared flow driver: step loop, adaptive injection rate (paper, Section 3.1), stopping test.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "foliate/flow/backend.hpp"
+
+namespace foliate {
+
+struct FlowOptions {
+  /// Time step, paper Section 3.1 (kept constant, as in the paper).
+  double dtau = 0.1;
+  /// Requested move of the free surface's point closest to the source, as a fraction of its distance
+  /// rho, per step (Section 3.1; the paper gives no value). 0.1 gives about 30 to 80 steps on real meshes.
+  double alpha = 0.1;
+  /// The run has converged when the free surface's sphericity deviation (r_max - r_min) / r_mean about
+  /// the source falls to this value.
+  double sphericity_tolerance = 0.01;
+  /// Hard cap on the number of steps.
+  int max_steps = 200;
+  /// Wall-clock budget for the flow in seconds; 0 means none.
+  double time_budget_s = 0.0;
+  /// Bounds of the per-step correction of the injection gain (Section 3.1's "constant factor").
+  double max_gain_change = 2.0;
+};
+
+/// One state of the flow. Step 0 is the initial boundary.
+struct FlowStep {
+  int step = 0;
+  double time = 0.0;              ///< sum of dtau
+  double injection_rate = 0.0;    ///< Q used for the step that produced this state (0 for step 0)
+  double injected_volume = 0.0;   ///< integral of |Q| dt since step 0
+  double inverted_volume = 0.0;   ///< volume enclosed by `surface`
+  double rho = 0.0;               ///< distance from the source to the closest vertex of `surface`
+  double sphericity = 0.0;        ///< (r_max - r_min) / r_mean of the vertices about the source
+  SurfaceMesh surface;            ///< the free surface, inverted coordinates
+};
+
+struct FlowResult {
+  std::vector<FlowStep> steps;
+  bool converged = false;
+  /// "sphericity", "max_steps", "time_budget", "interrupted" or "solver_error".
+  std::string stop_reason;
+  /// The message of the error that ended the run early ("interrupted", "solver_error"), else empty.
+  std::string error;
+  Stats stats;  ///< the backend's stage timings plus the driver's own
+};
+
+using StepCallback = std::function<void(const FlowStep&)>;
+
+/// Runs the flow from `inverted_boundary` until the stopping test holds. A solver error or an
+/// interruption during a step does not throw: the steps so far are returned with stop_reason set, so
+/// the caller can keep the leaves computed so far. Invalid options throw UsageError.
+FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, const FlowOptions& options,
+                    Interrupter& interrupter, const StepCallback& on_step = {});
+
+/// |Q| that moves a sphere of radius rho to (1 + alpha) rho in one step dtau, from R^3 = R0^3 + 3|Q|t/(4 pi).
+double sphere_injection_rate(double rho, double alpha, double dtau);
+
+}  // namespace foliate

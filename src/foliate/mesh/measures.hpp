@@ -1,0 +1,43 @@
+#pragma once
+// Geometric and topological measures of closed triangle meshes.
+#include <limits>
+
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate {
+
+struct BoundingBox {
+  Vec3 min = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 max = Vec3::Constant(-std::numeric_limits<double>::infinity());
+  double diagonal() const { return (max - min).norm(); }
+  bool contains(const Vec3& p) const {
+    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+  }
+};
+
+BoundingBox bounding_box(const SurfaceMesh& mesh);
+
+/// Signed enclosed volume by the divergence theorem (sum of signed tets to the origin);
+/// positive for a closed, outward-oriented mesh.
+double enclosed_volume(const SurfaceMesh& mesh);
+
+double surface_area(const SurfaceMesh& mesh);
+
+double mean_edge_length(const SurfaceMesh& mesh);
+
+/// Number of connected components of the face graph (faces sharing a vertex are connected).
+int connected_components(const SurfaceMesh& mesh);
+
+/// V - E + F, counting each undirected edge once.
+int euler_characteristic(const SurfaceMesh& mesh);
+
+/// Total genus of a closed orientable mesh: (2 * components - chi) / 2.
+int genus(const SurfaceMesh& mesh);
+
+/// Area-weighted unit normal per vertex (zero for isolated vertices).
+std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh);
+
+/// Reverses the orientation of every face.
+void flip_orientation(SurfaceMesh& mesh);
+
+}  // namespace foliate

@@ -1,0 +1,108 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "foliate/inversion/inversion.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/shapes.hpp"
+
+using namespace foliate;
+
+namespace {
+Vec3 random_point(std::mt19937& rng, double lo, double hi) {
+  std::uniform_real_distribution<double> u(lo, hi);
+  return Vec3(u(rng), u(rng), u(rng));
+}
+}  // namespace
+
+TEST_CASE("inversion is an involution", "[inversion]") {
+  std::mt19937 rng(1);
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3 x = random_point(rng, -3, 3);
+    if (x.norm() < 1e-3) continue;
+    REQUIRE((invert(invert(x)) - x).norm() <= 1e-12 * x.norm());
+  }
+}
+
+TEST_CASE("the unit sphere is fixed and the inside goes outside", "[inversion]") {
+  std::mt19937 rng(2);
+  for (int i = 0; i < 100; ++i) {
+    const Vec3 u = random_point(rng, -1, 1).normalized();
+    REQUIRE((invert(u) - u).norm() < 1e-14);
+    REQUIRE(invert(0.25 * u).norm() == Approx(4.0));
+  }
+}
+
+TEST_CASE("a sphere not through the origin maps to the predicted sphere", "[inversion]") {
+  const Sphere s{Vec3(0.3, -0.1, 0.2), 0.2};
+  const Sphere t = invert_sphere(s);
+  const SurfaceMesh mesh = make_sphere(s.radius, 3, s.center);
+  for (const Vec3& v : mesh.vertices) {
+    REQUIRE((invert(v) - t.center).norm() == Approx(t.radius).epsilon(1e-12));
+  }
+  // A sphere enclosing the origin too.
+  const Sphere e{Vec3(0.1, 0.05, 0.0), 0.6};
+  const Sphere te = invert_sphere(e);
+  for (const Vec3& v : make_sphere(e.radius, 3, e.center).vertices) {
+    REQUIRE((invert(v) - te.center).norm() == Approx(te.radius).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("the Jacobian preserves angles and matches finite differences", "[inversion]") {
+  std::mt19937 rng(3);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 x = random_point(rng, -2, 2);
+    if (x.norm() < 0.1) continue;
+    const Vec3 a = random_point(rng, -1, 1), b = random_point(rng, -1, 1);
+    const Vec3 ja = invert_vector(x, a), jb = invert_vector(x, b);
+    const double cos0 = a.dot(b) / (a.norm() * b.norm());
+    const double cos1 = ja.dot(jb) / (ja.norm() * jb.norm());
+    REQUIRE(cos1 == Approx(cos0).margin(1e-12));
+    // Conformal factor 1/|x|^2.
+    REQUIRE(ja.norm() == Approx(a.norm() / x.squaredNorm()).epsilon(1e-12));
+    const double h = 1e-6;
+    const Vec3 fd = (invert(x + h * a) - invert(x - h * a)) / (2 * h);
+    REQUIRE((fd - ja).norm() <= 1e-6 * ja.norm());
+  }
+}
+
+TEST_CASE("inverted meshes are closed, outward and enclose the unit ball", "[inversion]") {
+  SurfaceMesh shape = make_default_shape(3);
+  for (Vec3& v : shape.vertices) v = 2.0 * v + Vec3(5, -1, 3);
+  const Vec3 center(5, -1, 3);
+  const Frame frame = make_frame(shape, center);
+  REQUIRE(frame.scale == Approx(1.05 * 2.0 * 0.5 * 1.55).epsilon(0.1));
+
+  const SurfaceMesh inv = to_inverted(shape, frame);
+  REQUIRE(enclosed_volume(shape) > 0);
+  REQUIRE(enclosed_volume(inv) > 0);  // kept vertex order is outward for the bounded side
+  for (const Vec3& v : inv.vertices) REQUIRE(v.norm() > 1.0);  // the unit ball stays inside
+  REQUIRE(genus(inv) == 0);
+
+  // Outward normals of the inverted mesh point away from the source on average.
+  const auto normals = vertex_normals(inv);
+  double radial = 0;
+  for (std::size_t i = 0; i < inv.vertices.size(); ++i) radial += normals[i].dot(inv.vertices[i].normalized());
+  REQUIRE(radial > 0);
+
+  const SurfaceMesh back = from_inverted(inv, frame);
+  for (std::size_t i = 0; i < back.vertices.size(); ++i) {
+    REQUIRE((back.vertices[i] - shape.vertices[i]).norm() < 1e-12);
+  }
+  REQUIRE(back.faces == shape.faces);
+}
+
+TEST_CASE("a centred sphere inverts to a centred sphere of reciprocal radius", "[inversion]") {
+  const SurfaceMesh s = make_sphere(0.5, 3);
+  const SurfaceMesh inv = invert_mesh(s);
+  for (const Vec3& v : inv.vertices) REQUIRE(v.norm() == Approx(2.0));
+  REQUIRE(enclosed_volume(inv) == Approx(enclosed_volume(s) * 64.0).epsilon(1e-12));
+}
+
+TEST_CASE("frames reject meshes without extent and bad margins", "[inversion]") {
+  SurfaceMesh point;
+  point.vertices = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  point.faces = {{0, 1, 2}};
+  REQUIRE_THROWS(make_frame(point, Vec3::Zero()));
+  REQUIRE_THROWS(make_frame(make_sphere(1, 1), Vec3::Zero(), FrameOptions{0.9}));
+}

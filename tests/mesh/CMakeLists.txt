@@ -1,0 +1,1 @@
+foliate_add_test(test_mesh_measures SOURCES test_measures.cpp LIBS foliate::mesh)

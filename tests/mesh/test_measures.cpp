@@ -1,0 +1,57 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/shapes.hpp"
+
+using namespace foliate;
+
+TEST_CASE("sphere measures converge to the analytic values", "[mesh]") {
+  const SurfaceMesh s = make_sphere(2.0, 5, Vec3(1, 2, 3));
+  REQUIRE(enclosed_volume(s) == Approx(4.0 / 3.0 * M_PI * 8).epsilon(2e-3));
+  REQUIRE(surface_area(s) == Approx(4 * M_PI * 4).epsilon(2e-3));
+  REQUIRE(genus(s) == 0);
+  REQUIRE(connected_components(s) == 1);
+  REQUIRE(euler_characteristic(s) == 2);
+}
+
+TEST_CASE("torus is genus 1, outward, with the analytic volume", "[mesh]") {
+  const SurfaceMesh t = make_torus(1.0, 0.3, 96, 48);
+  REQUIRE(genus(t) == 1);
+  REQUIRE(enclosed_volume(t) == Approx(2 * M_PI * M_PI * 1.0 * 0.09).epsilon(5e-3));
+}
+
+TEST_CASE("two disjoint spheres: components and flipped orientation", "[mesh]") {
+  SurfaceMesh a = make_sphere(1, 2);
+  const SurfaceMesh b = make_sphere(1, 2, Vec3(5, 0, 0));
+  const int offset = int(a.vertices.size());
+  a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
+  for (Face f : b.faces) a.faces.push_back({f[0] + offset, f[1] + offset, f[2] + offset});
+  REQUIRE(connected_components(a) == 2);
+  REQUIRE(genus(a) == 0);
+  const double v = enclosed_volume(a);
+  flip_orientation(a);
+  REQUIRE(enclosed_volume(a) == Approx(-v));
+}
+
+TEST_CASE("default shape is genus 0, star-shaped and non-convex", "[mesh]") {
+  const SurfaceMesh m = make_default_shape(4);
+  REQUIRE(genus(m) == 0);
+  REQUIRE(enclosed_volume(m) > 0);
+  // Star-shaped about the origin: every face is seen from the origin from its outer side.
+  for (const Face& f : m.faces) {
+    const Vec3 n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]);
+    REQUIRE(n.dot(m.vertices[f[0]]) > 0);
+  }
+  // Non-convex: some vertex lies strictly outside the plane of a face of its own neighbourhood,
+  // i.e. the volume is clearly below that of the convex hull's bounding sphere estimate; test a dent directly.
+  int concave_edges = 0;
+  const auto normals = vertex_normals(m);
+  for (const Face& f : m.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 d = m.vertices[f[(k + 1) % 3]] - m.vertices[f[k]];
+      if (d.dot(normals[f[(k + 1) % 3]] - normals[f[k]]) < -1e-9 * d.squaredNorm()) ++concave_edges;
+    }
+  }
+  REQUIRE(concave_edges > 50);
+}

@@ -1,0 +1,21 @@
+#pragma once
+// Helpers shared by the tests: where the real meshes are, and a scratch folder.
+#include <filesystem>
+#include <string>
+
+namespace foliate::test {
+
+/// Path of a real CGAL mesh unpacked by scripts/setup (data/meshes/NAME).
+inline std::filesystem::path real_mesh(const std::string& name) {
+  return std::filesystem::path(FOLIATE_DATA_DIR) / "meshes" / name;
+}
+
+/// A fresh empty scratch folder for one test.
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  const auto dir = std::filesystem::path(FOLIATE_TEST_TMP) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace foliate::test
