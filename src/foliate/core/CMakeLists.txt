@@ -3,7 +3,7 @@ execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY "${PROJE
 if(NOT FOLIATE_GIT_COMMIT)
   set(FOLIATE_GIT_COMMIT unknown)
 endif()
-add_library(foliate_core core.cpp)
+add_library(foliate_core core.cpp atomic_file.cpp)
 add_library(foliate::core ALIAS foliate_core)
 target_include_directories(foliate_core PUBLIC "${PROJECT_SOURCE_DIR}/src")
 target_compile_definitions(foliate_core PRIVATE FOLIATE_VERSION_STRING="${PROJECT_VERSION}"
