@@ -1,0 +1,27 @@
+#pragma once
+// Geometric nesting of leaves (never inferred from volumes): two consecutive leaves are nested when
+// their surfaces do not intersect (triangle-triangle tests) and the inner one lies inside the outer one.
+#include <vector>
+
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate {
+
+struct NestingCheck {
+  bool surfaces_intersect = false;  ///< some triangle of one leaf meets a triangle of the other
+  bool inner_inside = true;         ///< every sampled vertex of `inner` is strictly inside `outer`
+  bool nested() const { return !surfaces_intersect && inner_inside; }
+};
+
+/// Checks that `inner` is strictly inside `outer` (both closed). Up to `max_samples` vertices of `inner`,
+/// spread over the whole mesh, are tested for inside-ness.
+NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, int max_samples = 2000);
+
+inline bool is_nested(const SurfaceMesh& outer, const SurfaceMesh& inner) {
+  return check_nesting(outer, inner).nested();
+}
+
+/// Number of consecutive pairs (k, k+1) of `outer_to_inner` that are not nested.
+int nesting_violations(const std::vector<SurfaceMesh>& outer_to_inner);
+
+}  // namespace foliate

@@ -1,0 +1,35 @@
+#include <catch2/catch.hpp>
+
+#include "foliate/mesh/shapes.hpp"
+#include "foliate/metrics/distance.hpp"
+#include "foliate/metrics/nesting.hpp"
+
+using namespace foliate;
+
+TEST_CASE("concentric spheres are nested, crossing and outside ones are not", "[metrics]") {
+  const SurfaceMesh outer = make_sphere(1.0, 3);
+  REQUIRE(is_nested(outer, make_sphere(0.8, 3, Vec3(0.1, 0, 0))));
+  // Crosses the outer surface.
+  const NestingCheck crossing = check_nesting(outer, make_sphere(0.5, 3, Vec3(0.7, 0, 0)));
+  REQUIRE(crossing.surfaces_intersect);
+  REQUIRE_FALSE(crossing.nested());
+  // Disjoint and outside: no intersection, but not inside.
+  const NestingCheck outside = check_nesting(outer, make_sphere(0.2, 3, Vec3(3, 0, 0)));
+  REQUIRE_FALSE(outside.surfaces_intersect);
+  REQUIRE_FALSE(outside.inner_inside);
+  // The outer one inside the inner one: swapped order.
+  REQUIRE_FALSE(is_nested(make_sphere(0.5, 3), outer));
+  REQUIRE(nesting_violations({outer, make_sphere(0.8, 3), make_sphere(0.5, 3), make_sphere(0.6, 3)}) == 1);
+}
+
+TEST_CASE("distances between spheres match the analytic values", "[metrics]") {
+  // Concentric spheres: every point is |r1 - r2| away (up to the polygonal approximation).
+  const SurfaceDistance d = surface_distance(make_sphere(1.0, 5), make_sphere(0.8, 5));
+  REQUIRE(d.hausdorff == Approx(0.2).epsilon(0.02));
+  REQUIRE(d.mean == Approx(0.2).epsilon(0.02));
+  // Shifted equal spheres: Hausdorff = shift, mean < shift.
+  const SurfaceDistance s = surface_distance(make_sphere(1.0, 5), make_sphere(1.0, 5, Vec3(0.1, 0, 0)));
+  REQUIRE(s.hausdorff == Approx(0.1).epsilon(0.03));
+  REQUIRE(s.mean < 0.8 * s.hausdorff);
+  REQUIRE(surface_distance(make_sphere(1.0, 3), make_sphere(1.0, 3)).hausdorff < 1e-12);
+}
