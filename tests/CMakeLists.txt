@@ -16,7 +16,7 @@ function(foliate_add_test name)
   set_tests_properties(${name}_slow PROPERTIES LABELS slow)
 endfunction()
 
-file(GLOB stage_dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+file(GLOB stage_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(dir IN LISTS stage_dirs)
   if(IS_DIRECTORY "${dir}" AND EXISTS "${dir}/CMakeLists.txt")
     add_subdirectory("${dir}")

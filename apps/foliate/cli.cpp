@@ -1,0 +1,75 @@
+#include "cli.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/mesh/io.hpp"
+#include "foliate/mesh/shapes.hpp"
+
+namespace foliate::cli {
+
+LoadedInput load_input(const std::string& path) {
+  if (path.empty()) return {make_default_shape(), "default"};
+  return {read_mesh(path), path};
+}
+
+Vec3 parse_point(const std::string& text) {
+  Vec3 p;
+  std::istringstream in(text);
+  char c1 = 0, c2 = 0;
+  std::string rest;
+  if (!(in >> p.x() >> c1 >> p.y() >> c2 >> p.z()) || c1 != ',' || c2 != ',' || (in >> rest) || !p.allFinite()) {
+    throw UsageError("expected a point as x,y,z, got '" + text + "'");
+  }
+  return p;
+}
+
+FlagInterrupter& interrupter() {
+  static FlagInterrupter flag;
+  return flag;
+}
+
+StepCallback make_progress(const Verbosity& v, const FlowOptions& flow, const std::string& label) {
+  const bool tty = isatty(STDERR_FILENO);
+  if (v.quiet || (!tty && !v.verbose)) return {};
+  struct State {
+    std::chrono::steady_clock::time_point begin = std::chrono::steady_clock::now();
+    double first_sphericity = 0;
+  };
+  auto state = std::make_shared<State>();
+  const double tol = flow.sphericity_tolerance;
+  const int max_steps = flow.max_steps;
+  const bool bar = tty && !v.verbose;
+  return [=](const FlowStep& s) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - state->begin).count();
+    if (s.step == 0) state->first_sphericity = s.sphericity;
+    // Progress: the sphericity deviation falls roughly geometrically, so measure it in log scale; the step cap
+    // bounds it from the other side.
+    double frac = double(s.step) / max_steps;
+    if (state->first_sphericity > tol && s.sphericity > 0) {
+      frac = std::max(frac, std::log(state->first_sphericity / s.sphericity) / std::log(state->first_sphericity / tol));
+    }
+    frac = std::clamp(frac, 0.0, 1.0);
+    const double eta = frac > 0.02 ? elapsed * (1 - frac) / frac : 0;
+    char line[200];
+    if (bar) {
+      const int width = 30, filled = int(frac * width);
+      std::snprintf(line, sizeof line, "\r%s [%-*s] step %d  sphericity %.3g  %.1fs  ETA %.0fs   ", label.c_str(),
+                    width, std::string(filled, '#').c_str(), s.step, s.sphericity, elapsed, eta);
+    } else {
+      std::snprintf(line, sizeof line, "%s step %d time %.3g injected %.4g volume %.4g sphericity %.4g  %.1fs\n",
+                    label.c_str(), s.step, s.time, s.injected_volume, s.inverted_volume, s.sphericity, elapsed);
+    }
+    std::cerr << line << std::flush;
+  };
+}
+
+}  // namespace foliate::cli

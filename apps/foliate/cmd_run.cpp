@@ -1,0 +1,83 @@
+// foliate run: foliate one input with one backend, write the leaves and report.json.
+#include <chrono>
+#include <iostream>
+
+#include "backend_flags.hpp"
+#include "cli.hpp"
+#include "foliate/core/errors.hpp"
+#include "foliate/pipeline/report.hpp"
+
+namespace foliate::cli {
+namespace {
+
+struct RunArgs {
+  std::string input, out, injection, format = "ply";
+  bool force = false;
+  Verbosity verbosity;
+  FoliationOptions options;
+};
+
+int run(RunArgs& a) {
+  const auto begin = std::chrono::steady_clock::now();
+  if (a.out.empty()) throw UsageError("run: --out DIR is required");
+  if (a.format != "ply" && a.format != "obj" && a.format != "off" && a.format != "stl") {
+    throw UsageError("run: --format must be ply, obj, off or stl");
+  }
+  check_output_dir(a.out, a.force);  // before the long run, not after
+  if (!a.injection.empty()) a.options.injection_point = parse_point(a.injection);
+  LoadedInput in = load_input(a.input);
+
+  const StepCallback progress = make_progress(a.verbosity, a.options.flow, a.options.backend);
+  Foliation result = foliate_mesh(std::move(in.mesh), a.options, interrupter(), progress);
+  if (progress && !a.verbosity.verbose) std::cerr << "\n";
+
+  RunOutputOptions out;
+  out.format = a.format;
+  out.input_name = in.name;
+  out.force = a.force;
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  write_run(a.out, result, a.options, out, total);
+
+  const FlowResult& f = result.flow;
+  if (!a.verbosity.quiet) {
+    std::cerr << "foliate: " << result.leaves.size() << " leaves in " << a.out << " (" << f.steps.back().step
+              << " steps, " << (f.converged ? "converged" : "not converged: " + f.stop_reason) << ", "
+              << result.metrics.nesting_violations << " nesting violations, " << total << " s)\n";
+  }
+  if (f.stop_reason == "interrupted") {
+    std::cerr << "foliate: interrupted; the leaves computed so far are written\n";
+    return kInterrupted;
+  }
+  if (f.stop_reason == "solver_error") {
+    std::cerr << "foliate: solver failure: " << f.error << "; the leaves computed so far are written\n";
+    return kSoftware;
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void add_run(CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "Foliate an input: write leaf_NNNN files and report.json into --out");
+  cmd->add_option("input", a->input, "Input mesh (.obj .off .ply .stl); the embedded default shape if omitted");
+  cmd->add_option("--backend", a->options.backend, "fem (the paper's tetrahedral FEM) or levelset (OpenVDB narrow band)")
+      ->check(CLI::IsMember({"fem", "levelset"}))
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "Output folder (created; refused if it exists and is not empty)")->required();
+  cmd->add_flag("--force", a->force, "Replace an existing output folder once the new run is complete");
+  cmd->add_option("--injection", a->injection, "Injection point x,y,z in input coordinates (default: deep interior point)");
+  cmd->add_option("--leaves", a->options.leaves, "Number of leaves written, spread evenly by enclosed volume, first and last included (0: every step)")
+      ->capture_default_str();
+  cmd->add_option("--format", a->format, "Leaf file format: ply, obj, off or stl")->capture_default_str();
+  cmd->add_option("--leaf-edge", a->options.leaf_edge_length,
+                  "Remesh written leaves to this edge length, relative to the input's bounding-box diagonal (0: keep)")
+      ->capture_default_str();
+  add_flow_flags(*cmd, a->options);
+  add_backend_flags(*cmd, a->options);
+  cmd->add_flag("--quiet,-q", a->verbosity.quiet, "No progress or summary on stderr");
+  cmd->add_flag("--verbose,-v", a->verbosity.verbose, "One progress line per step on stderr, even when it is not a terminal");
+  cmd->callback([a, &exit_code] { exit_code = run(*a); });
+}
+
+}  // namespace foliate::cli

@@ -1,0 +1,95 @@
+#include "foliate/pipeline/foliation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/moments.hpp"
+#include "foliate/metrics/nesting.hpp"
+#include "foliate/remesh/remesh.hpp"
+
+namespace foliate {
+
+std::unique_ptr<FlowBackend> make_backend(const std::string& name, const FoliationOptions& options) {
+  if (name == "fem") return make_fem_backend(options.fem);
+  if (name == "levelset") return make_levelset_backend(options.levelset);
+  throw UsageError("unknown backend '" + name + "' (expected fem or levelset)");
+}
+
+FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Leaf>& leaves) {
+  FoliationMetrics m;
+  if (flow.steps.empty()) return m;
+  const FlowStep& first = flow.steps.front();
+  const FlowStep& last = flow.steps.back();
+  m.final_sphericity = last.sphericity;
+  const VolumeMoments m0 = volume_moments(first.surface);
+  for (const FlowStep& s : flow.steps) {
+    const VolumeMoments mk = volume_moments(s.surface);
+    m.moment_drift = std::max(m.moment_drift, first_moment_drift(m0, mk));
+    m.quadratic_moment_drift = std::max(m.quadratic_moment_drift, quadratic_moment_drift(m0, mk));
+  }
+  if (last.injected_volume > 0) {
+    m.volume_growth_error =
+        std::abs((last.inverted_volume - first.inverted_volume) - last.injected_volume) / last.injected_volume;
+  }
+  std::vector<SurfaceMesh> meshes;
+  for (const Leaf& leaf : leaves) {
+    meshes.push_back(leaf.mesh);
+    m.genus_sequence.push_back(leaf.genus);
+  }
+  m.nesting_violations = nesting_violations(meshes);
+  return m;
+}
+
+Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Interrupter& interrupter,
+                       const StepCallback& on_step) {
+  Foliation out;
+  auto backend = make_backend(options.backend, options);  // bad names fail before any work
+  {
+    ScopedTimer t(out.stats, "validation");
+    out.validation = validate(input, options.validation);
+  }
+  out.input = std::move(input);
+  {
+    ScopedTimer t(out.stats, "injection_point");
+    if (options.injection_point) {
+      check_injection_point(out.input, *options.injection_point);
+      out.injection_point = *options.injection_point;
+    } else {
+      out.injection_point = default_injection_point(out.input, options.injection);
+    }
+  }
+  out.frame = make_frame(out.input, out.injection_point, options.frame);
+  const SurfaceMesh inverted = to_inverted(out.input, out.frame);
+
+  out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step);
+  out.backend_options = backend->option_values();
+  out.stats.merge(out.flow.stats);
+
+  {
+    ScopedTimer t(out.stats, "leaf_extraction");
+    const std::vector<int> chosen = select_leaf_steps(out.flow.steps, out.frame, options.leaves);
+    const double edge = options.leaf_edge_length * bounding_box(out.input).diagonal();
+    for (int i : chosen) {
+      Leaf leaf = extract_leaf(out.flow.steps[i], out.frame);
+      if (i == 0) leaf.mesh = out.input;  // leaf 0 is the input boundary itself, bit for bit
+      if (edge > 0 && i != 0) {
+        RemeshOptions r;
+        r.target_edge_length = edge;
+        leaf.mesh = isotropic_remesh(leaf.mesh, r);
+        leaf.volume = enclosed_volume(leaf.mesh);
+        leaf.genus = genus(leaf.mesh);
+      }
+      leaf.index = int(out.leaves.size());
+      out.leaves.push_back(std::move(leaf));
+    }
+  }
+  {
+    ScopedTimer t(out.stats, "metrics");
+    out.metrics = measure_foliation(out.flow, out.leaves);
+  }
+  return out;
+}
+
+}  // namespace foliate

@@ -1,0 +1,66 @@
+#pragma once
+// The whole job for one input: validate, pick the injection point, normalize and invert, run a backend
+// through the shared driver, extract leaves and measure them. The CLI, `compare` and the benchmarks call this.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "foliate/fem/fem_backend.hpp"
+#include "foliate/flow/driver.hpp"
+#include "foliate/inversion/inversion.hpp"
+#include "foliate/leaves/leaf.hpp"
+#include "foliate/levelset/levelset_backend.hpp"
+#include "foliate/mesh/injection.hpp"
+#include "foliate/mesh/validate.hpp"
+
+namespace foliate {
+
+struct FoliationOptions {
+  std::string backend = "fem";           ///< "fem" or "levelset"
+  std::optional<Vec3> injection_point;   ///< original coordinates; default: mesh/injection.hpp
+  int leaves = 10;                       ///< leaves written, spread by enclosed volume; <= 0 keeps every step
+  /// Remesh each written leaf to this edge length, relative to the input's bounding-box diagonal; 0 keeps the
+  /// backend's triangulation.
+  double leaf_edge_length = 0.0;
+  ValidationOptions validation;
+  InjectionOptions injection;
+  FrameOptions frame;
+  FlowOptions flow;
+  FemOptions fem;
+  LevelSetOptions levelset;
+};
+
+/// Quality figures of a run, all computed from the run itself (method notes, section 3).
+struct FoliationMetrics {
+  double final_sphericity = 0.0;        ///< sphericity deviation of the last free surface about the source
+  int nesting_violations = 0;           ///< consecutive written leaves that intersect or are not inside
+  double moment_drift = 0.0;            ///< max over steps of |m1(t) - m1(0)| / vol(t)^(4/3), inverted domain
+  double quadratic_moment_drift = 0.0;  ///< max over steps of the traceless quadratic drift, / vol^(5/3)
+  double volume_growth_error = 0.0;     ///< |(vol(T) - vol(0)) - injected| / injected, inverted domain
+  std::vector<int> genus_sequence;      ///< genus of each written leaf
+};
+
+struct Foliation {
+  SurfaceMesh input;  ///< after validation repairs
+  ValidationReport validation;
+  Vec3 injection_point = Vec3::Zero();
+  Frame frame;
+  FlowResult flow;
+  std::vector<Leaf> leaves;  ///< the written leaves, outermost to innermost; leaf 0 is the input boundary
+  FoliationMetrics metrics;
+  std::map<std::string, double> backend_options;
+  Stats stats;               ///< every stage's seconds, the backend's counts
+};
+
+/// Runs the whole job. Throws InvalidInput (validation, injection point), UsageError (options); a solver
+/// failure or interruption mid-flow does not throw: `flow.stop_reason` says so and the leaves so far are kept.
+Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Interrupter& interrupter,
+                       const StepCallback& on_step = {});
+
+/// The backend named `name` ("fem" or "levelset") with the options of `options`; UsageError otherwise.
+std::unique_ptr<FlowBackend> make_backend(const std::string& name, const FoliationOptions& options);
+
+/// Fills `metrics` of a finished foliation (nesting, drift, volume growth, genus sequence).
+FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Leaf>& leaves);
+
+}  // namespace foliate

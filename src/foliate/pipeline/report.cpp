@@ -1,0 +1,148 @@
+#include "foliate/pipeline/report.hpp"
+
+#include <cstdio>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+
+#include "foliate/core/atomic_file.hpp"
+#include "foliate/core/errors.hpp"
+#include "foliate/core/stats.hpp"
+#include "foliate/core/version.hpp"
+#include "foliate/mesh/io.hpp"
+
+namespace foliate {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json options_json(const FoliationOptions& o, const std::map<std::string, double>& backend_options,
+                  const RunOutputOptions& out) {
+  json j;
+  j["backend"] = o.backend;
+  j["leaves"] = o.leaves;
+  j["format"] = out.format;
+  j["leaf_edge_length"] = o.leaf_edge_length;
+  j["injection_point"] = o.injection_point ? vec(*o.injection_point) : json("default");
+  j["frame_margin"] = o.frame.margin;
+  j["flow"] = {{"dtau", o.flow.dtau},
+               {"alpha", o.flow.alpha},
+               {"sphericity_tolerance", o.flow.sphericity_tolerance},
+               {"max_steps", o.flow.max_steps},
+               {"time_budget_s", o.flow.time_budget_s},
+               {"max_gain_change", o.flow.max_gain_change}};
+  j["validation"] = {{"check_self_intersections", o.validation.check_self_intersections},
+                     {"allow_multiple_components", o.validation.allow_multiple_components}};
+  j[o.backend] = backend_options;
+  return j;
+}
+
+}  // namespace
+
+std::string leaf_file_name(int k, const std::string& format) {
+  std::ostringstream s;
+  s << "leaf_" << std::setw(4) << std::setfill('0') << k << "." << format;
+  return s.str();
+}
+
+std::string report_json(const Foliation& run, const FoliationOptions& options, const RunOutputOptions& out,
+                        double total_seconds) {
+  json j;
+  j["schema"] = 1;
+  j["tool_version"] = version();
+  j["git_commit"] = git_commit();
+  j["input"] = out.input_name;
+  j["backend"] = options.backend;
+  j["injection_point"] = vec(run.injection_point);
+  j["frame"] = {{"center", vec(run.frame.center)}, {"scale", run.frame.scale}};
+  j["options"] = options_json(options, run.backend_options, out);
+  j["repairs"] = run.validation.repairs;
+  j["warnings"] = run.validation.warnings;
+  j["converged"] = run.flow.converged;
+  j["stop_reason"] = run.flow.stop_reason;
+  if (!run.flow.error.empty()) j["error"] = run.flow.error;
+  j["steps"] = run.flow.steps.empty() ? 0 : run.flow.steps.back().step;
+  json leaves = json::array();
+  for (const Leaf& leaf : run.leaves) {
+    leaves.push_back({{"index", leaf.index},
+                      {"file", leaf_file_name(leaf.index, out.format)},
+                      {"step", leaf.step},
+                      {"time", leaf.time},
+                      {"injected_volume", leaf.injected_volume},
+                      {"inverted_volume", leaf.inverted_volume},
+                      {"volume", leaf.volume},
+                      {"genus", leaf.genus},
+                      {"vertices", leaf.mesh.vertices.size()},
+                      {"faces", leaf.mesh.faces.size()}});
+  }
+  j["leaves"] = leaves;
+  const FoliationMetrics& m = run.metrics;
+  j["metrics"] = {{"final_sphericity", m.final_sphericity},
+                  {"nesting_violations", m.nesting_violations},
+                  {"moment_drift", m.moment_drift},
+                  {"quadratic_moment_drift", m.quadratic_moment_drift},
+                  {"volume_growth_error", m.volume_growth_error},
+                  {"genus_sequence", m.genus_sequence}};
+  json steps = json::array();
+  for (const FlowStep& s : run.flow.steps) {
+    steps.push_back({{"step", s.step},
+                     {"time", s.time},
+                     {"injection_rate", s.injection_rate},
+                     {"injected_volume", s.injected_volume},
+                     {"inverted_volume", s.inverted_volume},
+                     {"rho", s.rho},
+                     {"sphericity", s.sphericity}});
+  }
+  j["flow_steps"] = steps;
+  j["timing"] = {{"total_s", total_seconds}, {"stages", run.stats.seconds}};
+  j["counts"] = run.stats.counts;
+  j["peak_rss_mb"] = peak_rss_mb();
+  return j.dump(2) + "\n";
+}
+
+void check_output_dir(const fs::path& dir, bool force) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw OutputError(dir.string() + " exists and is not a folder");
+    if (!fs::is_empty(dir, ec) && !force) {
+      throw OutputError(dir.string() + " exists and is not empty (use --force to replace it)");
+    }
+  }
+  const fs::path parent = fs::absolute(dir).parent_path();
+  if (!fs::is_directory(parent, ec)) throw OutputError("the folder " + parent.string() + " does not exist");
+}
+
+void write_run(const fs::path& dir, const Foliation& run, const FoliationOptions& options,
+               const RunOutputOptions& out, double total_seconds) {
+  check_output_dir(dir, out.force);
+  const fs::path target = fs::absolute(dir).lexically_normal();
+  std::random_device rd;
+  const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".staging" + std::to_string(rd()));
+  std::error_code ec;
+  if (!fs::create_directory(staging, ec)) throw OutputError("cannot create " + staging.string() + ": " + ec.message());
+  try {
+    for (const Leaf& leaf : run.leaves) write_mesh(staging / leaf_file_name(leaf.index, out.format), leaf.mesh);
+    const std::string report = report_json(run, options, out, total_seconds);
+    write_file_atomically(staging / "report.json", [&](std::ostream& o) { o << report; });
+    // Swap into place: the old folder (allowed only with force) is moved aside first and removed last.
+    fs::path old;
+    if (fs::exists(target)) {
+      old = target.parent_path() / ("." + target.filename().string() + ".old" + std::to_string(rd()));
+      fs::rename(target, old);
+    }
+    fs::rename(staging, target);
+    if (!old.empty()) fs::remove_all(old);
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(staging, ec);
+    throw OutputError(std::string("cannot write ") + target.string() + ": " + e.what());
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+}
+
+}  // namespace foliate

@@ -1,0 +1,129 @@
+// The shared driver against an analytic backend: a surface whose shape is known in closed form as a function
+// of the injected volume, so the driver's injection-rate control, stopping tests and error handling can be
+// checked exactly, independently of either real backend.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/flow/driver.hpp"
+#include "foliate/leaves/leaf.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/shapes.hpp"
+
+using namespace foliate;
+
+namespace {
+
+// An ellipsoid about the origin with volume V(t) = V0 + injected and semi-axes R (1 + e_i (R0/R)^4): the
+// degree-2 decay rate of a perturbed sphere (method notes, section 3). Optionally fails at a given step.
+class AnalyticBackend : public FlowBackend {
+ public:
+  explicit AnalyticBackend(Vec3 eccentricity, int fail_at = -1) : e_(eccentricity), fail_at_(fail_at) {}
+  std::string name() const override { return "analytic"; }
+  void initialize(const SurfaceMesh& boundary, Interrupter&) override {
+    r0_ = std::cbrt(3 * enclosed_volume(boundary) / (4 * M_PI));
+    r_ = r0_;
+    steps_ = 0;
+  }
+  void advance(double q, double dtau, Interrupter& interrupter) override {
+    check_interrupt(interrupter, "analytic step");
+    if (++steps_ == fail_at_) throw SolverError("analytic backend: planned failure");
+    r_ = std::cbrt(r_ * r_ * r_ + 3 * std::abs(q) * dtau / (4 * M_PI));
+    stats_.add_count("advance", 1);
+  }
+  SurfaceMesh free_surface() const override {
+    const double k = std::pow(r0_ / r_, 4);
+    return make_ellipsoid(r_ * (Vec3::Ones() + k * e_), 3);
+  }
+  const Stats& stats() const override { return stats_; }
+  std::map<std::string, double> option_values() const override { return {}; }
+
+ private:
+  Vec3 e_;
+  int fail_at_;
+  double r0_ = 1, r_ = 1;
+  int steps_ = 0;
+  Stats stats_;
+};
+
+class CountdownInterrupter : public Interrupter {
+ public:
+  explicit CountdownInterrupter(int polls) : polls_(polls) {}
+  bool wasInterrupted(int) override { return --polls_ < 0; }
+
+ private:
+  int polls_;
+};
+
+}  // namespace
+
+TEST_CASE("a sphere about the source moves its closest point by alpha * rho per step", "[flow]") {
+  AnalyticBackend backend(Vec3::Zero());
+  FlowOptions o;
+  o.sphericity_tolerance = 1e-30;  // a sphere never needs to stop: run to the cap
+  o.max_steps = 8;
+  Interrupter none;
+  const FlowResult r = run_flow(backend, make_sphere(2.0, 3), o, none);
+  REQUIRE(r.stop_reason == "max_steps");
+  REQUIRE_FALSE(r.converged);
+  REQUIRE(r.steps.size() == 9);
+  for (std::size_t k = 1; k < r.steps.size(); ++k) {
+    REQUIRE(r.steps[k].rho == Approx((1 + o.alpha) * r.steps[k - 1].rho).epsilon(1e-9));
+    REQUIRE(r.steps[k].injected_volume - r.steps[k - 1].injected_volume ==
+            Approx(std::abs(r.steps[k].injection_rate) * o.dtau));
+    REQUIRE(r.steps[k].time == Approx(k * o.dtau));
+  }
+}
+
+TEST_CASE("the driver stops when the sphericity tolerance is reached", "[flow]") {
+  AnalyticBackend backend(Vec3(0.3, -0.1, -0.2));
+  FlowOptions o;
+  Interrupter none;
+  int calls = 0;
+  const FlowResult r = run_flow(backend, make_sphere(1.0, 3), o, none, [&](const FlowStep&) { ++calls; });
+  REQUIRE(r.converged);
+  REQUIRE(r.stop_reason == "sphericity");
+  REQUIRE(calls == int(r.steps.size()));
+  REQUIRE(r.steps.back().sphericity <= o.sphericity_tolerance);
+  REQUIRE(r.steps[r.steps.size() - 2].sphericity > o.sphericity_tolerance);
+  // The gain control keeps the achieved move of the closest point near the requested one.
+  for (std::size_t k = 2; k < r.steps.size(); ++k) {
+    const double achieved = r.steps[k].rho / r.steps[k - 1].rho - 1;
+    REQUIRE(achieved == Approx(o.alpha).epsilon(0.25));
+  }
+  REQUIRE(r.stats.counts.at("advance") == r.steps.size() - 1);
+}
+
+TEST_CASE("interruptions and solver errors keep the steps computed so far", "[flow]") {
+  FlowOptions o;
+  {
+    AnalyticBackend backend(Vec3(0.3, 0, 0), 4);
+    Interrupter none;
+    const FlowResult r = run_flow(backend, make_sphere(1.0, 2), o, none);
+    REQUIRE(r.stop_reason == "solver_error");
+    REQUIRE(r.steps.size() == 4);
+    REQUIRE(r.error.find("planned failure") != std::string::npos);
+  }
+  {
+    AnalyticBackend backend(Vec3(0.3, 0, 0));
+    CountdownInterrupter stop_soon(5);
+    const FlowResult r = run_flow(backend, make_sphere(1.0, 2), o, stop_soon);
+    REQUIRE(r.stop_reason == "interrupted");
+    REQUIRE_FALSE(r.converged);
+    REQUIRE(r.steps.size() >= 2);
+  }
+  {
+    AnalyticBackend backend(Vec3::Zero());
+    FlowOptions bad;
+    bad.alpha = 0;
+    Interrupter none;
+    REQUIRE_THROWS_AS(run_flow(backend, make_sphere(1.0, 2), bad, none), UsageError);
+  }
+}
+
+TEST_CASE("the sphere injection rate follows the radius law", "[flow]") {
+  const double rho = 1.7, alpha = 0.2, dtau = 0.1;
+  const double q = sphere_injection_rate(rho, alpha, dtau);
+  const double r1 = std::cbrt(rho * rho * rho + 3 * q * dtau / (4 * M_PI));
+  REQUIRE(r1 == Approx((1 + alpha) * rho).epsilon(1e-12));
+}
