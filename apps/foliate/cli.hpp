@@ -15,10 +15,11 @@ enum ExitCode : int {
   kInterrupted = 130
 };
 
-/// The input named on the command line, or the embedded default shape when `path` is empty.
+/// The input named on the command line: a mesh file, or an embedded shape "builtin:NAME" (default, sphere,
+/// bumpy, torus); the default shape when `path` is empty.
 struct LoadedInput {
   SurfaceMesh mesh;
-  std::string name;  ///< the path as given, or "default"
+  std::string name;  ///< the path as given, or "builtin:default"
 };
 LoadedInput load_input(const std::string& path);
 
