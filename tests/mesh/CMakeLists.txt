@@ -1,1 +1,2 @@
 foliate_add_test(test_mesh_measures SOURCES test_measures.cpp LIBS foliate::mesh)
+foliate_add_test(test_mesh_io SOURCES test_io.cpp LIBS foliate::mesh)
