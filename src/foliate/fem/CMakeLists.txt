@@ -1,0 +1,6 @@
+# tet_meshing.cpp is the only Mesh_3 translation unit (slow to compile); surface_projection.cpp holds the AABB tree.
+add_library(foliate_fem fem_backend.cpp tet_meshing.cpp tet_potential.cpp surface_ops.cpp surface_projection.cpp)
+add_library(foliate::fem ALIAS foliate_fem)
+target_link_libraries(foliate_fem PUBLIC foliate::flow
+                      PRIVATE foliate::inversion foliate::remesh CGAL::CGAL foliate_cholmod Spectra::Spectra
+                              foliate_warnings)

@@ -1,0 +1,48 @@
+#pragma once
+// Operators on the free surface mesh M used by the FEM backend: the cotangent Laplacian, its smallest
+// non-zero eigenvalue (Section 2.7), closest-point projection onto M, the regularized least-squares transfer
+// of Eq. 15 and the regularized position update of Eq. 16. Internal to the FEM backend.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate::detail {
+
+using SpMat = Eigen::SparseMatrix<double>;
+
+/// The cotangent stiffness matrix of M: symmetric positive semi-definite, rows sum to zero. Its entries are
+/// dimensionless (cotangents), so every use below is invariant under scaling of the inverted domain.
+SpMat cotan_laplacian(const SurfaceMesh& mesh);
+
+/// Smallest non-zero eigenvalue of a connected surface's cotangent Laplacian (Spectra, shift-invert near 0).
+double smallest_nonzero_eigenvalue(const SpMat& laplacian, const std::string& stage);
+
+/// A point on M: face index and barycentric coordinates in it.
+struct SurfacePoint {
+  int face = -1;
+  Vec3 bary = Vec3::Zero();
+};
+
+/// Closest points on M of `points` (CGAL AABB tree).
+std::vector<SurfacePoint> project_onto(const SurfaceMesh& mesh, const std::vector<Vec3>& points);
+
+/// Eq. 15: X minimizing |B X - values|^2 + eps1^2 X^T C X, with B the barycentric matrix of `samples` on M and
+/// C = cotan_laplacian(M). X^T C X is the area-weighted Dirichlet energy sum_f A_f |grad_M X|^2, i.e. the paper's
+/// |eps1 G_M X|^2 with G_M's rows weighted by sqrt(face area): dimensionless, so eps1 does not depend on the
+/// size of the inverted domain. Columns are transferred independently; rows of X are M's vertices.
+Eigen::MatrixXd transfer_to_vertices(const SurfaceMesh& mesh, const SpMat& laplacian,
+                                     const std::vector<SurfacePoint>& samples, const Eigen::MatrixXd& values,
+                                     double eps1, const std::string& stage);
+
+/// Eq. 16: positions X minimizing |X - target|^2 + (eps2 mu)^2 |C X|^2 (one solve per coordinate).
+std::vector<Vec3> regularized_positions(const SpMat& laplacian, const std::vector<Vec3>& target, double weight,
+                                        const std::string& stage);
+
+/// Evaluates a point of M given by `p` on vertex positions `positions` (M's connectivity).
+Vec3 evaluate(const SurfaceMesh& mesh, const std::vector<Vec3>& positions, const SurfacePoint& p);
+
+}  // namespace foliate::detail

@@ -1,0 +1,341 @@
+#include "foliate/fem/fem_backend.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/fem/detail/surface_ops.hpp"
+#include "foliate/fem/detail/tet_mesh.hpp"
+#include "foliate/fem/detail/tet_potential.hpp"
+#include "foliate/inversion/inversion.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/remesh/remesh.hpp"
+
+namespace foliate {
+namespace {
+
+using detail::SurfacePoint;
+
+/// G(x) = -1 / (4 pi |x|), the free-space Green's function with Laplace G = delta_0 (Section 2.2).
+double green(const Vec3& x) { return -1.0 / (4.0 * M_PI * x.norm()); }
+
+/// grad G(x) = x / (4 pi |x|^3), evaluated analytically (the split Phi = Q G + g of Eq. 5).
+Vec3 grad_green(const Vec3& x) {
+  const double r = x.norm();
+  return x / (4.0 * M_PI * r * r * r);
+}
+
+/// Area-weighted unit vertex normals for the positions `p` on the faces `faces`.
+std::vector<Vec3> normals(const std::vector<Face>& faces, const std::vector<Vec3>& p) {
+  std::vector<Vec3> n(p.size(), Vec3::Zero());
+  for (const Face& f : faces) {
+    const Vec3 a = (p[f[1]] - p[f[0]]).cross(p[f[2]] - p[f[0]]);
+    for (int k = 0; k < 3; ++k) n[f[k]] += a;
+  }
+  for (Vec3& v : n) {
+    const double len = v.norm();
+    if (len > 0) v /= len;
+  }
+  return n;
+}
+
+/// Normalized-space edge length of a surface in inverted coordinates (the inversion is its own inverse).
+double normalized_edge_length(const SurfaceMesh& inverted) { return mean_edge_length(invert_mesh(inverted)); }
+
+void check_options(const FemOptions& o) {
+  if (!(o.eps1 > 0) || !std::isfinite(o.eps1)) throw UsageError("fem: eps1 must be positive");
+  if (!(o.eps2 >= 0) || !std::isfinite(o.eps2)) throw UsageError("fem: eps2 cannot be negative");
+  if (o.remesh_every < 0) throw UsageError("fem: remesh_every cannot be negative");
+  if (o.surface_faces < 0) throw UsageError("fem: surface_faces cannot be negative");
+  if (o.remesh_iterations < 1) throw UsageError("fem: remesh_iterations must be at least 1");
+  if (o.regenerate_every < 1) throw UsageError("fem: regenerate_every must be at least 1");
+  if (!(o.tet_facet_size > 0)) throw UsageError("fem: tet_facet_size must be positive");
+  if (!(o.tet_facet_distance > 0)) throw UsageError("fem: tet_facet_distance must be positive");
+  if (!(o.tet_facet_angle > 0 && o.tet_facet_angle <= 30)) {
+    throw UsageError("fem: tet_facet_angle must lie in (0, 30] degrees (Mesh_3 terminates only up to 30)");
+  }
+  if (!(o.tet_cell_radius_edge_ratio >= 2)) throw UsageError("fem: tet_cell_radius_edge_ratio must be at least 2");
+  if (o.evolution_substeps < 1) throw UsageError("fem: evolution_substeps must be at least 1");
+}
+
+class FemBackend final : public FlowBackend {
+ public:
+  explicit FemBackend(const FemOptions& options)
+      : options_(options),
+        potential_(options.use_cholmod ? detail::LinearSolver::kCholmodSupernodal
+                                       : detail::LinearSolver::kEigenLdlt) {
+    check_options(options_);
+  }
+
+  std::string name() const override { return "fem"; }
+
+  void initialize(const SurfaceMesh& inverted_boundary, Interrupter& interrupter) override {
+    if (inverted_boundary.empty()) throw InvalidInput("fem: the inverted boundary has no faces");
+    for (const Vec3& p : inverted_boundary.vertices) {
+      if (!p.allFinite() || !(p.norm() > 0)) {
+        throw InvalidInput("fem: the inverted boundary has a non-finite vertex or one at the source");
+      }
+    }
+    stats_ = Stats{};
+    surface_ = inverted_boundary;
+    step_ = 0;
+    target_faces_ = options_.surface_faces > 0 ? options_.surface_faces : int(surface_.faces.size());
+    edge_scale_ = normalized_edge_length(surface_);
+    check_interrupt(interrupter, "fem initialize");
+    regenerate("fem initialize");
+    stats_.counts["regenerations"] = 0;  // the first mesh is not a regeneration
+    record_sizes();
+  }
+
+  void advance(double q, double dtau, Interrupter& interrupter) override {
+    if (potential_.mesh().tets.empty()) throw UsageError("fem: advance() before initialize()");
+    if (!(q < 0) || !std::isfinite(q)) throw UsageError("fem: the injection rate must be negative (injection)");
+    if (!(dtau > 0) || !std::isfinite(dtau)) throw UsageError("fem: dtau must be positive");
+    ++step_;
+    const std::string stage = "fem step " + std::to_string(step_);
+
+    if (regenerate_next_ || tet_age_ >= options_.regenerate_every) {
+      check_interrupt(interrupter, stage.c_str());
+      stats_.add_count("regenerations", 1);
+      regenerate(stage + " (tet meshing)");
+    }
+    check_interrupt(interrupter, stage.c_str());
+    {
+      ScopedTimer t(stats_, "evolution");
+      laplacian_ = detail::cotan_laplacian(surface_);
+    }
+
+    // Predictor: grad g on the current surface (Sections 2.4 to 2.6).
+    std::vector<SurfacePoint> samples;
+    const std::vector<Vec3> grad_g0 = surface_grad_g(q, samples, stage);
+    const std::vector<Vec3> x0 = surface_.vertices;
+    count_outward_violations(x0, grad_g0, q);
+    check_interrupt(interrupter, stage.c_str());
+    std::vector<Vec3> x1 = integrate(x0, grad_g0, grad_g0, q, dtau);
+
+    if (options_.corrector) {
+      // Corrector: the tets follow the predicted surface, grad g is solved there again, and the step is redone
+      // with grad g interpolated linearly in time between both (trapezoidal rule on g: second order).
+      surface_.vertices = x1;
+      if (!move_tets(samples, x1, stage + " (corrector tet move)")) {
+        stats_.add_count("early_regenerations", 1);
+        stats_.add_count("regenerations", 1);
+        regenerate(stage + " (corrector tet meshing)");
+      }
+      check_interrupt(interrupter, stage.c_str());
+      const std::vector<Vec3> grad_g1 = surface_grad_g(q, samples, stage + " (corrector)");
+      surface_.vertices = x0;
+      x1 = integrate(x0, grad_g0, grad_g1, q, dtau);
+    }
+    {
+      ScopedTimer t(stats_, "evolution");
+      x1 = detail::regularized_positions(laplacian_, x1, options_.eps2 * mu_, stage + " (evolution)");
+    }
+    surface_.vertices = x1;
+    ++tet_age_;
+    check_interrupt(interrupter, stage.c_str());
+
+    // Section 2.8: between regenerations the tets follow the surface.
+    if (tet_age_ < options_.regenerate_every && !move_tets(samples, x1, stage + " (tet move)")) {
+      stats_.add_count("early_regenerations", 1);
+      regenerate_next_ = true;
+    }
+    if (options_.remesh_every > 0 && step_ % options_.remesh_every == 0) {
+      check_interrupt(interrupter, stage.c_str());
+      remesh_surface(stage);
+    }
+    stats_.add_count("steps", 1);
+    record_sizes();
+  }
+
+  SurfaceMesh free_surface() const override { return surface_; }
+  const Stats& stats() const override { return stats_; }
+
+  std::map<std::string, double> option_values() const override {
+    const FemOptions& o = options_;
+    return {{"eps1", o.eps1},
+            {"eps2", o.eps2},
+            {"remesh_every", o.remesh_every},
+            {"surface_faces", o.surface_faces},
+            {"remesh_iterations", o.remesh_iterations},
+            {"regenerate_every", o.regenerate_every},
+            {"tet_facet_size", o.tet_facet_size},
+            {"tet_facet_distance", o.tet_facet_distance},
+            {"tet_facet_angle", o.tet_facet_angle},
+            {"tet_cell_radius_edge_ratio", o.tet_cell_radius_edge_ratio},
+            {"mesh_seed", double(o.mesh_seed)},
+            {"use_cholmod", o.use_cholmod ? 1.0 : 0.0},
+            {"evolution_substeps", o.evolution_substeps},
+            {"corrector", o.corrector ? 1.0 : 0.0}};
+  }
+
+ private:
+  void regenerate(const std::string& stage) {
+    detail::TetMesh tets;
+    {
+      ScopedTimer t(stats_, "tet_meshing");
+      detail::TetMeshingParams params;
+      params.edge_scale = edge_scale_;
+      params.facet_size = options_.tet_facet_size;
+      params.facet_distance = options_.tet_facet_distance;
+      params.facet_angle = options_.tet_facet_angle;
+      params.cell_radius_edge_ratio = options_.tet_cell_radius_edge_ratio;
+      params.seed = options_.mesh_seed;
+      tets = detail::generate_tet_mesh(surface_, params);
+    }
+    {
+      ScopedTimer t(stats_, "fem_solve");
+      potential_.set_mesh(std::move(tets), stage);
+      stats_.add_count("factorizations", 1);
+    }
+    {
+      // mu of Eq. 16 is costly (an eigen-solve): computed once per tet mesh.
+      ScopedTimer t(stats_, "evolution");
+      mu_ = detail::smallest_nonzero_eigenvalue(detail::cotan_laplacian(surface_), stage + " (surface spectrum)");
+    }
+    tet_age_ = 0;
+    regenerate_next_ = false;
+  }
+
+  /// grad g at the surface vertices: Dirichlet solve with g = -Q G on the tet boundary (Eqs. 11 to 13),
+  /// volume-weighted vertex gradients (Section 2.5), projection and least-squares transfer (Eq. 15).
+  /// `samples` receives the projections of the tet boundary vertices onto the surface.
+  std::vector<Vec3> surface_grad_g(double q, std::vector<SurfacePoint>& samples, const std::string& stage) {
+    const std::vector<int>& boundary = potential_.boundary();
+    const std::vector<Vec3>& tv = potential_.mesh().vertices;
+    std::vector<Vec3> grads;
+    {
+      ScopedTimer t(stats_, "fem_solve");
+      Eigen::MatrixXd g_b(boundary.size(), 1);
+      for (std::size_t k = 0; k < boundary.size(); ++k) g_b(k, 0) = -q * green(tv[boundary[k]]);
+      const Eigen::MatrixXd g = potential_.solve_dirichlet(g_b, stage + " (potential solve)");
+      stats_.add_count("linear_solves", 1);
+      grads = potential_.boundary_gradients(g.col(0));
+    }
+    ScopedTimer t(stats_, "transfer");
+    std::vector<Vec3> points(boundary.size());
+    for (std::size_t k = 0; k < boundary.size(); ++k) points[k] = tv[boundary[k]];
+    samples = detail::project_onto(surface_, points);
+    Eigen::MatrixXd values(grads.size(), 3);
+    for (std::size_t k = 0; k < grads.size(); ++k) values.row(k) = grads[k].transpose();
+    const Eigen::MatrixXd x = detail::transfer_to_vertices(surface_, detail::cotan_laplacian(surface_), samples, values, options_.eps1,
+                                                           stage + " (transfer)");
+    std::vector<Vec3> out(x.rows());
+    for (Eigen::Index i = 0; i < x.rows(); ++i) out[i] = x.row(i).transpose();
+    return out;
+  }
+
+  /// Moves the vertices along their normals by the normal velocity u_n = -(grad Phi . n) (Eq. 8) over dtau,
+  /// RK4 in `evolution_substeps` sub-steps. Q grad G is exact at every stage; grad g per vertex is
+  /// interpolated linearly in time from grad_g0 (start) to grad_g1 (end).
+  std::vector<Vec3> integrate(const std::vector<Vec3>& x0, const std::vector<Vec3>& grad_g0,
+                              const std::vector<Vec3>& grad_g1, double q, double dtau) {
+    ScopedTimer t(stats_, "evolution");
+    const int n = int(x0.size());
+    auto velocity = [&](const std::vector<Vec3>& x, double s) {
+      const std::vector<Vec3> nrm = normals(surface_.faces, x);
+      std::vector<Vec3> v(n);
+      for (int i = 0; i < n; ++i) {
+        const Vec3 grad_phi = q * grad_green(x[i]) + (1.0 - s) * grad_g0[i] + s * grad_g1[i];
+        v[i] = -grad_phi.dot(nrm[i]) * nrm[i];
+      }
+      return v;
+    };
+    auto axpy = [n](const std::vector<Vec3>& x, double a, const std::vector<Vec3>& k) {
+      std::vector<Vec3> y(n);
+      for (int i = 0; i < n; ++i) y[i] = x[i] + a * k[i];
+      return y;
+    };
+    const int m = options_.evolution_substeps;
+    const double h = dtau / m;
+    std::vector<Vec3> x = x0;
+    for (int s = 0; s < m; ++s) {
+      const double s0 = double(s) / m, ds = 1.0 / m;
+      const auto k1 = velocity(x, s0);
+      const auto k2 = velocity(axpy(x, 0.5 * h, k1), s0 + 0.5 * ds);
+      const auto k3 = velocity(axpy(x, 0.5 * h, k2), s0 + 0.5 * ds);
+      const auto k4 = velocity(axpy(x, h, k3), s0 + ds);
+      for (int i = 0; i < n; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    return x;
+  }
+
+  /// For the exact flow u_n > 0 everywhere (Section 2.2): count the vertices where the discrete one is not.
+  void count_outward_violations(const std::vector<Vec3>& x, const std::vector<Vec3>& grad_g, double q) {
+    const std::vector<Vec3> nrm = normals(surface_.faces, x);
+    int bad = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!(-(q * grad_green(x[i]) + grad_g[i]).dot(nrm[i]) > 0)) ++bad;
+    }
+    stats_.add_count("outward_violations", bad);
+  }
+
+  /// Section 2.8: the tet boundary vertices move to their projections' images on the moved surface, the
+  /// interior vertices by the harmonic extension L_II w_I = -L_IB w_B (reusing the factorization). Returns false
+  /// (and leaves the tets as they were) when the move would invert a tet.
+  bool move_tets(const std::vector<SurfacePoint>& samples, const std::vector<Vec3>& moved_surface,
+                 const std::string& stage) {
+    ScopedTimer t(stats_, "fem_solve");
+    const std::vector<int>& boundary = potential_.boundary();
+    const std::vector<Vec3>& tv = potential_.mesh().vertices;
+    Eigen::MatrixXd w_b(boundary.size(), 3);
+    for (std::size_t k = 0; k < boundary.size(); ++k) {
+      w_b.row(k) = (detail::evaluate(surface_, moved_surface, samples[k]) - tv[boundary[k]]).transpose();
+    }
+    const Eigen::MatrixXd w = potential_.solve_dirichlet(w_b, stage);
+    stats_.add_count("linear_solves", 1);
+    std::vector<Vec3> moved(tv.size());
+    for (std::size_t i = 0; i < tv.size(); ++i) moved[i] = tv[i] + w.row(i).transpose();
+    if (!(potential_.min_volume(moved) > 0)) return false;
+    potential_.set_positions(std::move(moved), stage);
+    stats_.add_count("factorizations", 1);
+    return true;
+  }
+
+  /// Isotropic remeshing in normalized coordinates (the surface inverted back), where a uniform edge length is
+  /// a uniform resolution of the leaf; the target keeps the face count at target_faces_.
+  void remesh_surface(const std::string& stage) {
+    ScopedTimer t(stats_, "remeshing");
+    const SurfaceMesh normalized = invert_mesh(surface_);
+    RemeshOptions ro;
+    ro.target_edge_length = std::sqrt(4.0 * surface_area(normalized) / (std::sqrt(3.0) * target_faces_));
+    ro.iterations = options_.remesh_iterations;
+    try {
+      const SurfaceMesh remeshed = isotropic_remesh(normalized, ro);
+      surface_ = invert_mesh(remeshed);
+      edge_scale_ = mean_edge_length(remeshed);
+    } catch (const InvalidInput& e) {
+      throw SolverError(stage + " (remeshing): " + e.what());
+    }
+    stats_.add_count("remeshings", 1);
+  }
+
+  void record_sizes() {
+    stats_.counts["tets"] = double(potential_.mesh().tets.size());
+    stats_.counts["tet_vertices"] = double(potential_.mesh().vertices.size());
+    stats_.counts["tet_boundary_vertices"] = double(potential_.boundary().size());
+    stats_.counts["surface_vertices"] = double(surface_.vertices.size());
+    stats_.counts["surface_faces"] = double(surface_.faces.size());
+    stats_.counts["tets_max"] = std::max(stats_.counts["tets_max"], stats_.counts["tets"]);
+  }
+
+  FemOptions options_;
+  Stats stats_;
+  SurfaceMesh surface_;
+  detail::TetPotential potential_;
+  detail::SpMat laplacian_;  ///< cotangent Laplacian of the surface at the start of the step (Eq. 16)
+  double mu_ = 0.0;
+  double edge_scale_ = 0.0;
+  int target_faces_ = 0;
+  int step_ = 0;
+  int tet_age_ = 0;
+  bool regenerate_next_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<FlowBackend> make_fem_backend(const FemOptions& options) {
+  return std::make_unique<FemBackend>(options);
+}
+
+}  // namespace foliate

@@ -1,0 +1,58 @@
+#pragma once
+// The paper's FEM backend (Sections 2.4 to 2.8, 3.2, 3.3): CGAL Mesh_3 tets of the inverted domain, P1 FEM
+// for the harmonic part g of the potential Phi = Q G + g, least-squares transfer of grad g to the free
+// surface mesh, regularized normal evolution, periodic surface remeshing, and tet reuse between
+// regenerations. docs/fem.md describes every option and the discretization.
+#include <memory>
+
+#include "foliate/flow/backend.hpp"
+
+namespace foliate {
+
+struct FemOptions {
+  /// Eq. 15 / Section 3.3.1: weight of the smoothness term in the transfer of grad g from the tet boundary to
+  /// the surface mesh. The term is the area-weighted Dirichlet energy (dimensionless, see docs/fem.md).
+  double eps1 = 0.09;
+  /// Eq. 16 / Section 3.3.2: weight of the Laplacian term of the position update, times mu, the smallest
+  /// non-zero eigenvalue of the surface's cotangent Laplacian.
+  double eps2 = 6e-7;
+
+  /// Remesh the free surface after every this many steps (Section 2.7: "once in a few iterations"; the paper
+  /// gives no number). 0 never remeshes.
+  int remesh_every = 5;
+  /// Face count the remeshed free surface aims at; 0 keeps the input's face count. The remesher works on the
+  /// surface inverted back to normalized coordinates, where its resolution is uniform (docs/fem.md).
+  int surface_faces = 0;
+  /// Rounds of CGAL isotropic remeshing per remesh.
+  int remesh_iterations = 3;
+
+  /// Regenerate the tet mesh with Mesh_3 every this many steps (Section 3.2: 20); between regenerations the
+  /// tets follow the surface by harmonic extension (Section 2.8). A move that would invert a tet triggers an
+  /// early regeneration.
+  int regenerate_every = 20;
+  /// Mesh_3 facet_size, relative to the surface's local edge length (normalized-space edge length of the
+  /// surface mesh times |x|^2, the length an edge has after inversion).
+  double tet_facet_size = 1.0;
+  /// Mesh_3 facet_distance, relative to the same local edge length.
+  double tet_facet_distance = 0.1;
+  /// Mesh_3 facet_angle, degrees.
+  double tet_facet_angle = 25.0;
+  /// Mesh_3 cell_radius_edge_ratio (no cell size bound: cells grade away from the surface).
+  double tet_cell_radius_edge_ratio = 3.0;
+  /// Seed of Mesh_3's random generator: fixed, so that runs are reproducible.
+  unsigned mesh_seed = 0;
+
+  /// Factor the tet stiffness matrix with CHOLMOD's supernodal LLT (true) or Eigen's SimplicialLDLT.
+  bool use_cholmod = true;
+  /// Runge-Kutta 4 sub-steps per step for moving the surface vertices; the analytic part Q grad G is
+  /// re-evaluated at every stage, grad g is interpolated between predictor and corrector.
+  int evolution_substeps = 4;
+  /// Heun predictor-corrector on grad g: a second FEM solve on the predicted surface per step, making the
+  /// time integration second order (the enclosed volume then grows by |Q| dtau to well under 1%).
+  bool corrector = true;
+};
+
+/// The FEM backend. Throws UsageError for invalid options.
+std::unique_ptr<FlowBackend> make_fem_backend(const FemOptions& options = {});
+
+}  // namespace foliate

@@ -1,0 +1,114 @@
+#include "foliate/fem/detail/surface_ops.hpp"
+
+#include <Eigen/SparseCholesky>
+#include <Spectra/MatOp/SparseSymShiftSolve.h>
+#include <Spectra/SymEigsShiftSolver.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "foliate/core/errors.hpp"
+
+namespace foliate::detail {
+namespace {
+
+using Triplet = Eigen::Triplet<double>;
+
+void check_finite(const SpMat& m, const std::string& stage) {
+  for (int k = 0; k < m.outerSize(); ++k) {
+    for (SpMat::InnerIterator it(m, k); it; ++it) {
+      if (!std::isfinite(it.value())) throw SolverError(stage + ": non-finite matrix entry");
+    }
+  }
+}
+
+}  // namespace
+
+SpMat cotan_laplacian(const SurfaceMesh& mesh) {
+  std::vector<Triplet> t;
+  t.reserve(mesh.faces.size() * 12);
+  for (const Face& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = f[k], j = f[(k + 1) % 3], o = f[(k + 2) % 3];
+      const Vec3 a = mesh.vertices[i] - mesh.vertices[o], b = mesh.vertices[j] - mesh.vertices[o];
+      const double cross = a.cross(b).norm();
+      // A degenerate face contributes nothing rather than an infinite weight.
+      const double w = cross > 0 ? 0.5 * a.dot(b) / cross : 0.0;
+      t.emplace_back(i, j, -w);
+      t.emplace_back(j, i, -w);
+      t.emplace_back(i, i, w);
+      t.emplace_back(j, j, w);
+    }
+  }
+  SpMat c(mesh.vertices.size(), mesh.vertices.size());
+  c.setFromTriplets(t.begin(), t.end());
+  return c;
+}
+
+double smallest_nonzero_eigenvalue(const SpMat& laplacian, const std::string& stage) {
+  check_finite(laplacian, stage);
+  const int n = int(laplacian.rows());
+  if (n < 4) throw SolverError(stage + ": the surface has too few vertices for its Laplacian spectrum");
+  // Shift-invert just below 0: the two eigenvalues nearest the shift are 0 (constants) and the one we want.
+  const double sigma = -1e-8 * laplacian.diagonal().mean();
+  Spectra::SparseSymShiftSolve<double> op(laplacian);
+  Spectra::SymEigsShiftSolver<Spectra::SparseSymShiftSolve<double>> eigs(op, 2, std::min(n, 20), sigma);
+  eigs.init();
+  eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-8);
+  if (eigs.info() != Spectra::CompInfo::Successful) {
+    throw SolverError(stage + ": the eigenvalue solver for the surface Laplacian did not converge");
+  }
+  const double mu = eigs.eigenvalues().maxCoeff();
+  if (!(mu > 0) || !std::isfinite(mu)) throw SolverError(stage + ": the surface Laplacian has no positive eigenvalue");
+  return mu;
+}
+
+Eigen::MatrixXd transfer_to_vertices(const SurfaceMesh& mesh, const SpMat& laplacian,
+                                     const std::vector<SurfacePoint>& samples, const Eigen::MatrixXd& values,
+                                     double eps1, const std::string& stage) {
+  const int n = int(mesh.vertices.size());
+  std::vector<Triplet> t;
+  t.reserve(samples.size() * 3);
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    for (int k = 0; k < 3; ++k) t.emplace_back(int(s), mesh.faces[samples[s].face][k], samples[s].bary[k]);
+  }
+  SpMat b(samples.size(), n);
+  b.setFromTriplets(t.begin(), t.end());
+  const SpMat bt = b.transpose();
+  const SpMat normal = bt * b + (eps1 * eps1) * laplacian;
+  check_finite(normal, stage);
+  if (!values.allFinite()) throw SolverError(stage + ": non-finite values to transfer");
+  Eigen::SimplicialLDLT<SpMat> solver(normal);
+  if (solver.info() != Eigen::Success) throw SolverError(stage + ": the transfer system (Eq. 15) is singular");
+  Eigen::MatrixXd x = solver.solve(bt * values);
+  if (solver.info() != Eigen::Success || !x.allFinite()) {
+    throw SolverError(stage + ": the transfer solve (Eq. 15) failed");
+  }
+  return x;
+}
+
+std::vector<Vec3> regularized_positions(const SpMat& laplacian, const std::vector<Vec3>& target, double weight,
+                                        const std::string& stage) {
+  const int n = int(target.size());
+  SpMat id(n, n);
+  id.setIdentity();
+  const SpMat normal = id + (weight * weight) * (laplacian.transpose() * laplacian);
+  check_finite(normal, stage);
+  Eigen::MatrixXd rhs(n, 3);
+  for (int i = 0; i < n; ++i) rhs.row(i) = target[i].transpose();
+  if (!rhs.allFinite()) throw SolverError(stage + ": non-finite target positions");
+  Eigen::SimplicialLDLT<SpMat> solver(normal);
+  if (solver.info() != Eigen::Success) throw SolverError(stage + ": the evolution system (Eq. 16) is singular");
+  const Eigen::MatrixXd x = solver.solve(rhs);
+  if (solver.info() != Eigen::Success || !x.allFinite()) throw SolverError(stage + ": the evolution solve (Eq. 16) failed");
+  std::vector<Vec3> out(n);
+  for (int i = 0; i < n; ++i) out[i] = x.row(i).transpose();
+  return out;
+}
+
+Vec3 evaluate(const SurfaceMesh& mesh, const std::vector<Vec3>& positions, const SurfacePoint& p) {
+  const Face& f = mesh.faces[p.face];
+  return p.bary[0] * positions[f[0]] + p.bary[1] * positions[f[1]] + p.bary[2] * positions[f[2]];
+}
+
+}  // namespace foliate::detail

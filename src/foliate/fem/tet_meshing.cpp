@@ -1,0 +1,98 @@
+// The only translation unit that includes CGAL Mesh_3: it compiles slowly.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mesh_complex_3_in_triangulation_3.h>
+#include <CGAL/Mesh_criteria_3.h>
+#include <CGAL/Mesh_triangulation_3.h>
+#include <CGAL/Polyhedral_mesh_domain_3.h>
+#include <CGAL/Random.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/make_mesh_3.h>
+
+#include <algorithm>
+#include <string>
+#include <unordered_map>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/fem/detail/tet_mesh.hpp"
+
+namespace foliate::detail {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Domain = CGAL::Polyhedral_mesh_domain_3<Mesh, Kernel>;
+using Tr = CGAL::Mesh_triangulation_3<Domain, CGAL::Default, CGAL::Sequential_tag>::type;
+using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
+using Criteria = CGAL::Mesh_criteria_3<Tr>;
+
+/// Mesh_3 sizing field: factor * edge_scale * max(|x|, min_radius)^2 (see TetMeshingParams).
+struct LocalSize {
+  double factor;
+  double edge_scale;
+  double min_radius;
+  double operator()(const Point& p, const int, const Domain::Index&) const {
+    const double r = std::max(std::sqrt(p.x() * p.x() + p.y() * p.y() + p.z() * p.z()), min_radius);
+    return factor * edge_scale * r * r;
+  }
+};
+
+Mesh to_cgal(const SurfaceMesh& mesh) {
+  Mesh sm;
+  for (const Vec3& p : mesh.vertices) sm.add_vertex(Point(p.x(), p.y(), p.z()));
+  for (const Face& f : mesh.faces) {
+    if (sm.add_face(Mesh::Vertex_index(f[0]), Mesh::Vertex_index(f[1]), Mesh::Vertex_index(f[2])) ==
+        Mesh::null_face()) {
+      throw SolverError("tet meshing: the free surface is not an oriented 2-manifold");
+    }
+  }
+  if (!CGAL::is_closed(sm)) throw SolverError("tet meshing: the free surface is not closed");
+  return sm;
+}
+
+}  // namespace
+
+TetMesh generate_tet_mesh(const SurfaceMesh& boundary, const TetMeshingParams& params) {
+  if (!(params.edge_scale > 0)) throw SolverError("tet meshing: the edge scale must be positive");
+  const Mesh sm = to_cgal(boundary);
+  CGAL::Random rng(params.seed);
+  Domain domain(sm, &rng);
+
+  namespace P = CGAL::parameters;
+  const LocalSize size{params.facet_size, params.edge_scale, params.min_radius};
+  const LocalSize distance{params.facet_distance, params.edge_scale, params.min_radius};
+  const Criteria criteria(P::facet_angle = params.facet_angle, P::facet_size = size,
+                          P::facet_distance = distance, P::cell_radius_edge_ratio = params.cell_radius_edge_ratio);
+  // CGAL's default random generator is used by parts of the refinement too: seed it for reproducible meshes.
+  CGAL::get_default_random() = CGAL::Random(params.seed);
+  const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, P::no_perturb(), P::no_exude(), P::manifold());
+
+  TetMesh out;
+  std::unordered_map<Tr::Vertex_handle, int> index;
+  index.reserve(c3t3.triangulation().number_of_vertices());
+  out.tets.reserve(c3t3.number_of_cells_in_complex());
+  for (auto c = c3t3.cells_in_complex_begin(); c != c3t3.cells_in_complex_end(); ++c) {
+    std::array<int, 4> tet;
+    for (int k = 0; k < 4; ++k) {
+      const auto v = c->vertex(k);
+      auto [it, inserted] = index.try_emplace(v, int(out.vertices.size()));
+      if (inserted) {
+        const auto& p = v->point().point();
+        out.vertices.emplace_back(p.x(), p.y(), p.z());
+      }
+      tet[k] = it->second;
+    }
+    out.tets.push_back(tet);
+  }
+  if (out.tets.empty()) throw SolverError("tet meshing: Mesh_3 produced no cells inside the free surface");
+  // Triangulation cells are positively oriented; keep the invariant explicit for the FEM code.
+  for (auto& t : out.tets) {
+    const Vec3& p0 = out.vertices[t[0]];
+    if ((out.vertices[t[1]] - p0).dot((out.vertices[t[2]] - p0).cross(out.vertices[t[3]] - p0)) < 0) {
+      std::swap(t[2], t[3]);
+    }
+  }
+  return out;
+}
+
+}  // namespace foliate::detail
