@@ -1,0 +1,116 @@
+// Browser test of foliate's viewer.html: opens the file from disk in Debian's headless Chromium (driven by
+// playwright-core, never a downloaded browser), checks that the canvas drew the foliation, then moves the
+// leaf slider and the clipping plane as a person would and checks that the picture changes.
+//   node viewer/test/viewer.test.mjs path/to/viewer.html [screenshot-prefix]
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+const CHROMIUM = '/usr/bin/chromium';
+const [htmlArg, shotPrefix] = process.argv.slice(2);
+let passed = 0;
+let failed = 0;
+
+function fail(message) {
+  console.error(`viewer test: ${message}`);
+  console.log(`${passed} passed, ${failed + 1} failed`);
+  process.exit(1);
+}
+function check(name, ok, detail) {
+  if (ok) {
+    passed += 1;
+    console.log(`ok   ${name}${detail ? ` (${detail})` : ''}`);
+  } else {
+    failed += 1;
+    console.log(`FAIL ${name}${detail ? ` (${detail})` : ''}`);
+  }
+}
+
+if (!htmlArg) fail('usage: node viewer/test/viewer.test.mjs VIEWER.html [SCREENSHOT_PREFIX]');
+const html = resolve(htmlArg);
+if (!existsSync(html)) fail(`${html} does not exist`);
+if (!existsSync(CHROMIUM)) fail(`${CHROMIUM} not found: install Debian's chromium (apt-get install chromium; scripts/setup does)`);
+let chromium;
+try {
+  ({ chromium } = await import('playwright-core'));
+} catch (e) {
+  fail(`playwright-core is not installed in viewer/node_modules (run scripts/setup, or 'npm ci' in viewer/): ${e.message}`);
+}
+
+// As root Chromium needs --no-sandbox; WebGL without a GPU runs on SwiftShader; the networking flags keep
+// it from reaching out of this machine's closed network.
+const profile = mkdtempSync(join(tmpdir(), 'foliate-viewer-test-'));
+const browser = await chromium.launch({
+  executablePath: CHROMIUM,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--disable-quic', '--no-first-run',
+         '--disable-background-networking', '--disable-component-update', '--disable-sync', `--user-data-dir=${profile}`],
+});
+try {
+  const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(pathToFileURL(html).href);
+  await page.waitForFunction(() => window.foliateViewer && window.foliateViewer.frames > 0, null, { timeout: 30000 })
+    .catch(() => fail(`the viewer did not draw a frame; page errors: ${errors.join(' | ') || 'none'}`));
+
+  // Pixels of the WebGL canvas (drawn with preserveDrawingBuffer), compared in the page.
+  const grab = () => page.evaluate(() => {
+    const canvas = document.querySelector('#view canvas');
+    const copy = document.createElement('canvas');
+    copy.width = canvas.width;
+    copy.height = canvas.height;
+    const ctx = copy.getContext('2d');
+    ctx.drawImage(canvas, 0, 0);
+    return Array.from(ctx.getImageData(0, 0, copy.width, copy.height).data);
+  });
+  const nextFrame = async () => {
+    const before = await page.evaluate(() => window.foliateViewer.frames);
+    await page.waitForFunction((n) => window.foliateViewer.frames > n, before, { timeout: 10000 });
+  };
+  const nonWhite = (px) => { let n = 0; for (let i = 0; i < px.length; i += 4) if (px[i] < 245 || px[i + 1] < 245 || px[i + 2] < 245) n += 1; return n; };
+  const changed = (a, b) => { let n = 0; for (let i = 0; i < a.length; i += 4) if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) > 30) n += 1; return n; };
+  const shot = async (name) => { if (shotPrefix) await page.screenshot({ path: `${shotPrefix}${name}.png` }); };
+
+  const leafCount = await page.evaluate(() => window.foliateViewer.leafCount);
+  check('the page reports its leaves', leafCount >= 2, `${leafCount} leaves`);
+  const first = await grab();
+  const total = first.length / 4;
+  const drawn = nonWhite(first);
+  check('the canvas drew the foliation', drawn > 0.02 * total, `${drawn} of ${total} pixels not background`);
+  await shot('first');
+
+  // A person drags the slider to its end: focus it and press End.
+  await page.locator('#leaf').press('End');
+  await nextFrame();
+  const last = await grab();
+  const sliderChange = changed(first, last);
+  check('moving the leaf slider changes the picture', sliderChange > 0.01 * total, `${sliderChange} pixels changed`);
+  const readout = await page.locator('#leaf-readout').textContent();
+  check('the readout names the innermost leaf', readout.startsWith(`${leafCount} of ${leafCount}`), readout);
+  await shot('last');
+
+  // Show the inner leaves too, then cut them open with the clipping plane.
+  await page.locator('#leaf').press('Home');
+  await page.locator('#nested').check();
+  await nextFrame();
+  const nested = await grab();
+  await page.locator('#clip').check();
+  await nextFrame();
+  const clipped = await grab();
+  const clipChange = changed(nested, clipped);
+  check('the clipping plane cuts the leaves open', clipChange > 0.01 * total, `${clipChange} pixels changed`);
+  await shot('clipped');
+
+  await page.locator('#show-input').uncheck();
+  await nextFrame();
+  const noInput = await grab();
+  check('hiding the input changes the picture', changed(clipped, noInput) > 0, `${changed(clipped, noInput)} pixels changed`);
+  check('no page errors', errors.length === 0, errors.join(' | '));
+} finally {
+  await browser.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);
