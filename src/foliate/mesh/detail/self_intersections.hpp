@@ -1,0 +1,20 @@
+#pragma once
+// Bridge to CGAL's self-intersection test, so that only one translation unit of the mesh stage
+// compiles the CGAL templates. Internal to the mesh stage.
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate::detail {
+
+struct SelfIntersections {
+  long pairs = 0;          ///< pairs of distinct faces that intersect other than in their shared vertices/edge
+  long degenerate = 0;     ///< faces CGAL finds exactly degenerate (collinear corners)
+  int example_first = -1;  ///< one intersecting pair (face indices), -1 when none
+  int example_second = -1;
+};
+
+/// All intersecting face pairs of a closed, manifold, consistently oriented triangle mesh
+/// (CGAL::Polygon_mesh_processing::self_intersections on a Surface_mesh<Epick::Point_3>; exact predicates).
+/// Throws InvalidInput if the faces do not form a manifold CGAL Surface_mesh.
+SelfIntersections find_self_intersections(const SurfaceMesh& mesh);
+
+}  // namespace foliate::detail

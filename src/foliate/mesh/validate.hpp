@@ -1,0 +1,54 @@
+#pragma once
+// Checks that a mesh bounds a solid the foliation can work on, and applies the repairs that are safe.
+// The flow needs a closed, manifold, outward-oriented surface without self-intersections (Mesh_3 and the
+// level-set conversion both fail on anything else: method notes, section 6). docs/input.md lists every check.
+#include <string>
+#include <vector>
+
+#include "foliate/core/stats.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate {
+
+struct ValidationOptions {
+  /// Exact test of every face pair for intersection (CGAL, about 1 s per 100k faces here). Switch it
+  /// off only for inputs known to be clean: a self-intersecting input makes the tet mesher loop or crash.
+  bool check_self_intersections = true;
+  /// Accept several closed shells (e.g. a solid with cavities). Each shell is oriented by its nesting
+  /// depth (outer boundaries outward, cavity walls inward).
+  bool allow_multiple_components = false;
+  /// A face with area below degenerate_area_ratio * bbox_diagonal^2 counts as degenerate.
+  double degenerate_area_ratio = 1e-12;
+};
+
+struct ValidationReport {
+  std::vector<std::string> repairs;   ///< each repair applied, e.g. "reoriented 5120 faces outward"
+  std::vector<std::string> warnings;  ///< defects left in place that the foliation tolerates
+  int vertices = 0;                   ///< after the repairs
+  int faces = 0;
+  int components = 0;
+  int genus = 0;
+  double volume = 0;  ///< enclosed volume, positive
+  double area = 0;
+  BoundingBox bbox;
+  int unused_vertices_removed = 0;
+  int duplicate_vertices_merged = 0;
+  int duplicate_faces_removed = 0;
+  int degenerate_faces_removed = 0;    ///< faces with a repeated vertex, and near-zero-area faces collapsed or flipped away
+  int degenerate_faces_remaining = 0;  ///< near-zero-area faces that could not be removed safely (a warning)
+  int faces_reoriented = 0;            ///< faces flipped to agree with their neighbours and to point outward
+  bool self_intersections_checked = false;
+  Stats stats;  ///< seconds per check ("validate.topology", "validate.self_intersections")
+};
+
+/// Checks and (where safe) repairs `mesh` in place, in this order: empty, out-of-range indices, non-finite
+/// coordinates, faces with a repeated vertex (dropped), duplicate faces (dropped), unused vertices (removed),
+/// coordinate scale, vertices at the same position (merged unless that makes the mesh non-manifold),
+/// boundary edges, non-manifold edges and vertices, orientation (made consistent by BFS over faces, then
+/// outward), connected components, near-zero-area faces (collapsed or flipped when the mesh stays closed
+/// and manifold), zero volume, self-intersections. Throws InvalidInput with a one-line message naming the
+/// defect, its count and an example location when the mesh cannot be foliated.
+ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options = {});
+
+}  // namespace foliate
