@@ -1,0 +1,270 @@
+#include "foliate/mapping/same_triangulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/mapping/detail/triangle_bvh.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/distance.hpp"
+#include "foliate/metrics/nesting.hpp"
+
+namespace foliate {
+namespace {
+
+using detail::TriangleBvh;
+
+std::vector<std::vector<int>> vertex_neighbours(const SurfaceMesh& mesh) {
+  std::vector<std::vector<int>> nb(mesh.vertices.size());
+  for (const Face& f : mesh.faces) {
+    for (int i = 0; i < 3; ++i) {
+      nb[f[i]].push_back(f[(i + 1) % 3]);
+      nb[f[i]].push_back(f[(i + 2) % 3]);
+    }
+  }
+  for (auto& n : nb) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+  return nb;
+}
+
+struct FaceCheck {
+  std::vector<char> bad;  ///< flipped or degenerate
+  int flipped = 0;
+  int degenerate = 0;
+};
+
+// A projected triangle is flipped when its normal opposes the normal of the leaf face closest to its centroid,
+// degenerate when its area is below `min_area`.
+FaceCheck check_faces(const SurfaceMesh& m, const TriangleBvh& leaf, double min_area) {
+  FaceCheck c;
+  c.bad.assign(m.faces.size(), 0);
+  for (size_t f = 0; f < m.faces.size(); ++f) {
+    const Vec3 &a = m.vertices[m.faces[f][0]], &b = m.vertices[m.faces[f][1]], &d = m.vertices[m.faces[f][2]];
+    const Vec3 n = (b - a).cross(d - a);
+    if (0.5 * n.norm() < min_area) {
+      ++c.degenerate;
+      c.bad[f] = 1;
+      continue;
+    }
+    const TriangleBvh::Closest q = leaf.closest((a + b + d) / 3.0);
+    if (n.dot(leaf.face_normal(q.face)) < 0) {
+      ++c.flipped;
+      c.bad[f] = 1;
+    }
+  }
+  return c;
+}
+
+// Distinct crossings of the ray source + t dir (t > 0) with the leaf: hits on a shared edge count once.
+std::vector<double> crossings(const TriangleBvh& leaf, const Vec3& source, const Vec3& dir) {
+  std::vector<double> t;
+  for (const TriangleBvh::Hit& h : leaf.all_hits(source, dir)) t.push_back(h.t);
+  std::sort(t.begin(), t.end());
+  std::vector<double> distinct;
+  for (double x : t) {
+    if (distinct.empty() || x - distinct.back() > 1e-9 * std::max(1.0, x)) distinct.push_back(x);
+  }
+  return distinct;
+}
+
+Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& leaf, const Vec3& source,
+                    const SameTriangulationOptions& o, double eps, bool* fallback) {
+  const TriangleBvh::Closest closest = leaf.closest(v);
+  *fallback = false;
+  if (o.projection == Projection::closest_point) return closest.point;
+  const Vec3 radial = v - source;
+  if ((o.projection == Projection::radial || o.projection == Projection::automatic) && radial.squaredNorm() > 0) {
+    const std::vector<double> t = crossings(leaf, source, radial);
+    if (o.projection == Projection::automatic && t.size() == 1) return source + t[0] * radial;
+    if (o.projection == Projection::radial && !t.empty()) {
+      // The crossing nearest to the vertex: the only one when the next leaf is star-shaped about the source.
+      const double best = *std::min_element(t.begin(), t.end(), [](double a, double b) {
+        return std::abs(a - 1.0) < std::abs(b - 1.0);
+      });
+      return source + best * radial;
+    }
+  }
+  if ((o.projection == Projection::normal_ray || o.projection == Projection::automatic) && normal.squaredNorm() > 0) {
+    // A vertex already inside the next leaf (the leaves touch there) moves outward to reach it.
+    const Vec3 dir = leaf.inside(v) ? normal : Vec3(-normal);
+    const TriangleBvh::Hit hit = leaf.first_hit(v, dir);
+    if (hit.face >= 0 && hit.t <= o.max_ray_factor * closest.distance + eps) return v + hit.t * dir;
+  }
+  *fallback = true;
+  return closest.point;
+}
+
+// Local untangling: Laplacian moves restricted to the tangent plane of the leaf, then snapped onto the leaf,
+// on a region that grows by one ring per round around the bad triangles.
+int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vector<int>>& nb,
+             const SameTriangulationOptions& o, double min_area, FaceCheck& check) {
+  std::vector<char> moved(m.vertices.size(), 0);
+  for (int round = 0; round < o.untangle_rounds && (check.flipped + check.degenerate) > 0; ++round) {
+    std::vector<char> region(m.vertices.size(), 0);
+    for (size_t f = 0; f < m.faces.size(); ++f) {
+      if (check.bad[f]) {
+        for (int v : m.faces[f]) region[v] = 1;
+      }
+    }
+    for (int ring = 0; ring <= round; ++ring) {
+      std::vector<char> grown = region;
+      for (size_t v = 0; v < region.size(); ++v) {
+        if (region[v]) {
+          for (int w : nb[v]) grown[w] = 1;
+        }
+      }
+      region.swap(grown);
+    }
+    std::vector<Vec3> next = m.vertices;
+    for (size_t v = 0; v < m.vertices.size(); ++v) {
+      if (!region[v] || nb[v].empty()) continue;
+      Vec3 centroid = Vec3::Zero();
+      for (int w : nb[v]) centroid += m.vertices[w];
+      centroid /= double(nb[v].size());
+      const TriangleBvh::Closest here = leaf.closest(m.vertices[v]);
+      const Vec3& n = leaf.face_normal(here.face);
+      Vec3 d = centroid - m.vertices[v];
+      d -= d.dot(n) * n;
+      next[v] = leaf.closest(m.vertices[v] + o.untangle_step * d).point;
+      moved[v] = 1;
+    }
+    m.vertices.swap(next);
+    check = check_faces(m, leaf, min_area);
+  }
+  return int(std::count(moved.begin(), moved.end(), 1));
+}
+
+SurfaceMesh blend(const SurfaceMesh& a, const SurfaceMesh& b, double s) {
+  SurfaceMesh m;
+  m.faces = a.faces;
+  m.vertices.resize(a.vertices.size());
+  for (size_t i = 0; i < a.vertices.size(); ++i) m.vertices[i] = (1 - s) * a.vertices[i] + s * b.vertices[i];
+  return m;
+}
+
+}  // namespace
+
+SameTriangulation project_same_triangulation(const SurfaceMesh& input,
+                                             const std::vector<SurfaceMesh>& leaves_outer_to_inner,
+                                             const Vec3& injection_point, const SameTriangulationOptions& o) {
+  if (input.empty()) throw InvalidInput("same triangulation: the input mesh has no faces");
+  if (leaves_outer_to_inner.empty()) throw InvalidInput("same triangulation: no leaves");
+  if (o.max_ray_factor <= 0 || o.untangle_rounds < 0 || o.untangle_step <= 0 || o.untangle_step > 1 ||
+      o.degenerate_area < 0 || o.fit_samples < 0) {
+    throw UsageError("same triangulation: invalid options");
+  }
+  SameTriangulation out;
+  const double diag = bounding_box(input).diagonal();
+  const double min_area = o.degenerate_area * surface_area(input) / double(input.faces.size());
+  const double eps = 1e-9 * diag;
+  const auto nb = vertex_neighbours(input);
+
+  out.leaves.push_back(input);
+  out.fit.emplace_back();
+  for (size_t k = 1; k < leaves_outer_to_inner.size(); ++k) {
+    if (leaves_outer_to_inner[k].empty()) {
+      throw InvalidInput("same triangulation: leaf " + std::to_string(k) + " has no faces");
+    }
+    ScopedTimer timer(out.stats, "same_triangulation_projection");
+    const TriangleBvh leaf(leaves_outer_to_inner[k]);
+    const SurfaceMesh& prev = out.leaves.back();
+    const std::vector<Vec3> normals = vertex_normals(prev);
+    SurfaceMesh next;
+    next.faces = input.faces;
+    next.vertices.resize(prev.vertices.size());
+    LeafFit fit;
+    for (size_t v = 0; v < prev.vertices.size(); ++v) {
+      bool fallback = false;
+      next.vertices[v] = project_vertex(prev.vertices[v], normals[v], leaf, injection_point, o, eps, &fallback);
+      fit.ray_fallbacks += fallback;
+    }
+    FaceCheck check = check_faces(next, leaf, min_area);
+    if (o.untangle_rounds > 0) fit.untangled_vertices = untangle(next, leaf, nb, o, min_area, check);
+    fit.flipped = check.flipped;
+    fit.degenerate = check.degenerate;
+    out.leaves.push_back(std::move(next));
+    out.fit.push_back(fit);
+  }
+  if (o.fit_samples > 0) {
+    ScopedTimer timer(out.stats, "same_triangulation_fit");
+    DistanceOptions d;
+    d.samples = o.fit_samples;
+    for (size_t k = 1; k < out.leaves.size(); ++k) {
+      const SurfaceDistance s = surface_distance(out.leaves[k], leaves_outer_to_inner[k], d);
+      out.fit[k].max_distance = s.hausdorff / diag;
+      out.fit[k].mean_distance = s.mean / diag;
+    }
+  }
+  if (o.check_nesting) {
+    ScopedTimer timer(out.stats, "same_triangulation_nesting");
+    for (size_t k = 0; k + 1 < out.leaves.size(); ++k) {
+      if (!is_nested(out.leaves[k], out.leaves[k + 1])) out.non_nested.push_back(int(k));
+    }
+    out.nesting_violations = int(out.non_nested.size());
+  }
+  return out;
+}
+
+std::vector<double> volume_fractions(const std::vector<SurfaceMesh>& leaves) {
+  std::vector<double> f;
+  if (leaves.empty()) return f;
+  const double v0 = enclosed_volume(leaves.front());
+  for (const SurfaceMesh& m : leaves) f.push_back(enclosed_volume(m) / v0);
+  return f;
+}
+
+std::vector<SurfaceMesh> resample_by_volume_fraction(const std::vector<SurfaceMesh>& leaves,
+                                                     const std::vector<double>& fractions) {
+  if (leaves.empty()) throw UsageError("resample by volume: no leaves");
+  const std::vector<double> have = volume_fractions(leaves);
+  const double v0 = enclosed_volume(leaves.front());
+  std::vector<SurfaceMesh> out;
+  for (double f : fractions) {
+    // The flow's volumes decrease leaf after leaf; the tolerance absorbs rounding at both ends.
+    if (!(f <= 1.0 + 1e-12 && f >= have.back() - 1e-12)) {
+      throw UsageError("resample by volume: fraction " + std::to_string(f) + " outside [" +
+                       std::to_string(have.back()) + ", 1]");
+    }
+    size_t k = 0;
+    while (k + 2 < have.size() && have[k + 1] > f) ++k;
+    if (leaves.size() == 1 || f >= have[k]) {
+      out.push_back(leaves[k]);
+      continue;
+    }
+    if (f <= have[k + 1]) {
+      out.push_back(leaves[k + 1]);
+      continue;
+    }
+    double lo = 0, hi = 1;
+    for (int it = 0; it < 50; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (enclosed_volume(blend(leaves[k], leaves[k + 1], mid)) / v0 > f ? lo : hi) = mid;
+    }
+    out.push_back(blend(leaves[k], leaves[k + 1], 0.5 * (lo + hi)));
+  }
+  return out;
+}
+
+std::vector<double> even_fractions(int count, double last) {
+  if (count < 1 || !(last > 0 && last <= 1)) throw UsageError("even fractions: need count >= 1 and 0 < last <= 1");
+  if (count == 1) return {1.0};
+  std::vector<double> f(count);
+  for (int i = 0; i < count; ++i) f[i] = 1.0 - (1.0 - last) * i / (count - 1);
+  f.back() = last;
+  return f;
+}
+
+TextureCoords texture_for_folder(const TextureCoords& input_uv, const std::filesystem::path& input_dir,
+                                 const std::filesystem::path& out_dir) {
+  TextureCoords t = input_uv;
+  if (t.material_library.empty()) return t;
+  namespace fs = std::filesystem;
+  const fs::path mtl = fs::weakly_canonical(fs::absolute(input_dir / t.material_library));
+  const fs::path rel = mtl.lexically_relative(fs::weakly_canonical(fs::absolute(out_dir)));
+  t.material_library = (rel.empty() ? mtl : rel).generic_string();
+  return t;
+}
+
+}  // namespace foliate

@@ -1,0 +1,94 @@
+#pragma once
+// Same-triangulation leaves (paper, Section 2.7, end): every leaf gets the input's connectivity by projecting
+// the vertex set leaf by leaf, outermost to innermost, each leaf receiving the set projected on the previous
+// one. Works on the leaves of either backend (they are plain meshes in original coordinates).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "foliate/core/stats.hpp"
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate {
+
+enum class Projection {
+  /// radial where the ray from the injection point through the vertex crosses the next leaf once (the leaf is
+  /// star-shaped along it), normal_ray elsewhere (fingers, handles).
+  automatic,
+  /// Along the inward vertex normal of the previous projected leaf (first hit), falling back to the closest
+  /// point when the ray misses or lands much farther than the closest point. The flow moves a leaf along its
+  /// normal (u_n, Section 2.7; the inversion is conformal), so this follows the flow's own trajectories.
+  normal_ray,
+  /// The closest point on the next leaf: folds first where a leaf shrinks a lot (concave regions).
+  closest_point,
+  /// Along the ray from the injection point through the vertex: a bijection between star-shaped leaves.
+  radial,
+};
+
+struct SameTriangulationOptions {
+  Projection projection = Projection::automatic;
+  /// normal_ray: a hit farther than this multiple of the closest-point distance falls back to the closest point.
+  double max_ray_factor = 4.0;
+  /// Rounds of local untangling after each projection: vertices of flipped or degenerate triangles and their
+  /// neighbours (one more ring per round) move towards their neighbours' centroid, in the leaf's tangent
+  /// plane, and are snapped back onto the leaf. 0 keeps the raw projection.
+  int untangle_rounds = 8;
+  /// Weight of the move towards the centroid in one untangling round (0..1).
+  double untangle_step = 0.5;
+  /// A projected triangle whose area is below this fraction of the input's mean face area is degenerate.
+  double degenerate_area = 1e-6;
+  /// Samples per surface for the fit distances (metrics/distance.hpp); 0 skips the fit measurement.
+  int fit_samples = 20000;
+  /// Check geometric nesting of consecutive projected leaves (metrics/nesting.hpp).
+  bool check_nesting = true;
+};
+
+/// How well one projected leaf fits the leaf it was projected on. Distances are relative to the input's
+/// bounding-box diagonal.
+struct LeafFit {
+  double max_distance = 0.0;   ///< symmetric sampled Hausdorff distance, projected mesh vs leaf
+  double mean_distance = 0.0;  ///< symmetric sampled mean distance
+  int flipped = 0;      ///< projected triangles whose normal opposes the leaf's normal where they lie
+  int degenerate = 0;   ///< projected triangles with (near) zero area
+  int ray_fallbacks = 0;  ///< normal_ray/radial: vertices that fell back to the closest point
+  int untangled_vertices = 0;  ///< vertices moved by the untangling rounds
+};
+
+struct SameTriangulation {
+  /// One mesh per input leaf, outermost to innermost, all with the input's faces; leaves[0] is the input.
+  std::vector<SurfaceMesh> leaves;
+  std::vector<LeafFit> fit;        ///< per leaf; fit[0] is all zero
+  int nesting_violations = -1;     ///< consecutive projected leaves not nested; -1 when not checked
+  std::vector<int> non_nested;     ///< k such that leaves k and k+1 are not nested
+  Stats stats;
+};
+
+/// Projects the vertices of `input` onto `leaves_outer_to_inner[1]`, the result onto `[2]`, and so on.
+/// `leaves_outer_to_inner[0]` is the input boundary itself (as `Foliation::leaves` gives it); it is not
+/// projected on. `injection_point` (original coordinates) is used by Projection::radial only. Throws
+/// InvalidInput for an empty input or leaf.
+SameTriangulation project_same_triangulation(const SurfaceMesh& input,
+                                             const std::vector<SurfaceMesh>& leaves_outer_to_inner,
+                                             const Vec3& injection_point,
+                                             const SameTriangulationOptions& options = {});
+
+/// Enclosed volume of each leaf divided by the first leaf's.
+std::vector<double> volume_fractions(const std::vector<SurfaceMesh>& leaves_outer_to_inner);
+
+/// Same-triangulation leaves at the given enclosed-volume fractions (each in [fraction of the last leaf, 1],
+/// decreasing): a fraction between those of leaves k and k+1 gives the blend (1 - s) leaf_k + s leaf_{k+1}
+/// (a surface inside the prism layer between them) with s solved for the volume by bisection. UsageError for
+/// a fraction out of range.
+std::vector<SurfaceMesh> resample_by_volume_fraction(const std::vector<SurfaceMesh>& same_triangulation_leaves,
+                                                     const std::vector<double>& fractions);
+
+/// `count` fractions from 1 down to `last`, evenly spaced: the common leaf sequence of a volumetric map.
+std::vector<double> even_fractions(int count, double last);
+
+/// The input's texture coordinates for a leaf written into `out_dir`: UVs and material unchanged, the
+/// `mtllib` path rewritten relative to `out_dir` so it still names the input's material file (which lives
+/// next to the input, in `input_dir`).
+TextureCoords texture_for_folder(const TextureCoords& input_uv, const std::filesystem::path& input_dir,
+                                 const std::filesystem::path& out_dir);
+
+}  // namespace foliate

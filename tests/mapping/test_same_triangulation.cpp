@@ -1,0 +1,113 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/mapping/same_triangulation.hpp"
+#include "foliate/mesh/io.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/nesting.hpp"
+#include "mapping_fixtures.hpp"
+#include "test_support.hpp"
+
+using namespace foliate;
+
+TEST_CASE("same-triangulation leaves keep the input's faces, fit their leaves and stay nested", "[mapping]") {
+  const SurfaceMesh input = make_default_shape(4);
+  const std::vector<SurfaceMesh> leaves = test::star_leaves(input, 8, 0.15, 5);
+  const SameTriangulation st = project_same_triangulation(input, leaves, Vec3::Zero());
+  REQUIRE(st.leaves.size() == leaves.size());
+  REQUIRE(st.leaves[0].vertices == input.vertices);
+  for (size_t k = 0; k < st.leaves.size(); ++k) {
+    REQUIRE(st.leaves[k].faces == input.faces);
+    REQUIRE(st.fit[k].flipped == 0);
+    REQUIRE(st.fit[k].degenerate == 0);
+    // The projected mesh is a coarser polygon of the same surface: its distance is the chord error.
+    REQUIRE(st.fit[k].max_distance < 5e-3);
+    REQUIRE(st.fit[k].mean_distance < 1e-3);
+  }
+  REQUIRE(st.nesting_violations == 0);
+  REQUIRE(nesting_violations(st.leaves) == 0);
+  // The last leaf is a sphere of radius 0.15: every projected vertex lies on its polygon.
+  for (const Vec3& v : st.leaves.back().vertices) REQUIRE(v.norm() == Approx(0.15).epsilon(2e-3));
+}
+
+TEST_CASE("radial projection between star-shaped leaves never folds; closest points do", "[mapping]") {
+  // Shrinking in one jump from the bumpy input to a small sphere: the closest points of the concave regions
+  // bunch up, while rays from the injection point are a bijection between star-shaped leaves.
+  const SurfaceMesh input = make_default_shape(4);
+  const std::vector<SurfaceMesh> leaves = test::star_leaves(input, 3, 0.15, 5);
+  SameTriangulationOptions raw;
+  raw.untangle_rounds = 0;
+  raw.fit_samples = 0;
+  raw.projection = Projection::closest_point;
+  const SameTriangulation closest = project_same_triangulation(input, leaves, Vec3::Zero(), raw);
+  raw.projection = Projection::radial;
+  const SameTriangulation radial = project_same_triangulation(input, leaves, Vec3::Zero(), raw);
+  const int closest_bad = closest.fit[1].flipped + closest.fit[1].degenerate;
+  const int radial_bad = radial.fit[1].flipped + radial.fit[1].degenerate;
+  // Radial projection between star-shaped leaves is a bijection: nothing folds.
+  REQUIRE(radial_bad == 0);
+  REQUIRE(radial.fit[1].ray_fallbacks == 0);
+  INFO("closest-point flipped+degenerate: " << closest_bad);
+  REQUIRE(closest_bad > 0);
+}
+
+TEST_CASE("resampling by volume fraction hits the requested fractions between nested leaves", "[mapping]") {
+  const SurfaceMesh input = make_default_shape(3);
+  SameTriangulationOptions o;
+  o.fit_samples = 0;
+  const SameTriangulation st = project_same_triangulation(input, test::star_leaves(input, 5, 0.2, 4), Vec3::Zero(), o);
+  const std::vector<double> have = volume_fractions(st.leaves);
+  REQUIRE(have.front() == 1.0);
+  const std::vector<double> want = even_fractions(7, have.back());
+  const std::vector<SurfaceMesh> r = resample_by_volume_fraction(st.leaves, want);
+  const std::vector<double> got = volume_fractions(r);
+  for (size_t i = 0; i < want.size(); ++i) REQUIRE(got[i] == Approx(want[i]).epsilon(1e-9));
+  REQUIRE(nesting_violations(r) == 0);
+  REQUIRE_THROWS_AS(resample_by_volume_fraction(st.leaves, {0.5 * have.back()}), UsageError);
+}
+
+TEST_CASE("textured same-triangulation leaves carry the input's UVs and material unchanged", "[mapping]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = test::scratch_dir("mapping_texture");
+  fs::create_directories(dir / "input");
+  const SurfaceMesh input = make_default_shape(3);
+  TextureCoords uv;
+  // Spherical coordinates per corner: a UV table with its own indexing.
+  for (const Face& f : input.faces) {
+    std::array<int, 3> t{};
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 p = input.vertices[f[j]].normalized();
+      t[j] = int(uv.uv.size());
+      uv.uv.emplace_back(0.5 + std::atan2(p.y(), p.x()) / (2 * M_PI), std::acos(std::clamp(p.z(), -1.0, 1.0)) / M_PI);
+    }
+    uv.face.push_back(t);
+  }
+  uv.material_library = "shape.mtl";
+  uv.material = "skin";
+  { std::ofstream(dir / "input" / "shape.mtl") << "newmtl skin\nmap_Kd skin.png\n"; }
+  write_mesh(dir / "input" / "shape.obj", input, &uv);
+
+  TextureCoords read_uv;
+  const SurfaceMesh read = read_mesh(dir / "input" / "shape.obj", &read_uv);
+  SameTriangulationOptions o;
+  o.fit_samples = 0;
+  const SameTriangulation st = project_same_triangulation(read, test::star_leaves(read, 4, 0.2, 4), Vec3::Zero(), o);
+  const fs::path out = dir / "out" / "leaves";
+  fs::create_directories(out);
+  const TextureCoords leaf_uv = texture_for_folder(read_uv, dir / "input", out);
+  REQUIRE(fs::equivalent(out / leaf_uv.material_library, dir / "input" / "shape.mtl"));
+  for (size_t k = 0; k < st.leaves.size(); ++k) {
+    const fs::path file = out / ("leaf_" + std::to_string(k) + ".obj");
+    write_mesh(file, st.leaves[k], &leaf_uv);
+    TextureCoords back;
+    const SurfaceMesh m = read_mesh(file, &back);
+    REQUIRE(m.faces == input.faces);
+    REQUIRE(back.uv == uv.uv);
+    REQUIRE(back.face == uv.face);
+    REQUIRE(back.material == "skin");
+    REQUIRE(fs::equivalent(out / back.material_library, dir / "input" / "shape.mtl"));
+  }
+}
