@@ -60,7 +60,7 @@ export function start(container, data) {
   const radius = Math.max(0.5 * hi.distanceTo(lo), 1e-9);
 
   const camera = new THREE.PerspectiveCamera(35, container.clientWidth / container.clientHeight, radius / 100, radius * 100);
-  camera.position.set(1.6, -2.6, 1.4).normalize().multiplyScalar(radius * 3.4);
+  camera.position.set(1.6, -2.6, 1.4).normalize().multiplyScalar(radius * 2.9);
   camera.up.set(0, 0, 1);
   camera.lookAt(0, 0, 0);
   scene.add(new THREE.HemisphereLight(0xffffff, 0x555555, 1.6));

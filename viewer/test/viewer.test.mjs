@@ -2,9 +2,8 @@
 // playwright-core, never a downloaded browser), checks that the canvas drew the foliation, then moves the
 // leaf slider and the clipping plane as a person would and checks that the picture changes.
 //   node viewer/test/viewer.test.mjs path/to/viewer.html [screenshot-prefix]
-import { existsSync, mkdtempSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { existsSync } from 'node:fs';
+import { resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
 const CHROMIUM = '/usr/bin/chromium';
@@ -39,12 +38,11 @@ try {
 }
 
 // As root Chromium needs --no-sandbox; WebGL without a GPU runs on SwiftShader; the networking flags keep
-// it from reaching out of this machine's closed network.
-const profile = mkdtempSync(join(tmpdir(), 'foliate-viewer-test-'));
+// it from reaching out of this machine's closed network. playwright gives it a fresh empty profile.
 const browser = await chromium.launch({
   executablePath: CHROMIUM,
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--disable-quic', '--no-first-run',
-         '--disable-background-networking', '--disable-component-update', '--disable-sync', `--user-data-dir=${profile}`],
+         '--disable-background-networking', '--disable-component-update', '--disable-sync'],
 });
 try {
   const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
@@ -55,62 +53,74 @@ try {
   await page.waitForFunction(() => window.foliateViewer && window.foliateViewer.frames > 0, null, { timeout: 30000 })
     .catch(() => fail(`the viewer did not draw a frame; page errors: ${errors.join(' | ') || 'none'}`));
 
-  // Pixels of the WebGL canvas (drawn with preserveDrawingBuffer), compared in the page.
-  const grab = () => page.evaluate(() => {
+  // Snapshots of the WebGL canvas (drawn with preserveDrawingBuffer) stay in the page under a name;
+  // only pixel counts cross over to node.
+  const grab = (name) => page.evaluate((key) => {
     const canvas = document.querySelector('#view canvas');
     const copy = document.createElement('canvas');
     copy.width = canvas.width;
     copy.height = canvas.height;
     const ctx = copy.getContext('2d');
     ctx.drawImage(canvas, 0, 0);
-    return Array.from(ctx.getImageData(0, 0, copy.width, copy.height).data);
-  });
-  const nextFrame = async () => {
+    const px = ctx.getImageData(0, 0, copy.width, copy.height).data;
+    (window.testShots ||= {})[key] = px;
+    let drawn = 0;
+    for (let i = 0; i < px.length; i += 4) if (px[i] < 245 || px[i + 1] < 245 || px[i + 2] < 245) drawn += 1;
+    return { total: px.length / 4, drawn };
+  }, name);
+  const changed = (a, b) => page.evaluate(([ka, kb]) => {
+    const pa = window.testShots[ka], pb = window.testShots[kb];
+    if (pa.length !== pb.length) return pa.length / 4;
+    let n = 0;
+    for (let i = 0; i < pa.length; i += 4)
+      if (Math.abs(pa[i] - pb[i]) + Math.abs(pa[i + 1] - pb[i + 1]) + Math.abs(pa[i + 2] - pb[i + 2]) > 30) n += 1;
+    return n;
+  }, [a, b]);
+  // Does what a person does, then waits until the viewer has drawn a new frame.
+  const act = async (action) => {
     const before = await page.evaluate(() => window.foliateViewer.frames);
+    await action();
     await page.waitForFunction((n) => window.foliateViewer.frames > n, before, { timeout: 10000 });
   };
-  const nonWhite = (px) => { let n = 0; for (let i = 0; i < px.length; i += 4) if (px[i] < 245 || px[i + 1] < 245 || px[i + 2] < 245) n += 1; return n; };
-  const changed = (a, b) => { let n = 0; for (let i = 0; i < a.length; i += 4) if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) > 30) n += 1; return n; };
   const shot = async (name) => { if (shotPrefix) await page.screenshot({ path: `${shotPrefix}${name}.png` }); };
 
   const leafCount = await page.evaluate(() => window.foliateViewer.leafCount);
   check('the page reports its leaves', leafCount >= 2, `${leafCount} leaves`);
-  const first = await grab();
-  const total = first.length / 4;
-  const drawn = nonWhite(first);
+  const { total, drawn } = await grab('first');
   check('the canvas drew the foliation', drawn > 0.02 * total, `${drawn} of ${total} pixels not background`);
   await shot('first');
 
   // A person drags the slider to its end: focus it and press End.
-  await page.locator('#leaf').press('End');
-  await nextFrame();
-  const last = await grab();
-  const sliderChange = changed(first, last);
+  await act(() => page.locator('#leaf').press('End'));
+  await grab('last');
+  const sliderChange = await changed('first', 'last');
   check('moving the leaf slider changes the picture', sliderChange > 0.01 * total, `${sliderChange} pixels changed`);
   const readout = await page.locator('#leaf-readout').textContent();
   check('the readout names the innermost leaf', readout.startsWith(`${leafCount} of ${leafCount}`), readout);
   await shot('last');
 
   // Show the inner leaves too, then cut them open with the clipping plane.
-  await page.locator('#leaf').press('Home');
-  await page.locator('#nested').check();
-  await nextFrame();
-  const nested = await grab();
-  await page.locator('#clip').check();
-  await nextFrame();
-  const clipped = await grab();
-  const clipChange = changed(nested, clipped);
+  await act(async () => {
+    await page.locator('#leaf').press('Home');
+    await page.locator('#nested').check();
+  });
+  await grab('nested');
+  await act(() => page.locator('#clip').check());
+  await grab('clipped');
+  const clipChange = await changed('nested', 'clipped');
   check('the clipping plane cuts the leaves open', clipChange > 0.01 * total, `${clipChange} pixels changed`);
   await shot('clipped');
 
-  await page.locator('#show-input').uncheck();
-  await nextFrame();
-  const noInput = await grab();
-  check('hiding the input changes the picture', changed(clipped, noInput) > 0, `${changed(clipped, noInput)} pixels changed`);
+  await act(() => page.locator('#show-input').uncheck());
+  await grab('no-input');
+  const inputChange = await changed('clipped', 'no-input');
+  check('hiding the input changes the picture', inputChange > 0, `${inputChange} pixels changed`);
   check('no page errors', errors.length === 0, errors.join(' | '));
+} catch (e) {
+  failed += 1;
+  console.log(`FAIL the test could not go on: ${e.message.split('\n')[0]}`);
 } finally {
   await browser.close();
-  rmSync(profile, { recursive: true, force: true });
 }
 console.log(`${passed} passed, ${failed} failed`);
 process.exit(failed === 0 ? 0 : 1);
