@@ -2,6 +2,7 @@
 // circle of the analytic radius, in pixels of the layout's world-to-pixel transform.
 #include <png.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
@@ -59,17 +60,21 @@ bool near_colour(const std::array<int, 3>& a, const std::array<std::uint8_t, 3>&
 /// Radial distances (pixels, from the circle centre) of the pixels of `frame`'s plot drawn in `colour`
 /// at full coverage.
 std::vector<double> ring_pixels(const Image& img, const SectionFrame& frame, const Vec3& circle_centre,
-                                const std::array<std::uint8_t, 3>& colour) {
+                                const std::array<std::uint8_t, 3>& colour, std::vector<double>* angles = nullptr) {
   const Eigen::Vector2d c = frame.to_pixel(circle_centre);
   std::vector<double> r;
   for (int y = frame.plot[1]; y < frame.plot[3]; ++y)
     for (int x = frame.plot[0]; x < frame.plot[2]; ++x)
-      if (near_colour(img.at(x, y), colour, 6)) r.push_back((Eigen::Vector2d(x + 0.5, y + 0.5) - c).norm());
+      if (near_colour(img.at(x, y), colour, 6)) {
+        const Eigen::Vector2d d = Eigen::Vector2d(x + 0.5, y + 0.5) - c;
+        r.push_back(d.norm());
+        if (angles) angles->push_back(std::atan2(d.y(), d.x()));
+      }
   return r;
 }
 
 /// Each leaf's pixels lie within 2 px of its circle, the radius of the sphere's section by the plane,
-/// and cover the circle (at least one pixel per pixel of circumference).
+/// and go all round it (every one of 64 angular sectors holds some).
 void check_rings(const Image& img, const SectionFrame& frame, const RenderInput& in, const std::vector<double>& radii,
                  const Vec3& sphere_centre) {
   const double d = frame.plane.signed_distance(sphere_centre);
@@ -77,9 +82,13 @@ void check_rings(const Image& img, const SectionFrame& frame, const RenderInput&
   for (std::size_t i = 0; i < radii.size(); ++i) {
     if (radii[i] <= std::abs(d)) continue;
     const double expected = std::sqrt(radii[i] * radii[i] - d * d) * frame.scale;
-    const std::vector<double> r = ring_pixels(img, frame, circle_centre, leaf_colour(in.parameters[i]));
+    std::vector<double> angles;
+    const std::vector<double> r = ring_pixels(img, frame, circle_centre, leaf_colour(in.parameters[i]), &angles);
     INFO("leaf " << i << ", expected radius " << expected << " px, caption " << frame.caption);
-    REQUIRE(static_cast<double>(r.size()) >= 2 * M_PI * expected);
+    REQUIRE(expected > 20.0);
+    std::vector<int> sectors(64, 0);
+    for (double a : angles) ++sectors[std::min(63, static_cast<int>((a + M_PI) / (2 * M_PI) * 64))];
+    CHECK(std::count(sectors.begin(), sectors.end(), 0) == 0);
     double worst = 0, mean = 0;
     for (double x : r) {
       worst = std::max(worst, std::abs(x - expected));

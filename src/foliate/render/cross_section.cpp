@@ -53,11 +53,13 @@ struct PanelContent {
 
 /// Layout sizes in pixels derived from the options (text_scale sets them all).
 struct Metrics {
-  int ts, text_h, pad, bar_w, legend_w;
+  int ts, text_h, pad, bar_w, legend_w, key_h;
   explicit Metrics(const CrossSectionOptions& o)
       : ts(o.text_scale), text_h(detail::text_height(ts)), pad(4 * ts), bar_w(10 * ts) {
     const int labels = std::max(detail::text_width("1 INNER", ts), detail::text_width("0 OUTER", ts));
-    legend_w = std::max(bar_w + pad + labels, detail::text_width("PARAMETER", ts)) + 3 * pad;
+    const int key = bar_w + pad + detail::text_width("INJECTION", ts);
+    legend_w = std::max({bar_w + pad + labels, detail::text_width("PARAMETER", ts), key}) + 3 * pad;
+    key_h = 2 * (text_h + 2 * pad) + 2 * pad;  // the key under the colour bar: input, injection point
   }
 };
 
@@ -208,9 +210,18 @@ SectionLayout layout_panels(std::vector<PanelContent>& panels, bool has_title, c
   }
   const int bar_x0 = o.width - m.legend_w + m.pad;
   const int bar_y0 = top + caption_h + m.text_h + m.text_h / 2 + 2 * m.pad;
-  const int bar_h = std::max(std::min(plot_h - m.text_h - 2 * m.pad, 400 * m.ts), 12 * m.text_h);
+  const int bar_h = std::max(std::min(plot_h - m.text_h - m.text_h / 2 - 2 * m.pad - m.key_h, 400 * m.ts), 12 * m.text_h);
   layout.colour_bar = {bar_x0, bar_y0, bar_x0 + m.bar_w, bar_y0 + bar_h};
+  if (o.height == 0) layout.height = std::max(layout.height, bar_y0 + bar_h + m.key_h + m.pad);
   return layout;
+}
+
+/// `text`, shortened with "..." to at most `width` pixels.
+std::string fit(const std::string& text, int width, int scale) {
+  if (detail::text_width(text, scale) <= width) return text;
+  std::string out = text;
+  while (!out.empty() && detail::text_width(out + "...", scale) > width) out.pop_back();
+  return out + "...";
 }
 
 Rgb rgb(const std::array<std::uint8_t, 3>& c) { return {c[0], c[1], c[2]}; }
@@ -225,7 +236,8 @@ double scale_bar_length(double plot_width_units) {
 }
 
 /// A red ring at the injection point's projection, with a dot in it when the point lies on the plane.
-void draw_marker(Canvas& canvas, const Vec2& c, bool on_plane, const SectionFrame& f, const CrossSectionOptions& o) {
+void draw_marker(Canvas& canvas, const Vec2& c, bool on_plane, const std::array<int, 4>& clip,
+                 const CrossSectionOptions& o) {
   const double r = 4.0 * o.text_scale;
   const int steps = 32;
   for (int k = 0; k < steps; ++k) {
@@ -233,13 +245,13 @@ void draw_marker(Canvas& canvas, const Vec2& c, bool on_plane, const SectionFram
     canvas.add_segment(c + r * Vec2(std::cos(a0), std::sin(a0)), c + r * Vec2(std::cos(a1), std::sin(a1)), 2.0);
   }
   if (on_plane) canvas.add_disc(c, 1.5);
-  canvas.finish_stroke(kMarker, f.plot);
+  canvas.finish_stroke(kMarker, clip);
 }
 
 void draw_panel(Canvas& canvas, const PanelContent& p, const SectionFrame& f, const CrossSectionOptions& o) {
   const Metrics m(o);
   const auto [x0, y0, x1, y1] = f.plot;
-  canvas.draw_text(x0, y0 - m.text_h - m.pad, f.caption, m.ts, kBlack);
+  canvas.draw_text(x0, y0 - m.text_h - m.pad, fit(f.caption, x1 - x0, m.ts), m.ts, kBlack);
   canvas.fill_rect(x0 - 1, y0 - 1, x1 + 1, y0, kFrame);
   canvas.fill_rect(x0 - 1, y1, x1 + 1, y1 + 1, kFrame);
   canvas.fill_rect(x0 - 1, y0, x0, y1, kFrame);
@@ -254,7 +266,7 @@ void draw_panel(Canvas& canvas, const PanelContent& p, const SectionFrame& f, co
     for (const Segment2& s : p.leaves[i]) canvas.add_segment(px(s.a), px(s.b), o.line_width_px);
     canvas.finish_stroke(rgb(leaf_colour(p.parameters[i])), f.plot);
   }
-  draw_marker(canvas, px(p.marker), p.marker_on_plane, f, o);
+  draw_marker(canvas, px(p.marker), p.marker_on_plane, f.plot, o);
 
   const double len = scale_bar_length((x1 - x0) / f.scale);
   const int bar_px = static_cast<int>(std::lround(len * f.scale));
@@ -284,6 +296,14 @@ void draw_legend(Canvas& canvas, const SectionLayout& layout, const std::vector<
     canvas.fill_rect(x1, y, x1 + m.ts + 1, y + 1, kBlack);
     canvas.draw_text(x1 + m.pad, y - m.text_h / 2, labels[k], m.ts, kBlack);
   }
+  const std::array<int, 4> all = {0, 0, canvas.width(), canvas.height()};
+  const int input_y = y1 + m.text_h + 3 * m.pad;
+  canvas.add_segment(Vec2(x0, input_y + 0.5), Vec2(x1, input_y + 0.5), o.line_width_px + 2.0);
+  canvas.finish_stroke(kBlack, all);
+  canvas.draw_text(x1 + m.pad, input_y - m.text_h / 2, "INPUT", m.ts, kBlack);
+  const int mark_y = input_y + m.text_h + 2 * m.pad;
+  draw_marker(canvas, Vec2(0.5 * (x0 + x1), mark_y + 0.5), true, all, o);
+  canvas.draw_text(x1 + m.pad, mark_y - m.text_h / 2, "INJECTION", m.ts, kBlack);
 }
 
 void write_figure(const std::filesystem::path& png, const std::vector<PanelContent>& panels,
@@ -292,8 +312,9 @@ void write_figure(const std::filesystem::path& png, const std::vector<PanelConte
   const Metrics m(o);
   Canvas canvas(layout.width, layout.height, kWhite);
   if (!title.empty()) {
-    const int w = detail::text_width(title, m.ts);
-    canvas.draw_text(std::max(m.pad, (layout.width - w) / 2), 2 * m.pad, title, m.ts, kBlack);
+    const std::string text = fit(title, layout.width - 2 * m.pad, m.ts);
+    const int w = detail::text_width(text, m.ts);
+    canvas.draw_text(std::max(m.pad, (layout.width - w) / 2), 2 * m.pad, text, m.ts, kBlack);
   }
   for (std::size_t i = 0; i < panels.size(); ++i) draw_panel(canvas, panels[i], layout.panels[i], o);
   draw_legend(canvas, layout, legend_ticks, o);
