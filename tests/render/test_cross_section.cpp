@@ -60,7 +60,8 @@ bool near_colour(const std::array<int, 3>& a, const std::array<std::uint8_t, 3>&
 /// Radial distances (pixels, from the circle centre) of the pixels of `frame`'s plot drawn in `colour`
 /// at full coverage.
 std::vector<double> ring_pixels(const Image& img, const SectionFrame& frame, const Vec3& circle_centre,
-                                const std::array<std::uint8_t, 3>& colour, std::vector<double>* angles = nullptr) {
+                                const std::array<std::uint8_t, 3>& colour,
+                                std::vector<double>* angles = nullptr) {
   const Eigen::Vector2d c = frame.to_pixel(circle_centre);
   std::vector<double> r;
   for (int y = frame.plot[1]; y < frame.plot[3]; ++y)
@@ -75,15 +76,16 @@ std::vector<double> ring_pixels(const Image& img, const SectionFrame& frame, con
 
 /// Each leaf's pixels lie within 2 px of its circle, the radius of the sphere's section by the plane,
 /// and go all round it (every one of 64 angular sectors holds some).
-void check_rings(const Image& img, const SectionFrame& frame, const RenderInput& in, const std::vector<double>& radii,
-                 const Vec3& sphere_centre) {
+void check_rings(const Image& img, const SectionFrame& frame, const RenderInput& in,
+                 const std::vector<double>& radii, const Vec3& sphere_centre) {
   const double d = frame.plane.signed_distance(sphere_centre);
   const Vec3 circle_centre = sphere_centre - d * frame.plane.normal;
   for (std::size_t i = 0; i < radii.size(); ++i) {
     if (radii[i] <= std::abs(d)) continue;
     const double expected = std::sqrt(radii[i] * radii[i] - d * d) * frame.scale;
     std::vector<double> angles;
-    const std::vector<double> r = ring_pixels(img, frame, circle_centre, leaf_colour(in.parameters[i]), &angles);
+    const std::vector<double> r =
+        ring_pixels(img, frame, circle_centre, leaf_colour(in.parameters[i]), &angles);
     INFO("leaf " << i << ", expected radius " << expected << " px, caption " << frame.caption);
     REQUIRE(expected > 20.0);
     std::vector<int> sectors(64, 0);

@@ -65,7 +65,8 @@ TEST_CASE("the ParaView series names every leaf and each .vtp holds the leaf", "
   in.input = make_ellipsoid(Vec3(1.0, 0.8, 0.6), 3);
   const std::vector<int> subdivisions = {3, 2, 1};
   for (std::size_t i = 0; i < subdivisions.size(); ++i) {
-    in.leaves.push_back(make_ellipsoid(Vec3(1.0, 0.8, 0.6) * (0.9 - 0.3 * i), subdivisions[i], Vec3(0.01, 0.02, 0.03)));
+    in.leaves.push_back(
+        make_ellipsoid(Vec3(1.0, 0.8, 0.6) * (0.9 - 0.3 * i), subdivisions[i], Vec3(0.01, 0.02, 0.03)));
     in.parameters.push_back(0.5 * i);
   }
   const auto dir = test::scratch_dir("render_paraview") / "series";  // created by the writer

@@ -24,6 +24,7 @@ TEST_CASE("parse_plane reads axis names and a,b,c,d", "[render]") {
   CHECK(describe_plane(t) == "0.6x + 0.8y + 0z + 2 = 0");
   CHECK(describe_plane(parse_plane("1,-1,0,-2", through)) == "0.7071x - 0.7071y + 0z - 1.414 = 0");
 
-  for (const char* bad : {"", "w", "xy", "1,2", "1,2,3", "1,2,3,4,5", "0,0,0,1", "a,b,c,d", "1;2;3;4", "nan,0,1,0"})
+  for (const char* bad :
+       {"", "w", "xy", "1,2", "1,2,3", "1,2,3,4,5", "0,0,0,1", "a,b,c,d", "1;2;3;4", "nan,0,1,0"})
     CHECK_THROWS_AS(parse_plane(bad, through), UsageError);
 }

@@ -69,8 +69,10 @@ void validate_options(const CrossSectionOptions& o) {
     throw UsageError("cross section: line_width_px must be in (0, 50]");
   if (!(o.margin >= 0.0 && o.margin < 1.0)) throw UsageError("cross section: margin must be in [0, 1)");
   const Metrics m(o);
-  if (o.width < 200 + m.legend_w) throw UsageError("cross section: width must be at least " + std::to_string(200 + m.legend_w));
-  if (o.height != 0 && (o.height < 100 || o.height > 20000)) throw UsageError("cross section: height must be 0 or in 100..20000");
+  if (o.width < 200 + m.legend_w)
+    throw UsageError("cross section: width must be at least " + std::to_string(200 + m.legend_w));
+  if (o.height != 0 && (o.height < 100 || o.height > 20000))
+    throw UsageError("cross section: height must be 0 or in 100..20000");
   if (o.width > 20000) throw UsageError("cross section: width must be at most 20000");
 }
 
@@ -146,9 +148,11 @@ PanelContent make_panel(const RenderInput& in, const Plane& plane, const Vec3& t
   p.parameters = in.parameters;
   if (p.extent.empty()) {
     // The plane misses everything: frame the input's (or the leaves') shadow on the plane instead.
-    for (const Vec3& q : in.input.vertices) p.extent.add(Vec2((q - p.origin).dot(p.u), (q - p.origin).dot(p.v)));
+    for (const Vec3& q : in.input.vertices)
+      p.extent.add(Vec2((q - p.origin).dot(p.u), (q - p.origin).dot(p.v)));
     for (const SurfaceMesh& leaf : in.leaves)
-      for (const Vec3& q : leaf.vertices) p.extent.add(Vec2((q - p.origin).dot(p.u), (q - p.origin).dot(p.v)));
+      for (const Vec3& q : leaf.vertices)
+        p.extent.add(Vec2((q - p.origin).dot(p.u), (q - p.origin).dot(p.v)));
   }
   p.extent.add(p.marker);  // the injection point is always in view
   const double size = (p.extent.max - p.extent.min).maxCoeff();
@@ -210,7 +214,8 @@ SectionLayout layout_panels(std::vector<PanelContent>& panels, bool has_title, c
   }
   const int bar_x0 = o.width - m.legend_w + m.pad;
   const int bar_y0 = top + caption_h + m.text_h + m.text_h / 2 + 2 * m.pad;
-  const int bar_h = std::max(std::min(plot_h - m.text_h - m.text_h / 2 - 2 * m.pad - m.key_h, 400 * m.ts), 12 * m.text_h);
+  const int bar_h =
+      std::max(std::min(plot_h - m.text_h - m.text_h / 2 - 2 * m.pad - m.key_h, 400 * m.ts), 12 * m.text_h);
   layout.colour_bar = {bar_x0, bar_y0, bar_x0 + m.bar_w, bar_y0 + bar_h};
   if (o.height == 0) layout.height = std::max(layout.height, bar_y0 + bar_h + m.key_h + m.pad);
   return layout;
@@ -242,7 +247,8 @@ void draw_marker(Canvas& canvas, const Vec2& c, bool on_plane, const std::array<
   const int steps = 32;
   for (int k = 0; k < steps; ++k) {
     const double a0 = 2 * M_PI * k / steps, a1 = 2 * M_PI * (k + 1) / steps;
-    canvas.add_segment(c + r * Vec2(std::cos(a0), std::sin(a0)), c + r * Vec2(std::cos(a1), std::sin(a1)), 2.0);
+    canvas.add_segment(c + r * Vec2(std::cos(a0), std::sin(a0)), c + r * Vec2(std::cos(a1), std::sin(a1)),
+                       2.0);
   }
   if (on_plane) canvas.add_disc(c, 1.5);
   canvas.finish_stroke(kMarker, clip);
@@ -257,7 +263,9 @@ void draw_panel(Canvas& canvas, const PanelContent& p, const SectionFrame& f, co
   canvas.fill_rect(x0 - 1, y0, x0, y1, kFrame);
   canvas.fill_rect(x1, y0, x1 + 1, y1, kFrame);
 
-  auto px = [&](const Vec2& q) { return Vec2(f.origin_pixel.x() + f.scale * q.x(), f.origin_pixel.y() - f.scale * q.y()); };
+  auto px = [&](const Vec2& q) {
+    return Vec2(f.origin_pixel.x() + f.scale * q.x(), f.origin_pixel.y() - f.scale * q.y());
+  };
   // The input under the leaves, 2 px wider: where the outermost leaf is the boundary itself, the
   // black outline still shows as a rim around it.
   for (const Segment2& s : p.input) canvas.add_segment(px(s.a), px(s.b), o.line_width_px + 2.0);
@@ -285,7 +293,8 @@ void draw_legend(Canvas& canvas, const SectionLayout& layout, const std::vector<
   const auto [x0, y0, x1, y1] = layout.colour_bar;
   canvas.draw_text(x0, y0 - m.text_h - m.text_h / 2 - m.pad, "PARAMETER", m.ts, kBlack);
   // 0 (outermost leaf) on top, reading downwards towards the injection point.
-  for (int y = y0; y < y1; ++y) canvas.fill_rect(x0, y, x1, y + 1, rgb(leaf_colour((y - y0 + 0.5) / (y1 - y0))));
+  for (int y = y0; y < y1; ++y)
+    canvas.fill_rect(x0, y, x1, y + 1, rgb(leaf_colour((y - y0 + 0.5) / (y1 - y0))));
   for (double t : parameters) {
     const int y = y0 + static_cast<int>(std::lround(t * (y1 - y0 - 1)));
     canvas.fill_rect(x0 - 2 * m.ts, y, x0, y + 1, kBlack);
@@ -307,8 +316,8 @@ void draw_legend(Canvas& canvas, const SectionLayout& layout, const std::vector<
 }
 
 void write_figure(const std::filesystem::path& png, const std::vector<PanelContent>& panels,
-                  const SectionLayout& layout, const std::string& title, const std::vector<double>& legend_ticks,
-                  const CrossSectionOptions& o) {
+                  const SectionLayout& layout, const std::string& title,
+                  const std::vector<double>& legend_ticks, const CrossSectionOptions& o) {
   const Metrics m(o);
   Canvas canvas(layout.width, layout.height, kWhite);
   if (!title.empty()) {
@@ -334,7 +343,8 @@ std::vector<PanelContent> sheet_panels(const RenderInput& in) {
 /// Both panels in one frame (a's injection point), framing the union of both sections, so the same
 /// point lands on the same place of each panel.
 std::vector<PanelContent> comparison_panels(const RenderInput& a, const RenderInput& b, const Plane& plane) {
-  std::vector<PanelContent> panels = {make_panel(a, plane, a.injection_point), make_panel(b, plane, a.injection_point)};
+  std::vector<PanelContent> panels = {make_panel(a, plane, a.injection_point),
+                                      make_panel(b, plane, a.injection_point)};
   Box2 both = panels[0].extent;
   both.add(panels[1].extent);
   panels[0].extent = panels[1].extent = both;
@@ -362,7 +372,8 @@ std::array<std::uint8_t, 3> leaf_colour(double t) {
   return out;
 }
 
-SectionLayout cross_section_layout(const RenderInput& in, const Plane& plane, const CrossSectionOptions& options) {
+SectionLayout cross_section_layout(const RenderInput& in, const Plane& plane,
+                                   const CrossSectionOptions& options) {
   validate_render_input(in);
   std::vector<PanelContent> panels = {make_panel(in, plane, in.injection_point)};
   return layout_panels(panels, !in.title.empty(), options);

@@ -52,7 +52,8 @@ struct SectionLayout {
 std::array<std::uint8_t, 3> leaf_colour(double t);
 
 /// The layout write_cross_section_png uses (one panel).
-SectionLayout cross_section_layout(const RenderInput& in, const Plane& plane, const CrossSectionOptions& options = {});
+SectionLayout cross_section_layout(const RenderInput& in, const Plane& plane,
+                                   const CrossSectionOptions& options = {});
 /// The layout write_cross_section_sheet_png uses (x, y, z planes through the injection point, one scale).
 SectionLayout cross_section_sheet_layout(const RenderInput& in, const CrossSectionOptions& options = {});
 /// The layout write_comparison_png uses (a left, b right, one scale).

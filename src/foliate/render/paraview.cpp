@@ -30,10 +30,13 @@ std::string polydata(const SurfaceMesh& mesh, double parameter, int leaf_index) 
     s += "<FieldData>\n<DataArray type=\"Int32\" Name=\"leaf_index\" NumberOfTuples=\"1\" format=\"ascii\">";
     s += std::to_string(leaf_index) + "</DataArray>\n</FieldData>\n";
   }
-  s += "<Piece NumberOfPoints=\"" + std::to_string(mesh.vertices.size()) + "\" NumberOfVerts=\"0\" NumberOfLines=\"0\" "
-       "NumberOfStrips=\"0\" NumberOfPolys=\"" + std::to_string(mesh.faces.size()) + "\">\n";
+  s += "<Piece NumberOfPoints=\"" + std::to_string(mesh.vertices.size()) +
+       "\" NumberOfVerts=\"0\" NumberOfLines=\"0\" "
+       "NumberOfStrips=\"0\" NumberOfPolys=\"" +
+       std::to_string(mesh.faces.size()) + "\">\n";
   if (leaf_index >= 0) {
-    s += "<PointData Scalars=\"parameter\">\n<DataArray type=\"Float64\" Name=\"parameter\" format=\"ascii\">\n";
+    s += "<PointData Scalars=\"parameter\">\n<DataArray type=\"Float64\" Name=\"parameter\" "
+         "format=\"ascii\">\n";
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
       put_number(s, parameter);
       s += (i % 16 == 15) ? '\n' : ' ';
@@ -49,8 +52,10 @@ std::string polydata(const SurfaceMesh& mesh, double parameter, int leaf_index) 
     put_number(s, p.z());
     s += '\n';
   }
-  s += "</DataArray>\n</Points>\n<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (const Face& f : mesh.faces) s += std::to_string(f[0]) + ' ' + std::to_string(f[1]) + ' ' + std::to_string(f[2]) + '\n';
+  s +=
+      "</DataArray>\n</Points>\n<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (const Face& f : mesh.faces)
+    s += std::to_string(f[0]) + ' ' + std::to_string(f[1]) + ' ' + std::to_string(f[2]) + '\n';
   s += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < mesh.faces.size(); ++i) {
     s += std::to_string(3 * (i + 1));
@@ -61,7 +66,8 @@ std::string polydata(const SurfaceMesh& mesh, double parameter, int leaf_index) 
 }
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
-  write_file_atomically(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
+  write_file_atomically(
+      path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
 }
 
 std::string leaf_file_name(std::size_t i) {
@@ -76,9 +82,11 @@ void write_paraview_series(const std::filesystem::path& dir, const RenderInput& 
   validate_render_input(in);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) throw OutputError("cannot create the folder " + dir.string());
+  if (ec || !std::filesystem::is_directory(dir))
+    throw OutputError("cannot create the folder " + dir.string());
 
-  std::string pvd = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n";
+  std::string pvd =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n";
   pvd += "<Collection>\n";
   for (std::size_t i = 0; i < in.leaves.size(); ++i) {
     const std::string name = leaf_file_name(i);

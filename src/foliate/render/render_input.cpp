@@ -31,10 +31,12 @@ void validate_render_input(const RenderInput& in) {
     throw UsageError("render: " + std::to_string(in.leaves.size()) + " leaves but " +
                      std::to_string(in.parameters.size()) + " leaf parameters");
   for (double t : in.parameters)
-    if (!std::isfinite(t) || t < 0.0 || t > 1.0) throw UsageError("render: a leaf parameter is outside [0,1]");
+    if (!std::isfinite(t) || t < 0.0 || t > 1.0)
+      throw UsageError("render: a leaf parameter is outside [0,1]");
   if (!in.injection_point.allFinite()) throw UsageError("render: the injection point is not finite");
   require_finite(in.input, "render: the input mesh");
-  for (std::size_t i = 0; i < in.leaves.size(); ++i) require_finite(in.leaves[i], "render: leaf " + std::to_string(i));
+  for (std::size_t i = 0; i < in.leaves.size(); ++i)
+    require_finite(in.leaves[i], "render: leaf " + std::to_string(i));
 }
 
 Plane parse_plane(const std::string& text, const Vec3& through) {
@@ -51,7 +53,8 @@ Plane parse_plane(const std::string& text, const Vec3& through) {
     if (!(in >> c[i])) throw UsageError("plane '" + text + "': expected x, y, z or a,b,c,d");
     if (i < 3) {
       char comma = 0;
-      if (!(in >> comma) || comma != ',') throw UsageError("plane '" + text + "': expected x, y, z or a,b,c,d");
+      if (!(in >> comma) || comma != ',')
+        throw UsageError("plane '" + text + "': expected x, y, z or a,b,c,d");
     }
   }
   in >> std::ws;

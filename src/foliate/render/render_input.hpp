@@ -10,11 +10,11 @@
 namespace foliate {
 
 struct RenderInput {
-  SurfaceMesh input;               ///< original boundary (drawn in black in sections, grey in the viewer)
+  SurfaceMesh input;                ///< original boundary (drawn in black in sections, grey in the viewer)
   std::vector<SurfaceMesh> leaves;  ///< outermost to innermost, original coordinates
   std::vector<double> parameters;   ///< per leaf, in [0,1] (0 = outermost): the colour-map coordinate
   Vec3 injection_point = Vec3::Zero();
-  std::string title;                ///< optional caption
+  std::string title;  ///< optional caption
 };
 
 /// Throws UsageError unless there is one parameter per leaf, each finite and in [0,1], and every

@@ -35,8 +35,8 @@ std::string mesh_json(const SurfaceMesh& mesh, const Vec3& centre) {
   indices.reserve(mesh.faces.size() * 12);
   for (const Face& f : mesh.faces)
     for (int i : f) put_le32(indices, static_cast<std::uint32_t>(i));
-  return "{\"positions\":\"" + detail::base64_encode(positions.data(), positions.size()) + "\",\"indices\":\"" +
-         detail::base64_encode(indices.data(), indices.size()) + "\"}";
+  return "{\"positions\":\"" + detail::base64_encode(positions.data(), positions.size()) +
+         "\",\"indices\":\"" + detail::base64_encode(indices.data(), indices.size()) + "\"}";
 }
 
 std::string number(double x) {
@@ -45,7 +45,9 @@ std::string number(double x) {
   return buf;
 }
 
-std::string vec_json(const Vec3& v) { return "[" + number(v.x()) + "," + number(v.y()) + "," + number(v.z()) + "]"; }
+std::string vec_json(const Vec3& v) {
+  return "[" + number(v.x()) + "," + number(v.y()) + "," + number(v.z()) + "]";
+}
 
 /// A JSON string that is also safe inside an HTML <script> element: '<', '>' and '&' become \u escapes.
 std::string json_string(const std::string& s) {
@@ -69,11 +71,20 @@ std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -105,8 +116,9 @@ void write_viewer_html(const std::filesystem::path& html, const RenderInput& in)
 
   std::ostringstream data;
   data << "{\"title\":" << json_string(in.title) << ",\"threeVersion\":\"" << FOLIATE_THREE_VERSION << "\""
-       << ",\"centre\":" << vec_json(centre) << ",\"boxMin\":" << vec_json(box.min) << ",\"boxMax\":" << vec_json(box.max)
-       << ",\"injection\":" << vec_json(in.injection_point) << ",\"input\":";
+       << ",\"centre\":" << vec_json(centre) << ",\"boxMin\":" << vec_json(box.min)
+       << ",\"boxMax\":" << vec_json(box.max) << ",\"injection\":" << vec_json(in.injection_point)
+       << ",\"input\":";
   data << (in.input.empty() ? std::string("null") : mesh_json(in.input, centre));
   data << ",\"leaves\":[";
   for (std::size_t i = 0; i < in.leaves.size(); ++i) {
@@ -123,7 +135,8 @@ void write_viewer_html(const std::filesystem::path& html, const RenderInput& in)
   replace_all(page, "<!--FOLIATE_IMPORTMAP-->", import_map);
   replace_all(page, "<!--FOLIATE_DATA-->", data.str());
   replace_all(page, "<!--FOLIATE_TITLE-->", html_escape(in.title.empty() ? "foliation" : in.title));
-  write_file_atomically(html, [&](std::ostream& out) { out.write(page.data(), static_cast<std::streamsize>(page.size())); });
+  write_file_atomically(
+      html, [&](std::ostream& out) { out.write(page.data(), static_cast<std::streamsize>(page.size())); });
 }
 
 }  // namespace foliate

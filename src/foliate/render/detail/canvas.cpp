@@ -19,7 +19,8 @@ Canvas::Canvas(int width, int height, const Rgb& background)
       dirty_y0_(std::numeric_limits<int>::max()),
       dirty_x1_(std::numeric_limits<int>::min()),
       dirty_y1_(std::numeric_limits<int>::min()) {
-  for (std::size_t i = 0; i < rgb_.size(); i += 3) std::copy(background.begin(), background.end(), rgb_.begin() + i);
+  for (std::size_t i = 0; i < rgb_.size(); i += 3)
+    std::copy(background.begin(), background.end(), rgb_.begin() + i);
 }
 
 Rgb Canvas::pixel(int x, int y) const {

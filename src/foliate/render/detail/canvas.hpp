@@ -1,12 +1,11 @@
 #pragma once
 // An 8-bit RGB raster with anti-aliased thick segments, filled rectangles and 5x7 bitmap text; encoded
 // to PNG with libpng's simplified API. Internal to foliate::render.
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace foliate::detail {
 
@@ -40,7 +39,7 @@ class Canvas {
   int width_;
   int height_;
   std::vector<std::uint8_t> rgb_;
-  std::vector<float> coverage_;                // pending stroke, 0..1 per pixel
+  std::vector<float> coverage_;                    // pending stroke, 0..1 per pixel
   int dirty_x0_, dirty_y0_, dirty_x1_, dirty_y1_;  // bounding box of the pending stroke
 };
 

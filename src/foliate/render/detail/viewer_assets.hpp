@@ -6,9 +6,9 @@
 
 namespace foliate::detail {
 
-std::string_view asset_three_module();     // three/build/three.module.min.js
-std::string_view asset_orbit_controls();   // three/examples/jsm/controls/OrbitControls.js
-std::string_view asset_viewer_module();    // viewer/src/viewer.js
-std::string_view asset_viewer_page();      // viewer/src/viewer.html (template)
+std::string_view asset_three_module();    // three/build/three.module.min.js
+std::string_view asset_orbit_controls();  // three/examples/jsm/controls/OrbitControls.js
+std::string_view asset_viewer_module();   // viewer/src/viewer.js
+std::string_view asset_viewer_page();     // viewer/src/viewer.html (template)
 
 }  // namespace foliate::detail
