@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <unistd.h>
 
 #include "foliate/core/errors.hpp"
@@ -18,6 +19,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path write_bytes(const fs::path& path, const std::string& bytes) {
+  // Remove first: ext4 flushes a file truncated and rewritten in place on close, which costs ms each.
+  fs::remove(path);
   std::ofstream(path, std::ios::binary) << bytes;
   return path;
 }
@@ -314,4 +317,43 @@ TEST_CASE("truncated binary files and counts that differ from the header", "[mes
   // ASCII STL cut in the middle of a facet.
   expect_error<InvalidInput>(write_bytes(dir / "cut_ascii.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"),
                              "inside the facet started at line 2");
+}
+
+TEST_CASE("corrupted files never crash: they throw InvalidInput or give a well-formed mesh", "[mesh][io]") {
+  const fs::path dir = test::scratch_dir("io_corrupt");
+  const SurfaceMesh sphere = make_sphere(1.0, 1);
+  std::mt19937 rng(11);
+  for (const char* name : {"s.off", "s.obj", "s.ply", "s.stl"}) {
+    write_mesh(dir / name, sphere);
+    std::ifstream in(dir / name, std::ios::binary);
+    const std::string good((std::istreambuf_iterator<char>(in)), {});
+    int rejected = 0, accepted = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      std::string bad = good;
+      const int kind = trial % 3;
+      std::uniform_int_distribution<std::size_t> pos(0, bad.size() - 1);
+      if (kind == 0) {
+        bad.resize(pos(rng));  // truncate
+      } else if (kind == 1) {
+        for (int k = 0; k < 3; ++k) bad[pos(rng)] = char(rng());  // overwrite bytes
+      } else {
+        const char* pieces[] = {"-", "9", "99999999", "nan", " ", "\n", "/", "#", "1e308", "0"};
+        bad.insert(pos(rng), pieces[rng() % 10]);  // insert text
+      }
+      const fs::path path = write_bytes(dir / (std::string("bad_") + name), bad);
+      try {
+        const SurfaceMesh m = read_mesh(path);
+        ++accepted;
+        for (const Vec3& p : m.vertices) REQUIRE(p.allFinite());
+        for (const Face& f : m.faces) {
+          for (int v : f) REQUIRE((v >= 0 && v < int(m.vertices.size())));
+        }
+      } catch (const InvalidInput& e) {
+        ++rejected;
+        REQUIRE(std::string(e.what()).find('\n') == std::string::npos);
+      }
+    }
+    INFO(name << ": " << rejected << " rejected, " << accepted << " accepted");
+    REQUIRE(rejected > 100);
+  }
 }
