@@ -54,7 +54,7 @@ TEST_CASE("is_inside agrees with the analytic test on a sphere and a torus", "[m
     inside += d < 0;
     REQUIRE(is_inside(torus, p) == (d < 0));
   }
-  REQUIRE(inside > 30);  // the test meets both sides
+  REQUIRE(inside > 30);                      // the test meets both sides
   REQUIRE(!is_inside(torus, Vec3::Zero()));  // the hole
   // Either orientation: an inward mesh gives winding number -1.
   SurfaceMesh inward = sphere;
@@ -67,9 +67,9 @@ TEST_CASE("distance_to_surface is the exact point-triangle distance", "[mesh][in
   tet.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
   tet.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
   REQUIRE(distance_to_surface(tet, Vec3(0.1, 0.1, 0.1)) == Approx(0.1));
-  REQUIRE(distance_to_surface(tet, Vec3(-1, -1, -1)) == Approx(std::sqrt(3.0)));     // a vertex
-  REQUIRE(distance_to_surface(tet, Vec3(0.5, -1, -1)) == Approx(std::sqrt(2.0)));    // an edge
-  REQUIRE(distance_to_surface(tet, Vec3(1, 1, 1)) == Approx(2 / std::sqrt(3.0)));    // the slanted face
+  REQUIRE(distance_to_surface(tet, Vec3(-1, -1, -1)) == Approx(std::sqrt(3.0)));   // a vertex
+  REQUIRE(distance_to_surface(tet, Vec3(0.5, -1, -1)) == Approx(std::sqrt(2.0)));  // an edge
+  REQUIRE(distance_to_surface(tet, Vec3(1, 1, 1)) == Approx(2 / std::sqrt(3.0)));  // the slanted face
   const SurfaceMesh sphere = make_sphere(2.0, 5);
   REQUIRE(distance_to_surface(sphere, Vec3(0.5, 0, 0)) == Approx(1.5).epsilon(1e-3));
 }
@@ -152,7 +152,8 @@ TEST_CASE("default point on real meshes is inside and fast", "[mesh][injection][
     REQUIRE(depth > 1e-3 * bounding_box(m).diagonal());
     // No grid centre one cell away is deeper: the refinement found a local maximum.
     const double h = bounding_box(m).diagonal() / 64;
-    for (const Vec3& dir : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)}) {
+    for (const Vec3& dir :
+         {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 1), Vec3(0, 0, -1)}) {
       const Vec3 q = p + 0.25 * h * dir;
       if (is_inside(m, q)) REQUIRE(distance_to_surface(m, q) <= depth * (1 + 1e-3));
     }

@@ -1,10 +1,11 @@
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <random>
-#include <unistd.h>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/core/stats.hpp"
@@ -67,8 +68,7 @@ std::string binary_stl(const std::vector<std::array<Vec3, 3>>& triangles, std::u
   return s;
 }
 
-const char* tetra_off =
-    "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+const char* tetra_off = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
 
 void require_same(const SurfaceMesh& a, const SurfaceMesh& b, double tol) {
   REQUIRE(a.vertices.size() == b.vertices.size());
@@ -132,10 +132,11 @@ TEST_CASE("hand-written files: polygons, relative OBJ indices, PLY variants, ASC
   const fs::path dir = test::scratch_dir("io_variants");
   // A unit cube as quads: fan triangulation gives 12 triangles, closed and genus 0.
   const std::string cube_v = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
-  const std::string cube_obj = "# cube\nmtllib c.mtl\n" + cube_v +
-                               "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\ng cube\nusemtl red\n"
-                               "f 1/1 4/2 3/3 2/4\nf 5/1/1 6/2/1 7/3/1 8/4/1\n"
-                               "f -8/1 -7/2 -3/3 -4/4\nf 2/1 3/2 7/3 6/4\nf 3/1 4/2 8/3 7/4\nf 4/1 1/2 5/3 8/4\n";
+  const std::string cube_obj =
+      "# cube\nmtllib c.mtl\n" + cube_v +
+      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\ng cube\nusemtl red\n"
+      "f 1/1 4/2 3/3 2/4\nf 5/1/1 6/2/1 7/3/1 8/4/1\n"
+      "f -8/1 -7/2 -3/3 -4/4\nf 2/1 3/2 7/3 6/4\nf 3/1 4/2 8/3 7/4\nf 4/1 1/2 5/3 8/4\n";
   TextureCoords uv;
   const SurfaceMesh cube = read_mesh(write_bytes(dir / "cube.obj", cube_obj), &uv);
   REQUIRE(cube.vertices.size() == 8);
@@ -225,23 +226,31 @@ TEST_CASE("lying headers are rejected before allocating", "[mesh][io]") {
   const fs::path dir = test::scratch_dir("io_lying");
   const double rss_before = peak_rss_mb();
   // OFF claiming a billion vertices in a file of about 100 bytes.
-  std::string off = "OFF\n1000000000 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-  expect_error<InvalidInput>(write_bytes(dir / "huge.off", off), "line 2: header declares 1000000000 vertices");
+  std::string off =
+      "OFF\n1000000000 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  expect_error<InvalidInput>(write_bytes(dir / "huge.off", off),
+                             "line 2: header declares 1000000000 vertices");
   // Counts beyond int.
-  expect_error<InvalidInput>(write_bytes(dir / "beyond_int.off", "OFF\n99999999999 1 0\n"), "header declares");
+  expect_error<InvalidInput>(write_bytes(dir / "beyond_int.off", "OFF\n99999999999 1 0\n"),
+                             "header declares");
   // Binary STL: the triangle count against the file size.
   std::vector<std::array<Vec3, 3>> one{{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)}};
-  expect_error<InvalidInput>(write_bytes(dir / "huge.stl", binary_stl(one, 4000000000u)), "declares 4000000000 triangles");
+  expect_error<InvalidInput>(write_bytes(dir / "huge.stl", binary_stl(one, 4000000000u)),
+                             "declares 4000000000 triangles");
   // PLY: element counts against the body size, binary and ASCII.
-  const std::string ply_head = "element vertex 1000000000\nproperty float x\nproperty float y\nproperty float z\n"
-                               "element face 1000000000\nproperty list uchar int vertex_indices\nend_header\n";
-  expect_error<InvalidInput>(write_bytes(dir / "huge_bin.ply", "ply\nformat binary_little_endian 1.0\n" + ply_head + "0123456789"),
-                             "which need at least");
-  expect_error<InvalidInput>(write_bytes(dir / "huge_ascii.ply", "ply\nformat ascii 1.0\n" + ply_head + "0 0 0\n"),
-                             "which need at least");
+  const std::string ply_head =
+      "element vertex 1000000000\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1000000000\nproperty list uchar int vertex_indices\nend_header\n";
+  expect_error<InvalidInput>(
+      write_bytes(dir / "huge_bin.ply", "ply\nformat binary_little_endian 1.0\n" + ply_head + "0123456789"),
+      "which need at least");
+  expect_error<InvalidInput>(
+      write_bytes(dir / "huge_ascii.ply", "ply\nformat ascii 1.0\n" + ply_head + "0 0 0\n"),
+      "which need at least");
   // A face line claiming a huge polygon.
-  expect_error<InvalidInput>(write_bytes(dir / "huge_poly.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n"),
-                             "more than the line holds");
+  expect_error<InvalidInput>(
+      write_bytes(dir / "huge_poly.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n"),
+      "more than the line holds");
   const double rss_after = peak_rss_mb();
   INFO("peak RSS before " << rss_before << " MB, after " << rss_after << " MB");
   REQUIRE(rss_after < 1024);
@@ -252,10 +261,13 @@ TEST_CASE("non-finite coordinates are rejected with their location", "[mesh][io]
   const fs::path dir = test::scratch_dir("io_nonfinite");
   expect_error<InvalidInput>(write_bytes(dir / "nan.off", "OFF\n3 1 0\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n"),
                              "line 4: vertex 1 has a coordinate 'nan' that is not a finite number");
-  expect_error<InvalidInput>(write_bytes(dir / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n"), "line 3");
-  expect_error<InvalidInput>(write_bytes(dir / "big.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"), "line 2");
-  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  expect_error<InvalidInput>(write_bytes(dir / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n"),
+                             "line 3");
+  expect_error<InvalidInput>(write_bytes(dir / "big.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"),
+                             "line 2");
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
   for (float c : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 0.f, std::nanf("")}) put(ply, c);
   put(ply, std::uint8_t(3));
   for (int i : {0, 1, 2}) put(ply, std::int32_t(i));
@@ -263,24 +275,30 @@ TEST_CASE("non-finite coordinates are rejected with their location", "[mesh][io]
   std::vector<std::array<Vec3, 3>> soup{{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)},
                                         {Vec3(0, 0, 0), Vec3(HUGE_VAL, 0, 0), Vec3(0, 1, 0)}};
   expect_error<InvalidInput>(write_bytes(dir / "inf.stl", binary_stl(soup, 2)), "triangle 1");
-  expect_error<InvalidInput>(write_bytes(dir / "nan_ascii.stl",
-                                         "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\n"
-                                         "vertex 0 1 0\nendloop\nendfacet\nendsolid x\n"),
-                             "line 5");
+  expect_error<InvalidInput>(
+      write_bytes(dir / "nan_ascii.stl",
+                  "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\n"
+                  "vertex 0 1 0\nendloop\nendfacet\nendsolid x\n"),
+      "line 5");
 }
 
 TEST_CASE("face indices out of range, including OBJ's 0 and relative indices", "[mesh][io]") {
   const fs::path dir = test::scratch_dir("io_indices");
   expect_error<InvalidInput>(write_bytes(dir / "range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
                              "line 6: face 0 uses vertex 3, out of range 0..2");
-  expect_error<InvalidInput>(write_bytes(dir / "neg.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"), "vertex -1");
+  expect_error<InvalidInput>(write_bytes(dir / "neg.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"),
+                             "vertex -1");
   const std::string v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
   expect_error<InvalidInput>(write_bytes(dir / "zero.obj", v3 + "f 0 1 2\n"), "line 4: face vertex index 0");
-  expect_error<InvalidInput>(write_bytes(dir / "rel.obj", v3 + "f -1 -2 -4\n"), "line 4: face vertex index -4");
-  expect_error<InvalidInput>(write_bytes(dir / "far.obj", v3 + "f 1 2 3\nf 1 2 9\n"), "line 5: face uses vertex 9");
-  expect_error<InvalidInput>(write_bytes(dir / "vt.obj", v3 + "vt 0 0\nf 1/1 2/1 3/2\n"), "texture coordinate 2");
-  std::string ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n";
+  expect_error<InvalidInput>(write_bytes(dir / "rel.obj", v3 + "f -1 -2 -4\n"),
+                             "line 4: face vertex index -4");
+  expect_error<InvalidInput>(write_bytes(dir / "far.obj", v3 + "f 1 2 3\nf 1 2 9\n"),
+                             "line 5: face uses vertex 9");
+  expect_error<InvalidInput>(write_bytes(dir / "vt.obj", v3 + "vt 0 0\nf 1/1 2/1 3/2\n"),
+                             "texture coordinate 2");
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n";
   expect_error<InvalidInput>(write_bytes(dir / "range.ply", ply), "line 13: face 0 uses vertex 5");
 }
 
@@ -296,27 +314,35 @@ TEST_CASE("truncated binary files and counts that differ from the header", "[mes
   const std::string stl = slurp(dir / "full.stl"), ply = slurp(dir / "full.ply");
   expect_error<InvalidInput>(write_bytes(dir / "cut.stl", stl.substr(0, stl.size() - 20)), "(truncated)");
   expect_error<InvalidInput>(write_bytes(dir / "extra.stl", stl + "junk"), "extra data");
-  expect_error<InvalidInput>(write_bytes(dir / "short.stl", stl.substr(0, 50)), "shorter than its 84-byte header");
+  expect_error<InvalidInput>(write_bytes(dir / "short.stl", stl.substr(0, 50)),
+                             "shorter than its 84-byte header");
   expect_error<InvalidInput>(write_bytes(dir / "cut.ply", ply.substr(0, ply.size() - 7)),
                              "face " + std::to_string(sphere.faces.size() - 1) + " (byte");
   expect_error<InvalidInput>(write_bytes(dir / "extra.ply", ply + "garbage"), "extra data");
-  expect_error<InvalidInput>(write_bytes(dir / "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), "end_header");
+  expect_error<InvalidInput>(write_bytes(dir / "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"),
+                             "end_header");
   // OFF: a missing face line, a missing vertex line, an extra line.
   const std::string off = tetra_off;
-  expect_error<InvalidInput>(write_bytes(dir / "missing_face.off", off.substr(0, off.rfind("3 1 2 3")) + "# padding for the size guard\n"),
+  expect_error<InvalidInput>(write_bytes(dir / "missing_face.off", off.substr(0, off.rfind("3 1 2 3")) +
+                                                                       "# padding for the size guard\n"),
                              "the file ends after 3 of the 4 faces declared at line 2");
-  expect_error<InvalidInput>(write_bytes(dir / "missing_vertex.off", "OFF\n4 0 0\n0 0 0\n1 0 0\n# a comment long enough to pass the size guard\n"),
-                             "the file ends after 2 of the 4 vertices");
+  expect_error<InvalidInput>(
+      write_bytes(dir / "missing_vertex.off",
+                  "OFF\n4 0 0\n0 0 0\n1 0 0\n# a comment long enough to pass the size guard\n"),
+      "the file ends after 2 of the 4 vertices");
   expect_error<InvalidInput>(write_bytes(dir / "extra.off", off + "3 0 1 2\n"), "line 11: extra data");
   // ASCII PLY: one vertex line short, and one line too many.
-  std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
-  expect_error<InvalidInput>(write_bytes(dir / "short.ply", head + "0 0 0\n1 0 0\n3 0 1 2\n"), "has more values");
+  std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  expect_error<InvalidInput>(write_bytes(dir / "short.ply", head + "0 0 0\n1 0 0\n3 0 1 2\n"),
+                             "has more values");
   expect_error<InvalidInput>(write_bytes(dir / "long.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n"),
                              "line 14: extra data");
   // ASCII STL cut in the middle of a facet.
-  expect_error<InvalidInput>(write_bytes(dir / "cut_ascii.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"),
-                             "inside the facet started at line 2");
+  expect_error<InvalidInput>(
+      write_bytes(dir / "cut_ascii.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"),
+      "inside the facet started at line 2");
 }
 
 TEST_CASE("corrupted files never crash: they throw InvalidInput or give a well-formed mesh", "[mesh][io]") {

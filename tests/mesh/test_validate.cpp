@@ -21,7 +21,8 @@ SurfaceMesh combine(SurfaceMesh a, const SurfaceMesh& b) {
 }
 
 /// Runs validate expecting InvalidInput whose one-line message contains `fragment`.
-std::string expect_invalid(SurfaceMesh mesh, const std::string& fragment, const ValidationOptions& options = {}) {
+std::string expect_invalid(SurfaceMesh mesh, const std::string& fragment,
+                           const ValidationOptions& options = {}) {
   std::string message;
   try {
     validate(mesh, options);
@@ -74,7 +75,8 @@ TEST_CASE("orientation is repaired: inward and inconsistent faces", "[mesh][vali
   // Flip every third face: BFS makes them agree with the majority again.
   SurfaceMesh mixed = sphere;
   int flipped = 0;
-  for (std::size_t f = 0; f < mixed.faces.size(); f += 3, ++flipped) std::swap(mixed.faces[f][1], mixed.faces[f][2]);
+  for (std::size_t f = 0; f < mixed.faces.size(); f += 3, ++flipped)
+    std::swap(mixed.faces[f][1], mixed.faces[f][2]);
   r = validate(mixed);
   REQUIRE(r.faces_reoriented == flipped);
   REQUIRE(has_text(r.repairs, "reoriented " + std::to_string(flipped) + " faces"));
@@ -171,8 +173,8 @@ TEST_CASE("open, non-manifold, non-orientable and flat meshes are rejected", "[m
 
   // Two tetrahedra sharing one vertex (same index): a non-manifold vertex.
   SurfaceMesh bowtie;
-  bowtie.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), Vec3(-1, 0, 0), Vec3(0, -1, 0),
-                     Vec3(0, 0, -1)};
+  bowtie.vertices = {Vec3(0, 0, 0),  Vec3(1, 0, 0),  Vec3(0, 1, 0), Vec3(0, 0, 1),
+                     Vec3(-1, 0, 0), Vec3(0, -1, 0), Vec3(0, 0, -1)};
   bowtie.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {0, 4, 5}, {0, 6, 4}, {0, 5, 6}, {4, 6, 5}};
   expect_invalid(bowtie, "1 non-manifold vertices where separate fans of faces meet (e.g. vertex 0");
 
@@ -248,7 +250,8 @@ TEST_CASE("near-zero-area needles and caps are removed safely", "[mesh][validate
   REQUIRE(r.faces == int(sphere.faces.size()));
   const double min_area = 1e-12 * r.bbox.diagonal() * r.bbox.diagonal();
   for (const Face& h : cap.faces) {
-    REQUIRE((cap.vertices[h[1]] - cap.vertices[h[0]]).cross(cap.vertices[h[2]] - cap.vertices[h[0]]).norm() > 2 * min_area);
+    REQUIRE((cap.vertices[h[1]] - cap.vertices[h[0]]).cross(cap.vertices[h[2]] - cap.vertices[h[0]]).norm() >
+            2 * min_area);
   }
 }
 
@@ -268,8 +271,8 @@ TEST_CASE("self-intersections are found, and the check can be switched off", "[m
 }
 
 TEST_CASE("real meshes: clean ones pass with their genus, defective ones fail", "[mesh][validate][real]") {
-  const std::pair<const char*, int> clean[] = {{"hand.off", 0},  {"dino.off", 0},  {"homer.off", 0},
-                                               {"bear.off", 0},  {"knot1.off", 1}, {"eight.off", 2},
+  const std::pair<const char*, int> clean[] = {{"hand.off", 0},  {"dino.off", 0},    {"homer.off", 0},
+                                               {"bear.off", 0},  {"knot1.off", 1},   {"eight.off", 2},
                                                {"femur.off", 2}, {"elephant.off", 3}};
   for (const auto& [name, g] : clean) {
     SurfaceMesh m = read_mesh(test::real_mesh(name));

@@ -16,7 +16,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Closest point to p on triangle (a, b, c) by Voronoi regions (Ericson, Real-Time Collision Detection, 5.1.5).
+/// Closest point to p on triangle (a, b, c) by Voronoi regions (Ericson, Real-Time Collision
+/// Detection, 5.1.5).
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
@@ -79,7 +80,8 @@ class FaceTree {
       const Node& node = nodes_[stack[--top]];
       if (node.box.squaredExteriorDistance(p) >= best) continue;
       if (node.left < 0) {
-        for (int i = node.begin; i < node.end; ++i) best = std::min(best, squared_distance_to_face(mesh_, mesh_.faces[order_[i]], p));
+        for (int i = node.begin; i < node.end; ++i)
+          best = std::min(best, squared_distance_to_face(mesh_, mesh_.faces[order_[i]], p));
         continue;
       }
       // Push the farther child first so the nearer one is searched first and tightens the bound.
@@ -195,13 +197,17 @@ class GridClassifier {
         const Vec3 d = mesh.vertices[f[(s + 2) % 3]] - mesh.vertices[f[(s + 1) % 3]];
         sg = (d.y() > 0 || (d.y() == 0 && d.z() > 0)) ? 1 : -1;
       }
-      if (s == 0) sign = sg;
-      else if (sg != sign) return;
+      if (s == 0)
+        sign = sg;
+      else if (sg != sign)
+        return;
       e[s] = value;
     }
     const double sum = e[0] + e[1] + e[2];
     if (!(std::abs(sum) > 0)) return;
-    const double x = (e[0] * mesh.vertices[f[0]].x() + e[1] * mesh.vertices[f[1]].x() + e[2] * mesh.vertices[f[2]].x()) / sum;
+    const double x =
+        (e[0] * mesh.vertices[f[0]].x() + e[1] * mesh.vertices[f[1]].x() + e[2] * mesh.vertices[f[2]].x()) /
+        sum;
     crossings_[std::size_t(k) * n_[1] + j].push_back({x, sign});
   }
 
@@ -220,10 +226,10 @@ std::string point_str(const Vec3& p) {
 /// `d`. A step shorter than the current distance stays inside the inscribed ball, hence inside the solid.
 Vec3 refine(const FaceTree& tree, Vec3 p, double d, double step, double min_step) {
   static const Vec3 dirs[] = {
-      Vec3(1, 0, 0),  Vec3(-1, 0, 0), Vec3(0, 1, 0),   Vec3(0, -1, 0),  Vec3(0, 0, 1),    Vec3(0, 0, -1),
-      Vec3(1, 1, 0),  Vec3(1, -1, 0), Vec3(-1, 1, 0),  Vec3(-1, -1, 0), Vec3(1, 0, 1),    Vec3(1, 0, -1),
-      Vec3(-1, 0, 1), Vec3(-1, 0, -1), Vec3(0, 1, 1),  Vec3(0, 1, -1),  Vec3(0, -1, 1),   Vec3(0, -1, -1),
-      Vec3(1, 1, 1),  Vec3(1, 1, -1), Vec3(1, -1, 1),  Vec3(1, -1, -1), Vec3(-1, 1, 1),   Vec3(-1, 1, -1),
+      Vec3(1, 0, 0),   Vec3(-1, 0, 0),  Vec3(0, 1, 0),  Vec3(0, -1, 0),  Vec3(0, 0, 1),  Vec3(0, 0, -1),
+      Vec3(1, 1, 0),   Vec3(1, -1, 0),  Vec3(-1, 1, 0), Vec3(-1, -1, 0), Vec3(1, 0, 1),  Vec3(1, 0, -1),
+      Vec3(-1, 0, 1),  Vec3(-1, 0, -1), Vec3(0, 1, 1),  Vec3(0, 1, -1),  Vec3(0, -1, 1), Vec3(0, -1, -1),
+      Vec3(1, 1, 1),   Vec3(1, 1, -1),  Vec3(1, -1, 1), Vec3(1, -1, -1), Vec3(-1, 1, 1), Vec3(-1, 1, -1),
       Vec3(-1, -1, 1), Vec3(-1, -1, -1)};
   while (step > min_step) {
     Vec3 best = p;
@@ -291,9 +297,10 @@ Vec3 default_injection_point(const SurfaceMesh& mesh, const InjectionOptions& op
           const double d = std::sqrt(tree.squared_distance(p));
           if (best.size() < kStarts || d > best.back().first) {
             if (best.size() == kStarts) best.pop_back();
-            best.insert(std::upper_bound(best.begin(), best.end(), d,
-                                         [](double v, const std::pair<double, Vec3>& e) { return v > e.first; }),
-                        {d, p});
+            best.insert(
+                std::upper_bound(best.begin(), best.end(), d,
+                                 [](double v, const std::pair<double, Vec3>& e) { return v > e.first; }),
+                {d, p});
           }
         }
       }
@@ -312,8 +319,8 @@ Vec3 default_injection_point(const SurfaceMesh& mesh, const InjectionOptions& op
     if (is_inside(mesh, result)) return result;
   }
   throw InvalidInput("no injection point found: no cell of a " + std::to_string(4 * options.grid_resolution) +
-                     "-cell grid along the longest side lies inside the mesh (bounding box " + point_str(box.min) +
-                     " to " + point_str(box.max) + "); is it a closed solid?");
+                     "-cell grid along the longest side lies inside the mesh (bounding box " +
+                     point_str(box.min) + " to " + point_str(box.max) + "); is it a closed solid?");
 }
 
 void check_injection_point(const SurfaceMesh& mesh, const Vec3& p) {
@@ -323,7 +330,8 @@ void check_injection_point(const SurfaceMesh& mesh, const Vec3& p) {
   if (!p.allFinite()) throw InvalidInput(where + " is not finite");
   const double d = distance_to_surface(mesh, p);
   if (d < 1e-6 * box.diagonal()) {
-    throw InvalidInput(where + " lies on the surface (distance " + std::to_string(d) + " < 1e-6 x diagonal); " + bbox);
+    throw InvalidInput(where + " lies on the surface (distance " + std::to_string(d) +
+                       " < 1e-6 x diagonal); " + bbox);
   }
   if (!is_inside(mesh, p)) throw InvalidInput(where + " is outside the mesh; " + bbox);
 }

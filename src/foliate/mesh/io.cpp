@@ -148,7 +148,8 @@ SurfaceMesh read_off(const fs::path& path, std::string_view text) {
     Tokens peek = tokens;
     if (peek.next(rest) && rest == "BINARY") fail(path, at_line(lines.line()), "binary OFF is not supported");
     if (tokens.done()) {
-      if (!lines.next(line)) fail(path, at_line(lines.line()), "the file ends before the vertex and face counts");
+      if (!lines.next(line))
+        fail(path, at_line(lines.line()), "the file ends before the vertex and face counts");
       tokens = Tokens(line);
     }
   } else {
@@ -176,8 +177,8 @@ SurfaceMesh read_off(const fs::path& path, std::string_view text) {
   for (long long i = 0; i < nv; ++i) {
     if (!lines.next(line)) {
       fail(path, at_line(lines.line()),
-           "the file ends after " + std::to_string(i) + " of the " + std::to_string(nv) + " vertices declared at " +
-               at_line(header_line));
+           "the file ends after " + std::to_string(i) + " of the " + std::to_string(nv) +
+               " vertices declared at " + at_line(header_line));
     }
     Tokens t(line);
     mesh.vertices.push_back(read_point(t, path, at_line(lines.line()), "vertex " + std::to_string(i)));
@@ -186,22 +187,28 @@ SurfaceMesh read_off(const fs::path& path, std::string_view text) {
   for (long long i = 0; i < nf; ++i) {
     if (!lines.next(line)) {
       fail(path, at_line(lines.line()),
-           "the file ends after " + std::to_string(i) + " of the " + std::to_string(nf) + " faces declared at " +
-               at_line(header_line));
+           "the file ends after " + std::to_string(i) + " of the " + std::to_string(nf) +
+               " faces declared at " + at_line(header_line));
     }
     const std::string where = at_line(lines.line());
     Tokens t(line);
     long long n = 0;
-    if (!t.next(tok) || !parse_int(tok, n)) fail(path, where, "face " + std::to_string(i) + ": bad vertex count");
+    if (!t.next(tok) || !parse_int(tok, n))
+      fail(path, where, "face " + std::to_string(i) + ": bad vertex count");
     if (n < 3) fail(path, where, "face " + std::to_string(i) + " has " + std::to_string(n) + " < 3 vertices");
     if ((long double)n > (long double)line.size()) {
-      fail(path, where, "face " + std::to_string(i) + " declares " + std::to_string(n) + " vertices, more than the line holds");
+      fail(path, where,
+           "face " + std::to_string(i) + " declares " + std::to_string(n) +
+               " vertices, more than the line holds");
     }
     poly.clear();
     for (long long k = 0; k < n; ++k) {
       long long idx = 0;
-      if (!t.next(tok)) fail(path, where, "face " + std::to_string(i) + " lists fewer than its " + std::to_string(n) + " vertices");
-      if (!parse_int(tok, idx)) fail(path, where, "face " + std::to_string(i) + ": '" + printable(tok) + "' is not an index");
+      if (!t.next(tok))
+        fail(path, where,
+             "face " + std::to_string(i) + " lists fewer than its " + std::to_string(n) + " vertices");
+      if (!parse_int(tok, idx))
+        fail(path, where, "face " + std::to_string(i) + ": '" + printable(tok) + "' is not an index");
       if (idx < 0 || idx >= nv) {
         fail(path, where,
              "face " + std::to_string(i) + " uses vertex " + std::to_string(idx) + ", out of range 0.." +
@@ -238,7 +245,8 @@ SurfaceMesh read_obj(const fs::path& path, std::string_view text, TextureCoords*
     Tokens t(line);
     t.next(tok);
     if (tok == "v") {
-      mesh.vertices.push_back(read_point(t, path, where, "vertex " + std::to_string(mesh.vertices.size() + 1)));
+      mesh.vertices.push_back(
+          read_point(t, path, where, "vertex " + std::to_string(mesh.vertices.size() + 1)));
     } else if (tok == "vt") {
       Eigen::Vector2d q(0, 0);
       for (int k = 0; k < 2; ++k) {
@@ -266,17 +274,21 @@ SurfaceMesh read_obj(const fs::path& path, std::string_view text, TextureCoords*
         auto resolve = [&](std::string_view s, long long count, const char* what, long long& max_ref,
                            long& max_line) {
           long long idx = 0;
-          if (!parse_int(s, idx)) fail(path, where, std::string("face ") + what + " index '" + printable(s) + "' is not an integer");
+          if (!parse_int(s, idx))
+            fail(path, where,
+                 std::string("face ") + what + " index '" + printable(s) + "' is not an integer");
           if (idx == 0) fail(path, where, std::string("face ") + what + " index 0 (OBJ indices start at 1)");
           if (idx < 0) {
             if (-idx > count) {
               fail(path, where,
-                   std::string("face ") + what + " index " + std::to_string(idx) + " reaches before the first of the " +
-                       std::to_string(count) + " items defined so far");
+                   std::string("face ") + what + " index " + std::to_string(idx) +
+                       " reaches before the first of the " + std::to_string(count) + " items defined so far");
             }
             return int(count + idx);
           }
-          if (idx > std::numeric_limits<int>::max()) fail(path, where, std::string("face ") + what + " index " + std::to_string(idx) + " is too large");
+          if (idx > std::numeric_limits<int>::max())
+            fail(path, where,
+                 std::string("face ") + what + " index " + std::to_string(idx) + " is too large");
           if (idx > max_ref) {
             max_ref = idx;
             max_line = lines.line();
@@ -303,11 +315,13 @@ SurfaceMesh read_obj(const fs::path& path, std::string_view text, TextureCoords*
   }
   if (max_v > (long long)mesh.vertices.size()) {
     fail(path, at_line(max_v_line),
-         "face uses vertex " + std::to_string(max_v) + " but the file defines " + std::to_string(mesh.vertices.size()));
+         "face uses vertex " + std::to_string(max_v) + " but the file defines " +
+             std::to_string(mesh.vertices.size()));
   }
   if (max_vt > (long long)tex.uv.size()) {
     fail(path, at_line(max_vt_line),
-         "face uses texture coordinate " + std::to_string(max_vt) + " but the file defines " + std::to_string(tex.uv.size()));
+         "face uses texture coordinate " + std::to_string(max_vt) + " but the file defines " +
+             std::to_string(tex.uv.size()));
   }
   if (uv) {
     if (!all_faces_textured) tex.face.clear();
@@ -324,21 +338,29 @@ enum class PlyType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64
 
 int ply_size(PlyType t) {
   switch (t) {
-    case PlyType::Int8: case PlyType::UInt8: return 1;
-    case PlyType::Int16: case PlyType::UInt16: return 2;
-    case PlyType::Int32: case PlyType::UInt32: case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Int8:
+    case PlyType::UInt8:
+      return 1;
+    case PlyType::Int16:
+    case PlyType::UInt16:
+      return 2;
+    case PlyType::Int32:
+    case PlyType::UInt32:
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 0;
 }
 
 bool ply_type(std::string_view s, PlyType& t) {
   static const std::pair<const char*, PlyType> names[] = {
-      {"char", PlyType::Int8},     {"int8", PlyType::Int8},      {"uchar", PlyType::UInt8},
-      {"uint8", PlyType::UInt8},   {"short", PlyType::Int16},    {"int16", PlyType::Int16},
-      {"ushort", PlyType::UInt16}, {"uint16", PlyType::UInt16},  {"int", PlyType::Int32},
-      {"int32", PlyType::Int32},   {"uint", PlyType::UInt32},    {"uint32", PlyType::UInt32},
-      {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+      {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+      {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+      {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
       {"float64", PlyType::Float64}};
   for (const auto& [name, type] : names) {
     if (s == name) {
@@ -367,7 +389,8 @@ struct PlyElement {
 /// Reads binary values with a fixed byte order; running past the end is a truncated file.
 class ByteReader {
  public:
-  ByteReader(std::string_view data, std::size_t pos, bool big_endian) : data_(data), pos_(pos), big_(big_endian) {}
+  ByteReader(std::string_view data, std::size_t pos, bool big_endian)
+      : data_(data), pos_(pos), big_(big_endian) {}
   bool read(PlyType t, double& out) {
     const int n = ply_size(t);
     if (data_.size() - pos_ < std::size_t(n)) return false;
@@ -377,12 +400,24 @@ class ByteReader {
     std::uint64_t u = 0;
     for (int k = n - 1; k >= 0; --k) u = (u << 8) | b[k];
     switch (t) {
-      case PlyType::Int8: out = double(std::int8_t(u)); break;
-      case PlyType::UInt8: out = double(std::uint8_t(u)); break;
-      case PlyType::Int16: out = double(std::int16_t(u)); break;
-      case PlyType::UInt16: out = double(std::uint16_t(u)); break;
-      case PlyType::Int32: out = double(std::int32_t(u)); break;
-      case PlyType::UInt32: out = double(std::uint32_t(u)); break;
+      case PlyType::Int8:
+        out = double(std::int8_t(u));
+        break;
+      case PlyType::UInt8:
+        out = double(std::uint8_t(u));
+        break;
+      case PlyType::Int16:
+        out = double(std::int16_t(u));
+        break;
+      case PlyType::UInt16:
+        out = double(std::uint16_t(u));
+        break;
+      case PlyType::Int32:
+        out = double(std::int32_t(u));
+        break;
+      case PlyType::UInt32:
+        out = double(std::uint32_t(u));
+        break;
       case PlyType::Float32: {
         const std::uint32_t w = std::uint32_t(u);
         float f;
@@ -390,7 +425,9 @@ class ByteReader {
         out = f;
         break;
       }
-      case PlyType::Float64: std::memcpy(&out, &u, 8); break;
+      case PlyType::Float64:
+        std::memcpy(&out, &u, 8);
+        break;
     }
     return true;
   }
@@ -405,7 +442,8 @@ class ByteReader {
 SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
   LineReader header(text, 0, 1);
   std::string_view line, tok;
-  if (!header.next(line, false) || line != "ply") fail(path, at_line(1), "not a PLY file (no 'ply' magic line)");
+  if (!header.next(line, false) || line != "ply")
+    fail(path, at_line(1), "not a PLY file (no 'ply' magic line)");
   enum class Format { Ascii, Little, Big } format = Format::Ascii;
   bool have_format = false, ended = false;
   std::vector<PlyElement> elements;
@@ -415,10 +453,14 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
     t.next(tok);
     if (tok == "format") {
       t.next(tok);
-      if (tok == "ascii") format = Format::Ascii;
-      else if (tok == "binary_little_endian") format = Format::Little;
-      else if (tok == "binary_big_endian") format = Format::Big;
-      else fail(path, where, "unknown PLY format '" + printable(tok) + "'");
+      if (tok == "ascii")
+        format = Format::Ascii;
+      else if (tok == "binary_little_endian")
+        format = Format::Little;
+      else if (tok == "binary_big_endian")
+        format = Format::Big;
+      else
+        fail(path, where, "unknown PLY format '" + printable(tok) + "'");
       have_format = true;
     } else if (tok == "element") {
       PlyElement e;
@@ -472,11 +514,13 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
     } else if (elements[e].name == "face") {
       face_element = int(e);
       for (std::size_t k = 0; k < props.size(); ++k) {
-        if (props[k].list && (props[k].name == "vertex_indices" || props[k].name == "vertex_index")) indices = int(k);
+        if (props[k].list && (props[k].name == "vertex_indices" || props[k].name == "vertex_index"))
+          indices = int(k);
       }
     }
   }
-  if (vertex_element < 0 || xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0) fail(path, "header", "no vertex element with x, y, z");
+  if (vertex_element < 0 || xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0)
+    fail(path, "header", "no vertex element with x, y, z");
   if (face_element < 0 || indices < 0) fail(path, "header", "no face element with a vertex_indices list");
   if (!ply_integral(elements[face_element].properties[indices].type)) {
     fail(path, "header", "face vertex indices have a floating-point type");
@@ -488,13 +532,15 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
   long double need = 0;
   for (const auto& e : elements) {
     long double item = 0;
-    for (const auto& p : e.properties) item += format == Format::Ascii ? 2 : ply_size(p.list ? p.count_type : p.type);
+    for (const auto& p : e.properties)
+      item += format == Format::Ascii ? 2 : ply_size(p.list ? p.count_type : p.type);
     need += item * e.count;
   }
   const std::size_t available = text.size() - body;
   if (nv > std::numeric_limits<int>::max() || need > (long double)available) {
     std::string counts;
-    for (const auto& e : elements) counts += (counts.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
+    for (const auto& e : elements)
+      counts += (counts.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
     fail(path, "header",
          "declares " + counts + ", which need at least " + std::to_string((unsigned long long)need) +
              " bytes, but only " + std::to_string(available) + " bytes follow the header");
@@ -505,8 +551,8 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
   mesh.faces.reserve(std::size_t(elements[face_element].count));
   std::vector<double> values;
   std::vector<int> poly;
-  // Stores item `i` of element `e` from the values gathered in `values` (a list as its count, then its items).
-  // `where` is a callable so the location text is only built for a message.
+  // Stores item `i` of element `e` from the values gathered in `values` (a list as its count, then its
+  // items). `where` is a callable so the location text is only built for a message.
   auto store = [&](std::size_t e, long long i, const auto& where) {
     if (int(e) != vertex_element && int(e) != face_element) return;
     const auto& props = elements[e].properties;
@@ -516,19 +562,21 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
       if (int(e) == vertex_element) {
         for (int c = 0; c < 3; ++c) {
           if (xyz[c] != int(k)) continue;
-          if (!std::isfinite(values[at])) fail(path, where(), "vertex " + std::to_string(i) + " has a non-finite coordinate");
+          if (!std::isfinite(values[at]))
+            fail(path, where(), "vertex " + std::to_string(i) + " has a non-finite coordinate");
           p[c] = values[at];
         }
       } else if (int(k) == indices) {
         const long long n = (long long)values[at];
-        if (n < 3) fail(path, where(), "face " + std::to_string(i) + " has " + std::to_string(n) + " < 3 vertices");
+        if (n < 3)
+          fail(path, where(), "face " + std::to_string(i) + " has " + std::to_string(n) + " < 3 vertices");
         poly.clear();
         for (long long j = 0; j < n; ++j) {
           const double idx = values[at + 1 + j];
           if (idx < 0 || idx >= double(nv)) {
             fail(path, where(),
-                 "face " + std::to_string(i) + " uses vertex " + std::to_string((long long)idx) + ", out of range 0.." +
-                     std::to_string(nv - 1));
+                 "face " + std::to_string(i) + " uses vertex " + std::to_string((long long)idx) +
+                     ", out of range 0.." + std::to_string(nv - 1));
           }
           poly.push_back(int(idx));
         }
@@ -546,35 +594,42 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
       for (long long i = 0; i < el.count; ++i) {
         if (!lines.next(line, false)) {
           fail(path, at_line(lines.line()),
-               "the file ends after " + std::to_string(i) + " of the " + std::to_string(el.count) + " " + el.name +
-                   " items declared in the header");
+               "the file ends after " + std::to_string(i) + " of the " + std::to_string(el.count) + " " +
+                   el.name + " items declared in the header");
         }
         const std::string where = at_line(lines.line());
         Tokens t(line);
         values.clear();
         for (const auto& p : el.properties) {
-          const int n_items = p.list ? -1 : 1;
           double v = 0;
-          if (!t.next(tok) || !parse_double(tok, v)) fail(path, where, el.name + " " + std::to_string(i) + ": missing or bad value for '" + p.name + "'");
+          if (!t.next(tok) || !parse_double(tok, v))
+            fail(path, where,
+                 el.name + " " + std::to_string(i) + ": missing or bad value for '" + p.name + "'");
           values.push_back(v);
-          if (n_items < 0) {
+          if (p.list) {
             if (v < 0 || v != std::floor(v) || v > (long double)line.size()) {
-              fail(path, where, el.name + " " + std::to_string(i) + ": bad list length '" + printable(tok) + "'");
+              fail(path, where,
+                   el.name + " " + std::to_string(i) + ": bad list length '" + printable(tok) + "'");
             }
             for (long long j = 0; j < (long long)v; ++j) {
               double w = 0;
-              if (!t.next(tok) || !parse_double(tok, w)) fail(path, where, el.name + " " + std::to_string(i) + ": list '" + p.name + "' is short");
-              if (ply_integral(p.type) && w != std::floor(w)) fail(path, where, el.name + " " + std::to_string(i) + ": '" + printable(tok) + "' is not an integer");
+              if (!t.next(tok) || !parse_double(tok, w))
+                fail(path, where, el.name + " " + std::to_string(i) + ": list '" + p.name + "' is short");
+              if (ply_integral(p.type) && w != std::floor(w))
+                fail(path, where,
+                     el.name + " " + std::to_string(i) + ": '" + printable(tok) + "' is not an integer");
               values.push_back(w);
             }
           }
         }
-        if (!t.done()) fail(path, where, el.name + " " + std::to_string(i) + " has more values than its properties");
+        if (!t.done())
+          fail(path, where, el.name + " " + std::to_string(i) + " has more values than its properties");
         store(e, i, [&] { return where; });
       }
     }
     if (lines.next(line, false)) {
-      fail(path, at_line(lines.line()), "extra data after the elements declared in the header: '" + printable(line) + "'");
+      fail(path, at_line(lines.line()),
+           "extra data after the elements declared in the header: '" + printable(line) + "'");
     }
   } else {
     ByteReader in(text, body, format == Format::Big);
@@ -582,7 +637,9 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
       const auto& el = elements[e];
       for (long long i = 0; i < el.count; ++i) {
         const std::size_t item_start = in.pos();
-        auto where = [&] { return el.name + " " + std::to_string(i) + " (byte " + std::to_string(item_start) + ")"; };
+        auto where = [&] {
+          return el.name + " " + std::to_string(i) + " (byte " + std::to_string(item_start) + ")";
+        };
         auto truncated = [&]() {
           fail(path, where(),
                "truncated: the file ends inside " + el.name + " " + std::to_string(i) + " of the " +
@@ -650,7 +707,8 @@ class VertexMerger {
 };
 
 SurfaceMesh read_stl_binary(const fs::path& path, std::string_view data) {
-  if (data.size() < 84) fail(path, "", "binary STL shorter than its 84-byte header (" + std::to_string(data.size()) + " bytes)");
+  if (data.size() < 84)
+    fail(path, "", "binary STL shorter than its 84-byte header (" + std::to_string(data.size()) + " bytes)");
   std::uint32_t n = 0;
   for (int k = 3; k >= 0; --k) n = (n << 8) | (unsigned char)data[80 + k];
   const std::uint64_t need = 84 + 50ull * n;
@@ -672,7 +730,9 @@ SurfaceMesh read_stl_binary(const fs::path& path, std::string_view data) {
       Vec3 p = Vec3::Zero();
       for (int k = 0; k < 3; ++k) {
         in.read(PlyType::Float32, p[k]);
-        if (!std::isfinite(p[k])) fail(path, "triangle " + std::to_string(t) + " (byte " + std::to_string(84 + 50ull * t) + ")", "non-finite coordinate");
+        if (!std::isfinite(p[k]))
+          fail(path, "triangle " + std::to_string(t) + " (byte " + std::to_string(84 + 50ull * t) + ")",
+               "non-finite coordinate");
       }
       f[c] = merger.add(p);
     }
@@ -718,7 +778,8 @@ SurfaceMesh read_stl_ascii(const fs::path& path, std::string_view text) {
         break;
       case State::Loop:
         if (tok == "endloop") {
-          if (poly.size() < 3) fail(path, where, "facet with " + std::to_string(poly.size()) + " < 3 vertices");
+          if (poly.size() < 3)
+            fail(path, where, "facet with " + std::to_string(poly.size()) + " < 3 vertices");
           add_fan(mesh.faces, poly);
           state = State::EndLoop;
         } else {
@@ -734,8 +795,9 @@ SurfaceMesh read_stl_ascii(const fs::path& path, std::string_view text) {
   }
   if (state != State::Outside) {
     fail(path, at_line(lines.line()),
-         state == State::Solid ? "the file ends without 'endsolid' (truncated?)"
-                               : "the file ends inside the facet started at " + at_line(facet_line) + " (truncated)");
+         state == State::Solid
+             ? "the file ends without 'endsolid' (truncated?)"
+             : "the file ends inside the facet started at " + at_line(facet_line) + " (truncated)");
   }
   return mesh;
 }
@@ -783,7 +845,6 @@ void put_le(std::string& out, T value) {
 class BlockWriter {
  public:
   explicit BlockWriter(std::ostream& out) : out_(out) {}
-  ~BlockWriter() = default;
   std::string& buffer() { return buf_; }
   void maybe_flush() {
     if (buf_.size() > (1u << 20)) flush();
@@ -940,7 +1001,8 @@ SurfaceMesh read_mesh(const fs::path& path, TextureCoords* uv, const ReadOptions
   }
   std::string data(std::size_t(size), '\0');
   in.read(data.data(), size);
-  if (in.gcount() != size) throw IoError(path.string() + ": reading failed after " + std::to_string(in.gcount()) + " bytes");
+  if (in.gcount() != size)
+    throw IoError(path.string() + ": reading failed after " + std::to_string(in.gcount()) + " bytes");
 
   if (uv) *uv = TextureCoords{};
   SurfaceMesh mesh = ext == ".off"   ? read_off(path, data)
@@ -961,10 +1023,14 @@ void write_mesh(const fs::path& path, const SurfaceMesh& mesh, const TextureCoor
                      " faces but the mesh has " + std::to_string(mesh.faces.size()));
   }
   write_file_atomically(path, [&](std::ostream& os) {
-    if (ext == ".off") write_off(os, mesh);
-    else if (ext == ".obj") write_obj(os, mesh, uv);
-    else if (ext == ".ply") write_ply(os, mesh);
-    else write_stl(os, mesh);
+    if (ext == ".off")
+      write_off(os, mesh);
+    else if (ext == ".obj")
+      write_obj(os, mesh, uv);
+    else if (ext == ".ply")
+      write_ply(os, mesh);
+    else
+      write_stl(os, mesh);
   });
 }
 

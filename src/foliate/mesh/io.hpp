@@ -26,12 +26,14 @@ struct ReadOptions {
 ///                    out of range, truncated data, more or fewer items than the header declares, no faces;
 ///   IoError          reading failed part-way.
 /// Every message is one line: the file, the problem, and where (line number, element index or byte offset).
-SurfaceMesh read_mesh(const std::filesystem::path& path, TextureCoords* uv = nullptr, const ReadOptions& = {});
+SurfaceMesh read_mesh(const std::filesystem::path& path, TextureCoords* uv = nullptr,
+                      const ReadOptions& = {});
 
 /// Writes by extension: .ply (binary little endian, double coordinates), .obj (with `uv` if given: vt and
 /// f v/vt, mtllib, usemtl), .off, .stl (binary; float32, as the format defines). Text formats print the
 /// shortest decimal that reads back to the same double. Atomic (core/atomic_file.hpp).
 /// Throws UsageError for another extension or a `uv` whose face count differs from the mesh's.
-void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh, const TextureCoords* uv = nullptr);
+void write_mesh(const std::filesystem::path& path, const SurfaceMesh& mesh,
+                const TextureCoords* uv = nullptr);
 
 }  // namespace foliate

@@ -60,7 +60,8 @@ Topology analyze(const SurfaceMesh& mesh) {
   Topology t;
   std::vector<std::pair<std::uint64_t, int>> he(3 * std::size_t(nf));
   for (int f = 0; f < nf; ++f) {
-    for (int k = 0; k < 3; ++k) he[3 * f + k] = {edge_key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3]), 3 * f + k};
+    for (int k = 0; k < 3; ++k)
+      he[3 * f + k] = {edge_key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3]), 3 * f + k};
   }
   std::sort(he.begin(), he.end());
   t.opposite.assign(he.size(), -1);
@@ -191,10 +192,12 @@ void merge_duplicate_positions(SurfaceMesh& mesh, ValidationReport& report) {
   clean_faces(candidate.faces, repeated, duplicates);
   const Topology t = analyze(candidate);
   if (!t.manifold() || candidate.faces.empty()) {
-    report.warnings.push_back(std::to_string(merged) +
-                              " vertices share their position with another vertex; left unmerged because merging "
-                              "would make " + std::to_string(t.nonmanifold_edges) + " edges and " +
-                              std::to_string(t.nonmanifold_vertices) + " vertices non-manifold");
+    report.warnings.push_back(
+        std::to_string(merged) +
+        " vertices share their position with another vertex; left unmerged because merging "
+        "would make " +
+        std::to_string(t.nonmanifold_edges) + " edges and " + std::to_string(t.nonmanifold_vertices) +
+        " vertices non-manifold");
     return;
   }
   remove_unused_vertices(candidate);
@@ -202,16 +205,19 @@ void merge_duplicate_positions(SurfaceMesh& mesh, ValidationReport& report) {
   report.duplicate_vertices_merged = merged;
   report.degenerate_faces_removed += repeated;
   report.duplicate_faces_removed += duplicates;
-  std::string what = "merged " + std::to_string(merged) + " vertices that shared their position with another vertex";
+  std::string what =
+      "merged " + std::to_string(merged) + " vertices that shared their position with another vertex";
   if (repeated + duplicates > 0) {
-    what += " (dropping " + std::to_string(repeated + duplicates) + " faces that became degenerate or duplicated)";
+    what += " (dropping " + std::to_string(repeated + duplicates) +
+            " faces that became degenerate or duplicated)";
   }
   report.repairs.push_back(what);
 }
 
 /// Makes the orientation of each component consistent by BFS over faces (flipping the minority);
 /// returns the component of each face and the number of components.
-int orient_consistently(SurfaceMesh& mesh, const Topology& t, std::vector<int>& component, ValidationReport& report) {
+int orient_consistently(SurfaceMesh& mesh, const Topology& t, std::vector<int>& component,
+                        ValidationReport& report) {
   const int nf = int(mesh.faces.size());
   component.assign(nf, -1);
   std::vector<char> flip(nf, 0);
@@ -238,9 +244,10 @@ int orient_consistently(SurfaceMesh& mesh, const Topology& t, std::vector<int>& 
           queue.push_back(g);
         } else if (flip[g] != need) {
           const Face& a = mesh.faces[f];
-          reject("not orientable (like a Moebius strip): faces " + std::to_string(f) + " and " + std::to_string(g) +
-                 " cannot agree on an orientation across the edge between vertices " + std::to_string(a[k]) +
-                 " and " + std::to_string(a[(k + 1) % 3]) + " at " + point_str(mesh.vertices[a[k]]));
+          reject("not orientable (like a Moebius strip): faces " + std::to_string(f) + " and " +
+                 std::to_string(g) + " cannot agree on an orientation across the edge between vertices " +
+                 std::to_string(a[k]) + " and " + std::to_string(a[(k + 1) % 3]) + " at " +
+                 point_str(mesh.vertices[a[k]]));
         }
       }
     }
@@ -255,14 +262,16 @@ int orient_consistently(SurfaceMesh& mesh, const Topology& t, std::vector<int>& 
   }
   if (flipped_total > 0) {
     report.faces_reoriented += int(flipped_total);
-    report.repairs.push_back("reoriented " + std::to_string(flipped_total) + " faces to agree with their neighbours");
+    report.repairs.push_back("reoriented " + std::to_string(flipped_total) +
+                             " faces to agree with their neighbours");
   }
   return count;
 }
 
 /// Orients every component outward: a shell inside an odd number of other shells bounds a cavity and
 /// faces inward, every other shell faces outward (so the total signed volume is the solid's volume).
-void orient_outward(SurfaceMesh& mesh, const std::vector<int>& component, int components, ValidationReport& report) {
+void orient_outward(SurfaceMesh& mesh, const std::vector<int>& component, int components,
+                    ValidationReport& report) {
   std::vector<std::vector<Face>> shells(components);
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) shells[component[f]].push_back(mesh.faces[f]);
   std::vector<bool> reverse(components, false);
@@ -287,10 +296,11 @@ void orient_outward(SurfaceMesh& mesh, const std::vector<int>& component, int co
   }
   if (flipped == 0) return;
   report.faces_reoriented += int(flipped);
-  report.repairs.push_back(components == 1 ? "reversed all " + std::to_string(flipped) +
-                                                 " faces: the surface faced inward (negative enclosed volume)"
-                                           : "reoriented " + std::to_string(flipped) +
-                                                 " faces so that outer shells face outward and cavities inward");
+  report.repairs.push_back(components == 1
+                               ? "reversed all " + std::to_string(flipped) +
+                                     " faces: the surface faced inward (negative enclosed volume)"
+                               : "reoriented " + std::to_string(flipped) +
+                                     " faces so that outer shells face outward and cavities inward");
 }
 
 /// Removes near-zero-area faces of a closed, manifold, consistently oriented mesh where that is safe:
@@ -314,7 +324,8 @@ int remove_degenerate_faces(SurfaceMesh& mesh, double min_twice_area) {
     auto& list = incident[v];
     std::sort(list.begin(), list.end());
     list.erase(std::unique(list.begin(), list.end()), list.end());
-    list.erase(std::remove_if(list.begin(), list.end(), [&](int f) { return !alive[f] || !has(f, v); }), list.end());
+    list.erase(std::remove_if(list.begin(), list.end(), [&](int f) { return !alive[f] || !has(f, v); }),
+               list.end());
     return list;
   };
   auto ring = [&](int v) {
@@ -350,7 +361,8 @@ int remove_degenerate_faces(SurfaceMesh& mesh, double min_twice_area) {
     if (g < 0 || alive_faces <= 4) return false;
     const int c = third(f, u, v), d = third(g, u, v);
     if (c == d) return false;
-    // Link condition: u and v share exactly the two opposite corners, so the collapse keeps the mesh manifold.
+    // Link condition: u and v share exactly the two opposite corners, so the collapse keeps the mesh
+    // manifold.
     const std::vector<int> ru = ring(u), rv = ring(v);
     std::vector<int> common;
     std::set_intersection(ru.begin(), ru.end(), rv.begin(), rv.end(), std::back_inserter(common));
@@ -399,8 +411,10 @@ int remove_degenerate_faces(SurfaceMesh& mesh, double min_twice_area) {
     for (int f = 0; f < nf; ++f) {
       if (!alive[f] || twice_area(mesh, mesh.faces[f]) >= min_twice_area) continue;
       double len[3];
-      for (int k = 0; k < 3; ++k) len[k] = (mesh.vertices[mesh.faces[f][(k + 1) % 3]] - mesh.vertices[mesh.faces[f][k]]).norm();
-      const int kmin = int(std::min_element(len, len + 3) - len), kmax = int(std::max_element(len, len + 3) - len);
+      for (int k = 0; k < 3; ++k)
+        len[k] = (mesh.vertices[mesh.faces[f][(k + 1) % 3]] - mesh.vertices[mesh.faces[f][k]]).norm();
+      const int kmin = int(std::min_element(len, len + 3) - len),
+                kmax = int(std::max_element(len, len + 3) - len);
       // A needle's shortest edge is far shorter than the others; a cap's edges are all comparable.
       const bool needle = len[kmin] < 0.1 * len[kmax];
       if (needle ? try_collapse(f, kmin) || try_flip(f, kmax) : try_flip(f, kmax) || try_collapse(f, kmin)) {
@@ -437,7 +451,8 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
       }
     }
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-      if (!mesh.vertices[i].allFinite()) reject("vertex " + std::to_string(i) + " has a non-finite coordinate");
+      if (!mesh.vertices[i].allFinite())
+        reject("vertex " + std::to_string(i) + " has a non-finite coordinate");
     }
     int repeated = 0, duplicates = 0;
     clean_faces(mesh.faces, repeated, duplicates);
@@ -452,7 +467,8 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
     if (mesh.faces.empty()) reject("no face with three distinct vertices");
     report.unused_vertices_removed = remove_unused_vertices(mesh);
     if (report.unused_vertices_removed > 0) {
-      report.repairs.push_back("removed " + std::to_string(report.unused_vertices_removed) + " vertices no face uses");
+      report.repairs.push_back("removed " + std::to_string(report.unused_vertices_removed) +
+                               " vertices no face uses");
     }
 
     // Normalization divides by the size and subtracts the injection point: both must keep enough bits.
@@ -465,21 +481,23 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
     }
     if (offset > 1e12 * diagonal) {
       reject("the mesh is " + num_str(diagonal) + " across but centred " + num_str(offset) +
-             " from the origin (ratio above 1e12): its coordinates keep too few significant digits; translate it");
+             " from the origin (ratio above 1e12): its coordinates keep too few significant digits; "
+             "translate it");
     }
 
     merge_duplicate_positions(mesh, report);
     const Topology t = analyze(mesh);
     if (t.boundary_edges > 0) {
       reject("not closed: " + std::to_string(t.boundary_edges) + " boundary edges (e.g. between vertices " +
-             std::to_string(t.boundary_example[0]) + " and " + std::to_string(t.boundary_example[1]) + " at " +
-             point_str(mesh.vertices[t.boundary_example[0]]) + ")");
+             std::to_string(t.boundary_example[0]) + " and " + std::to_string(t.boundary_example[1]) +
+             " at " + point_str(mesh.vertices[t.boundary_example[0]]) + ")");
     }
     if (t.nonmanifold_edges > 0) {
-      reject(std::to_string(t.nonmanifold_edges) + " non-manifold edges shared by more than two faces (e.g. " +
+      reject(std::to_string(t.nonmanifold_edges) +
+             " non-manifold edges shared by more than two faces (e.g. " +
              std::to_string(t.nonmanifold_example_faces) + " faces on the edge between vertices " +
-             std::to_string(t.nonmanifold_example[0]) + " and " + std::to_string(t.nonmanifold_example[1]) + " at " +
-             point_str(mesh.vertices[t.nonmanifold_example[0]]) + ")");
+             std::to_string(t.nonmanifold_example[0]) + " and " + std::to_string(t.nonmanifold_example[1]) +
+             " at " + point_str(mesh.vertices[t.nonmanifold_example[0]]) + ")");
     }
     if (t.nonmanifold_vertices > 0) {
       reject(std::to_string(t.nonmanifold_vertices) +
@@ -493,8 +511,8 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
       std::vector<int> size(report.components, 0);
       for (int c : component) ++size[c];
       reject(std::to_string(report.components) + " connected components (face counts " +
-             std::to_string(size[0]) + ", " + std::to_string(size[1]) + (report.components > 2 ? ", ..." : "") +
-             "); the foliation needs one solid");
+             std::to_string(size[0]) + ", " + std::to_string(size[1]) +
+             (report.components > 2 ? ", ..." : "") + "); the foliation needs one solid");
     }
     orient_outward(mesh, component, report.components, report);
 
@@ -520,8 +538,8 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
 
     report.volume = enclosed_volume(mesh);
     if (!(report.volume > options.degenerate_area_ratio * diagonal * diagonal * diagonal)) {
-      reject("the surface encloses no volume (" + num_str(report.volume) + " for a bounding-box diagonal of " +
-             num_str(diagonal) + ")");
+      reject("the surface encloses no volume (" + num_str(report.volume) +
+             " for a bounding-box diagonal of " + num_str(diagonal) + ")");
     }
   }
 

@@ -35,7 +35,8 @@ struct ValidationReport {
   int unused_vertices_removed = 0;
   int duplicate_vertices_merged = 0;
   int duplicate_faces_removed = 0;
-  int degenerate_faces_removed = 0;    ///< faces with a repeated vertex, and near-zero-area faces collapsed or flipped away
+  int degenerate_faces_removed =
+      0;  ///< faces with a repeated vertex, and near-zero-area faces collapsed or flipped away
   int degenerate_faces_remaining = 0;  ///< near-zero-area faces that could not be removed safely (a warning)
   int faces_reoriented = 0;            ///< faces flipped to agree with their neighbours and to point outward
   bool self_intersections_checked = false;

@@ -18,7 +18,8 @@ inline double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return 2.0 * std::atan2(num, den);
 }
 
-inline double winding_number(const std::vector<Vec3>& vertices, const std::vector<Face>& faces, const Vec3& p) {
+inline double winding_number(const std::vector<Vec3>& vertices, const std::vector<Face>& faces,
+                             const Vec3& p) {
   double sum = 0.0;
   for (const Face& f : faces) sum += solid_angle(vertices[f[0]] - p, vertices[f[1]] - p, vertices[f[2]] - p);
   return sum / (4.0 * M_PI);
