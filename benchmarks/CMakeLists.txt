@@ -1,0 +1,31 @@
+# Benchmarks, configured with -DFOLIATE_BUILD_BENCHMARKS=ON (docs/benchmarks.md):
+#   foliate_bench  the harness: runs benchmarks/manifest.json through the foliate tool, one process per run
+#   foliate_micro  Google Benchmark micro-benchmarks of the hot kernels (every benchmarks/micro_*.cpp)
+#   ctest entry bench_quick (label bench_quick): `foliate_bench --quick --check`
+if(NOT TARGET foliate OR NOT TARGET foliate::pipeline)
+  message(STATUS "foliate: benchmarks not built yet (the foliate tool is missing)")
+  return()
+endif()
+
+add_executable(foliate_bench harness.cpp)
+target_link_libraries(foliate_bench PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json foliate_warnings)
+target_compile_definitions(foliate_bench PRIVATE
+  FOLIATE_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  FOLIATE_BENCH_TOOL="$<TARGET_FILE:foliate>"
+  FOLIATE_BENCH_DATA="${FOLIATE_DATA_DIR}"
+  FOLIATE_BENCH_WORK="${CMAKE_CURRENT_BINARY_DIR}/work")
+add_dependencies(foliate_bench foliate)
+
+file(GLOB micro_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/micro_*.cpp")
+add_executable(foliate_micro ${micro_sources})
+target_link_libraries(foliate_micro PRIVATE benchmark::benchmark_main foliate::pipeline foliate::fem
+                      foliate::levelset foliate::remesh foliate::metrics foliate::inversion foliate::mesh
+                      foliate_warnings)
+
+if(FOLIATE_BUILD_TESTS)
+  # Two small cases per backend; checks that the results file is complete and that every run converged.
+  add_test(NAME bench_quick
+           COMMAND foliate_bench --quick --check --name quick
+                   --results "${CMAKE_CURRENT_BINARY_DIR}/results" --work "${CMAKE_CURRENT_BINARY_DIR}/work")
+  set_tests_properties(bench_quick PROPERTIES LABELS bench_quick TIMEOUT 400)
+endif()

@@ -1,0 +1,565 @@
+// foliate_bench: runs a manifest of cases (mesh x backend x option preset) through the built `foliate` tool,
+// each run in its own process with an address-space limit and a wall-clock limit, so a crash or a hang is
+// recorded as a failure with its reason and the other runs go on. Writes <results>/<name>.json (every figure
+// of every run, from each run's report.json, plus the machine and the tool) and <results>/<name>.md.
+// docs/benchmarks.md describes the manifest, the presets and the output.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Settings {
+  fs::path manifest = FOLIATE_BENCH_DIR "/manifest.json";
+  fs::path foliate = FOLIATE_BENCH_TOOL;
+  fs::path data_dir = FOLIATE_BENCH_DATA;
+  fs::path results = FOLIATE_BENCH_DIR "/results";
+  fs::path work = FOLIATE_BENCH_WORK;
+  std::string name;
+  std::string only;
+  std::string note;
+  bool quick = false;
+  bool check = false;
+  bool keep = false;
+};
+
+/// One run to make: a case, a backend, a preset, and the limits it runs under.
+struct Job {
+  std::string case_name, input, backend, preset;
+  std::vector<std::string> args;  ///< the `foliate run` arguments after the input
+  double timeout_s = 0;
+  double memory_mb = 0;
+};
+
+std::string now_utc() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+std::string trim(std::string s) {
+  while (!s.empty() && std::isspace((unsigned char)s.back())) s.pop_back();
+  std::size_t i = 0;
+  while (i < s.size() && std::isspace((unsigned char)s[i])) ++i;
+  return s.substr(i);
+}
+
+/// Output of a shell command (for `git` and `foliate --version`), trimmed; empty when it fails.
+std::string capture(const std::string& command) {
+  std::string out;
+  if (FILE* p = popen((command + " 2>/dev/null").c_str(), "r")) {
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    if (pclose(p) != 0) return "";
+  }
+  return trim(out);
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+double loadavg_1min() {
+  double l = -1;
+  std::ifstream("/proc/loadavg") >> l;
+  return l;
+}
+
+json machine_info() {
+  json m;
+  m["cores"] = std::thread::hardware_concurrency();
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpu, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      m["cpu_model"] = trim(line.substr(line.find(':') + 1));
+      break;
+    }
+  }
+  if (!m.contains("cpu_model")) m["cpu_model"] = "unknown";
+  std::ifstream mem("/proc/meminfo");
+  while (std::getline(mem, line)) {
+    if (line.rfind("MemTotal:", 0) == 0) m["memory_mb"] = std::stod(line.substr(9)) / 1024.0;
+  }
+  utsname u{};
+  if (uname(&u) == 0) m["kernel"] = std::string(u.sysname) + " " + u.release;
+  return m;
+}
+
+json tool_info(const Settings& s) {
+  json t;
+  // "foliate 0.1.0 (abc1234)": the version and the commit the tool was configured from.
+  const std::string v = capture(shell_quote(s.foliate.string()) + " --version");
+  t["path"] = fs::absolute(s.foliate).string();
+  t["version_line"] = v;
+  std::istringstream in(v);
+  std::string word, version, commit;
+  in >> word >> version >> commit;
+  t["version"] = version;
+  t["git_commit"] = commit.size() > 2 ? commit.substr(1, commit.size() - 2) : "unknown";
+  const std::string src = FOLIATE_BENCH_DIR "/..";
+  t["source_commit"] = capture("git -C " + shell_quote(src) + " rev-parse HEAD");
+  t["source_dirty"] = !capture("git -C " + shell_quote(src) + " status --porcelain --untracked-files=no").empty();
+  return t;
+}
+
+std::string signal_name(int sig) {
+  const char* d = sigabbrev_np(sig);
+  return d ? std::string("SIG") + d : "signal " + std::to_string(sig);
+}
+
+std::string last_line(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    // The progress bar redraws with carriage returns: keep what follows the last one.
+    const std::size_t cr = line.rfind('\r');
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!trim(line).empty()) last = trim(line);
+  }
+  return last;
+}
+
+/// Runs one job in its own process group and fills the record: status, reason, exit code or signal, wall
+/// and CPU time, peak resident memory, and the run's report.json when it wrote one.
+json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
+  json r = {{"case", job.case_name}, {"input", job.input}, {"backend", job.backend}, {"preset", job.preset},
+            {"args", job.args}, {"timeout_s", job.timeout_s}, {"memory_limit_mb", job.memory_mb},
+            {"loadavg_before", loadavg_1min()}};
+  fs::remove_all(out_dir);
+  fs::create_directories(out_dir.parent_path());
+  const fs::path log = out_dir.string() + ".stderr";
+  std::vector<std::string> argv = {s.foliate.string(), "run", job.input, "--backend", job.backend,
+                                   "--out", out_dir.string(), "--quiet"};
+  argv.insert(argv.end(), job.args.begin(), job.args.end());
+  std::string command;
+  for (const auto& a : argv) command += (command.empty() ? "" : " ") + shell_quote(a);
+  r["command"] = command;
+
+  const auto begin = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    r["status"] = "failed";
+    r["reason"] = std::string("fork failed: ") + std::strerror(errno);
+    return r;
+  }
+  if (pid == 0) {
+    setpgid(0, 0);
+    const rlim_t bytes = rlim_t(job.memory_mb * 1024 * 1024);
+    rlimit as{bytes, bytes};
+    setrlimit(RLIMIT_AS, &as);
+    rlimit core{0, 0};
+    setrlimit(RLIMIT_CORE, &core);
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    std::vector<char*> cargv;
+    for (auto& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+    cargv.push_back(nullptr);
+    execv(cargv[0], cargv.data());
+    std::fprintf(stderr, "exec %s failed: %s\n", cargv[0], std::strerror(errno));
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  int status = 0;
+  rusage usage{};
+  bool timed_out = false;
+  for (;;) {
+    const pid_t w = wait4(pid, &status, WNOHANG, &usage);
+    if (w == pid) break;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    if (!timed_out && elapsed > job.timeout_s) {
+      // SIGTERM first: the tool stops its flow and exits 130; SIGKILL if it does not within 10 s.
+      timed_out = true;
+      kill(-pid, SIGTERM);
+      for (int i = 0; i < 200; ++i) {
+        siginfo_t info{};
+        if (waitid(P_PID, pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      kill(-pid, SIGKILL);
+      wait4(pid, &status, 0, &usage);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  r["wall_s"] = wall;
+  r["cpu_s"] = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  r["max_rss_mb"] = usage.ru_maxrss / 1024.0;  // kB on Linux
+  r["stderr_file"] = log.string();
+  const std::string tail = last_line(log);
+  if (WIFEXITED(status)) r["exit_code"] = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r["signal"] = signal_name(WTERMSIG(status));
+
+  const fs::path report_path = out_dir / "report.json";
+  if (fs::is_regular_file(report_path)) {
+    std::ifstream in(report_path);
+    try {
+      json report = json::parse(in);
+      r["report"] = report;
+    } catch (const json::exception& e) {
+      r["report_error"] = e.what();
+    }
+  }
+  std::string reason;
+  if (timed_out) {
+    std::ostringstream m;
+    m << "timeout: stopped after " << std::fixed << std::setprecision(0) << job.timeout_s << " s";
+    reason = m.str();
+  } else if (WIFSIGNALED(status)) {
+    reason = "crashed: " + signal_name(WTERMSIG(status)) + (tail.empty() ? "" : " (" + tail + ")");
+  } else if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+    reason = "exit " + std::to_string(WEXITSTATUS(status)) + ": " + (tail.empty() ? "no message" : tail);
+    if (tail.find("out of memory") != std::string::npos) {
+      reason += " (address-space limit " + std::to_string(int(job.memory_mb)) + " MiB)";
+    }
+  } else if (!r.contains("report")) {
+    reason = "exit 0 but no readable report.json";
+  }
+  r["status"] = reason.empty() ? "ok" : "failed";
+  if (!reason.empty()) r["reason"] = reason;
+  if (!s.keep) {
+    // Keep the report, drop the leaves (tens of MB per run on the real meshes).
+    if (fs::is_directory(out_dir)) {
+      for (const auto& e : fs::directory_iterator(out_dir)) {
+        if (e.path().filename() != "report.json") fs::remove(e.path());
+      }
+    }
+  }
+  return r;
+}
+
+std::vector<std::string> strings(const json& j) {
+  std::vector<std::string> v;
+  if (j.is_array()) {
+    for (const auto& x : j) v.push_back(x.is_string() ? x.get<std::string>() : x.dump());
+  }
+  return v;
+}
+
+std::vector<Job> make_jobs(const json& manifest, const Settings& s) {
+  const json& defaults = manifest.value("defaults", json::object());
+  const json& presets = manifest.at("presets");
+  const std::vector<std::string> backends = strings(manifest.at("backends"));
+  const json quick = manifest.value("quick", json::object());
+  std::vector<std::string> quick_cases = strings(quick.value("cases", json::array()));
+  std::vector<Job> jobs;
+  for (const json& c : manifest.at("cases")) {
+    const std::string name = c.at("name");
+    if (s.quick && std::find(quick_cases.begin(), quick_cases.end(), name) == quick_cases.end()) continue;
+    if (!s.only.empty() && name.find(s.only) == std::string::npos) continue;
+    std::string input = c.at("input");
+    if (input.rfind("builtin:", 0) != 0 && fs::path(input).is_relative()) input = (s.data_dir / input).string();
+    const std::vector<std::string> case_presets =
+        s.quick ? strings(quick.at("presets")) : strings(c.value("presets", manifest.at("default_presets")));
+    for (const std::string& backend : backends) {
+      for (const std::string& preset : case_presets) {
+        if (!presets.contains(preset)) throw std::runtime_error("case " + name + ": unknown preset " + preset);
+        const json& p = presets.at(preset);
+        Job job{name, input, backend, preset, {}, 0, 0};
+        for (const json* src : {&defaults, &p, &c}) {
+          for (const std::string& a : strings(src->value("args", json::array()))) job.args.push_back(a);
+          for (const std::string& a : strings(src->value(backend, json::array()))) job.args.push_back(a);
+        }
+        job.timeout_s = c.value("timeout_s", p.value("timeout_s", defaults.value("timeout_s", 300.0)));
+        if (s.quick) job.timeout_s = quick.value("timeout_s", job.timeout_s);
+        job.memory_mb = c.value("memory_mb", defaults.value("memory_mb", 6144.0));
+        jobs.push_back(job);
+      }
+    }
+  }
+  return jobs;
+}
+
+std::string fmt(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string sci(double v) {
+  std::ostringstream s;
+  s << std::setprecision(2) << v;
+  return s.str();
+}
+
+std::string genus_text(const json& g) {
+  std::string out;
+  for (std::size_t i = 0; i < g.size();) {
+    std::size_t j = i;
+    while (j < g.size() && g[j] == g[i]) ++j;
+    if (!out.empty()) out += ",";
+    out += std::to_string(g[i].get<int>()) + (j - i > 1 ? "x" + std::to_string(j - i) : "");
+    i = j;
+  }
+  return out.empty() ? "-" : out;
+}
+
+/// The stage that took the longest, with its share of the total.
+std::string top_stage(const json& report) {
+  const json& stages = report["timing"]["stages"];
+  std::string best;
+  double best_s = -1;
+  for (auto it = stages.begin(); it != stages.end(); ++it) {
+    if (it.value().get<double>() > best_s) {
+      best_s = it.value().get<double>();
+      best = it.key();
+    }
+  }
+  const double total = report["timing"]["total_s"].get<double>();
+  return best.empty() ? "-" : best + " " + fmt(100.0 * best_s / std::max(total, 1e-9), 0) + "%";
+}
+
+std::string escape_cell(std::string s) {
+  for (char& c : s) {
+    if (c == '|') c = '/';
+  }
+  return s;
+}
+
+std::string markdown(const json& results) {
+  std::ostringstream md;
+  const json& m = results["machine"];
+  const json& t = results["tool"];
+  md << "# foliate benchmarks: " << results["name"].get<std::string>() << "\n\n";
+  md << "- date: " << results["created"].get<std::string>() << ", total wall time "
+     << fmt(results["total_wall_s"].get<double>() / 60.0, 1) << " min\n";
+  md << "- machine: " << m["cores"] << " cores, " << m["cpu_model"].get<std::string>() << ", "
+     << fmt(m.value("memory_mb", 0.0) / 1024.0, 0) << " GiB\n";
+  md << "- tool: foliate " << t["version"].get<std::string>() << " (" << t["git_commit"].get<std::string>()
+     << "), source " << t["source_commit"].get<std::string>().substr(0, 12)
+     << (t["source_dirty"].get<bool>() ? " with uncommitted changes" : "") << "\n";
+  md << "- load average (1 min) before the runs: from " << fmt(results["loadavg_min"].get<double>(), 2) << " to "
+     << fmt(results["loadavg_max"].get<double>(), 2) << " (above 0.5 means other jobs shared the machine)\n";
+  if (!results["note"].get<std::string>().empty()) md << "- note: " << results["note"].get<std::string>() << "\n";
+  md << "- command: `" << results["command"].get<std::string>() << "`\n\n";
+  md << "Times in seconds, memory is the peak resident set of the run's process (MiB). Sphericity is "
+        "(r_max - r_min) / r_mean of the last free surface; drift and volume error are dimensionless "
+        "(docs/report.md).\n\n";
+  md << "| case | backend | preset | status | time | peak MiB | steps | converged | sphericity | nesting viol. | "
+        "moment drift | vol. error | genus | top stage |\n";
+  md << "| --- | --- | --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | --- | --- |\n";
+  for (const json& r : results["runs"]) {
+    md << "| " << r["case"].get<std::string>() << " | " << r["backend"].get<std::string>() << " | "
+       << r["preset"].get<std::string>() << " | ";
+    const bool ok = r["status"] == "ok";
+    if (ok) {
+      md << "ok";
+    } else {
+      md << "**FAILED**: " << escape_cell(r["reason"].get<std::string>());
+    }
+    md << " | " << fmt(r["wall_s"].get<double>(), 1) << " | " << fmt(r["max_rss_mb"].get<double>(), 0) << " | ";
+    if (r.contains("report")) {
+      const json& rep = r["report"];
+      const json& mt = rep["metrics"];
+      md << rep["steps"] << " | "
+         << (rep["converged"].get<bool>() ? std::string("yes") : "no (" + rep["stop_reason"].get<std::string>() + ")")
+         << " | " << sci(mt["final_sphericity"].get<double>()) << " | " << mt["nesting_violations"] << " | "
+         << sci(mt["moment_drift"].get<double>()) << " | " << sci(mt["volume_growth_error"].get<double>()) << " | "
+         << genus_text(mt["genus_sequence"]) << " | " << top_stage(rep) << " |\n";
+    } else {
+      md << "- | - | - | - | - | - | - | - |\n";
+    }
+  }
+  // Where each backend spends its time: stage seconds summed over its runs that wrote a report.
+  md << "\n## Time by stage\n\nSeconds per stage summed over each backend's runs that wrote a report, and the "
+        "share of those runs' total time.\n\n";
+  for (const std::string backend : {"fem", "levelset"}) {
+    std::map<std::string, double> stages;
+    double total = 0;
+    int n = 0;
+    for (const json& r : results["runs"]) {
+      if (r["backend"] != backend || !r.contains("report")) continue;
+      ++n;
+      total += r["report"]["timing"]["total_s"].get<double>();
+      for (auto it = r["report"]["timing"]["stages"].begin(); it != r["report"]["timing"]["stages"].end(); ++it) {
+        stages[it.key()] += it.value().get<double>();
+      }
+    }
+    if (n == 0) continue;
+    std::vector<std::pair<double, std::string>> order;
+    for (const auto& [k, v] : stages) order.push_back({-v, k});
+    std::sort(order.begin(), order.end());
+    md << "**" << backend << "** (" << n << " runs, " << fmt(total, 1) << " s):";
+    for (const auto& [neg, k] : order) {
+      md << " " << k << " " << fmt(-neg, 1) << " s (" << fmt(100 * -neg / std::max(total, 1e-9), 0) << "%);";
+    }
+    md << "\n\n";
+  }
+  return md.str();
+}
+
+/// Problems that make `results` incomplete: missing figures, and with `quick` any run that failed or did
+/// not converge.
+std::vector<std::string> check_results(const json& results, std::size_t expected_runs, bool quick) {
+  std::vector<std::string> problems;
+  auto need = [&](const json& j, const std::string& key, const std::string& where) {
+    if (!j.contains(key) || j[key].is_null()) problems.push_back(where + ": missing " + key);
+  };
+  for (const char* k : {"name", "created", "machine", "tool", "runs", "total_wall_s"}) need(results, k, "results");
+  if (!problems.empty()) return problems;
+  if (!(results["machine"].value("cores", 0) > 0)) problems.push_back("machine: no core count");
+  if (results["machine"].value("cpu_model", "unknown") == "unknown") problems.push_back("machine: no CPU model");
+  for (const char* k : {"version", "git_commit", "source_commit"}) {
+    if (results["tool"].value(k, "").empty()) problems.push_back(std::string("tool: no ") + k);
+  }
+  if (results["runs"].size() != expected_runs) {
+    problems.push_back("runs: " + std::to_string(results["runs"].size()) + " of " + std::to_string(expected_runs));
+  }
+  for (const json& r : results["runs"]) {
+    const std::string where = r.value("case", "?") + "/" + r.value("backend", "?") + "/" + r.value("preset", "?");
+    for (const char* k : {"case", "backend", "preset", "status", "wall_s", "cpu_s", "max_rss_mb", "command"}) need(r, k, where);
+    if (r.value("status", "") != "ok") {
+      if (!r.contains("reason")) problems.push_back(where + ": failed without a reason");
+      if (quick) problems.push_back(where + ": failed: " + r.value("reason", "?"));
+      continue;
+    }
+    if (!r.contains("report")) {
+      problems.push_back(where + ": no report");
+      continue;
+    }
+    const json& rep = r["report"];
+    for (const char* k : {"schema", "tool_version", "git_commit", "backend", "converged", "stop_reason", "steps",
+                          "leaves", "metrics", "flow_steps", "timing", "counts", "peak_rss_mb", "frame"}) {
+      need(rep, k, where + " report");
+    }
+    if (rep.contains("metrics")) {
+      for (const char* k : {"final_sphericity", "nesting_violations", "moment_drift", "quadratic_moment_drift",
+                            "volume_growth_error", "genus_sequence"}) {
+        need(rep["metrics"], k, where + " metrics");
+      }
+    }
+    if (rep.contains("timing")) {
+      need(rep["timing"], "total_s", where + " timing");
+      if (rep["timing"].value("stages", json::object()).empty()) problems.push_back(where + ": no stage timings");
+    }
+    if (rep.value("backend", "") != r.value("backend", "")) problems.push_back(where + ": report of another backend");
+    if (rep.contains("leaves") && rep.contains("metrics") &&
+        rep["leaves"].size() != rep["metrics"].value("genus_sequence", json::array()).size()) {
+      problems.push_back(where + ": genus sequence and leaves differ in length");
+    }
+    if (quick && !rep.value("converged", false)) {
+      problems.push_back(where + ": did not converge (" + rep.value("stop_reason", "?") + ")");
+    }
+  }
+  return problems;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Settings s;
+  CLI::App app{"foliate_bench: run the benchmark manifest through the foliate tool, one process per run with "
+               "time and memory limits; write <results>/<name>.json and <name>.md (docs/benchmarks.md)"};
+  app.add_option("--manifest", s.manifest, "Manifest of cases, backends and presets")->capture_default_str();
+  app.add_option("--foliate", s.foliate, "The foliate executable")->capture_default_str();
+  app.add_option("--data-dir", s.data_dir, "Folder that relative case inputs are read from")->capture_default_str();
+  app.add_option("--results", s.results, "Folder for <name>.json and <name>.md")->capture_default_str();
+  app.add_option("--work", s.work, "Scratch folder for the run folders and logs")->capture_default_str();
+  app.add_option("--name", s.name, "Name of the results files (default: reference, or quick with --quick)");
+  app.add_option("--only", s.only, "Run only the cases whose name contains this");
+  app.add_option("--note", s.note, "Free text recorded with the results (for example what else ran)");
+  app.add_flag("--quick", s.quick, "Only the manifest's quick cases and presets (two small cases per backend)");
+  app.add_flag("--check", s.check,
+               "Exit 1 unless the results file is complete (and, with --quick, every run converged)");
+  app.add_flag("--keep", s.keep, "Keep the leaves of every run in the work folder");
+  CLI11_PARSE(app, argc, argv);
+  if (s.name.empty()) s.name = s.quick ? "quick" : "reference";
+  try {
+    std::ifstream in(s.manifest);
+    if (!in) throw std::runtime_error("cannot read the manifest " + s.manifest.string());
+    const json manifest = json::parse(in);
+    if (!fs::exists(s.foliate)) throw std::runtime_error("no foliate tool at " + s.foliate.string());
+    const std::vector<Job> jobs = make_jobs(manifest, s);
+    if (jobs.empty()) throw std::runtime_error("no case selected");
+    fs::create_directories(s.results);
+    fs::create_directories(s.work);
+
+    std::string command;
+    for (int i = 0; i < argc; ++i) command += (i ? " " : "") + shell_quote(argv[i]);
+    json results = {{"schema", 1}, {"name", s.name}, {"created", now_utc()}, {"command", command},
+                    {"quick", s.quick}, {"note", s.note}, {"manifest", fs::absolute(s.manifest).string()},
+                    {"machine", machine_info()}, {"tool", tool_info(s)}, {"runs", json::array()}};
+    const auto begin = std::chrono::steady_clock::now();
+    double load_min = 1e9, load_max = 0;
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+      const Job& job = jobs[i];
+      std::cerr << "[" << i + 1 << "/" << jobs.size() << "] " << job.case_name << " " << job.backend << " "
+                << job.preset << " ... " << std::flush;
+      const fs::path out = s.work / s.name / (job.case_name + "-" + job.backend + "-" + job.preset);
+      json r = run_job(job, s, out);
+      load_min = std::min(load_min, r["loadavg_before"].get<double>());
+      load_max = std::max(load_max, r["loadavg_before"].get<double>());
+      std::cerr << r["status"].get<std::string>() << " " << fmt(r["wall_s"].get<double>(), 1) << " s";
+      if (r.contains("reason")) std::cerr << " (" << r["reason"].get<std::string>() << ")";
+      if (r.contains("report")) std::cerr << (r["report"].value("converged", false) ? ", converged" : ", not converged");
+      std::cerr << "\n";
+      results["runs"].push_back(std::move(r));
+    }
+    results["total_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    results["loadavg_min"] = load_min;
+    results["loadavg_max"] = load_max;
+    results["loadavg_end"] = loadavg_1min();
+
+    const fs::path json_path = s.results / (s.name + ".json");
+    const fs::path md_path = s.results / (s.name + ".md");
+    write_text(json_path, results.dump(1) + "\n");
+    write_text(md_path, markdown(results));
+    std::cerr << "foliate_bench: " << json_path.string() << " and " << md_path.string() << " ("
+              << fmt(results["total_wall_s"].get<double>(), 0) << " s)\n";
+    if (s.check) {
+      // Check the file as written, not the object in memory.
+      std::ifstream back(json_path);
+      const std::vector<std::string> problems = check_results(json::parse(back), jobs.size(), s.quick);
+      for (const std::string& p : problems) std::cerr << "foliate_bench: check: " << p << "\n";
+      if (!problems.empty()) return 1;
+      std::cerr << "foliate_bench: check passed (" << jobs.size() << " runs complete"
+                << (s.quick ? ", all converged" : "") << ")\n";
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "foliate_bench: " << e.what() << "\n";
+    return 2;
+  }
+}
