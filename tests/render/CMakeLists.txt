@@ -1,5 +1,5 @@
-foliate_add_test(test_render SOURCES test_cross_section.cpp test_paraview.cpp test_render_input.cpp
-                 LIBS foliate::render PNG::PNG)
+foliate_add_test(test_render SOURCES test_cross_section.cpp test_paraview.cpp test_render_input.cpp test_viewer.cpp
+                 LIBS foliate::render PNG::PNG nlohmann_json::nlohmann_json)
 
 # Browser test of the viewer: a small program writes viewer.html of a test foliation, then Debian's
 # chromium, driven by playwright-core from viewer/node_modules, opens it from disk (viewer/test).

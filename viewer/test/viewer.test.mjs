@@ -49,6 +49,9 @@ try {
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
   page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  // Self-contained: the page may load nothing but itself (and its data: modules).
+  const fetched = [];
+  page.on('request', (r) => { if (r.url() !== pathToFileURL(html).href && !r.url().startsWith('data:')) fetched.push(r.url()); });
   await page.goto(pathToFileURL(html).href);
   await page.waitForFunction(() => window.foliateViewer && window.foliateViewer.frames > 0, null, { timeout: 30000 })
     .catch(() => fail(`the viewer did not draw a frame; page errors: ${errors.join(' | ') || 'none'}`));
@@ -116,6 +119,7 @@ try {
   const inputChange = await changed('clipped', 'no-input');
   check('hiding the input changes the picture', inputChange > 0, `${inputChange} pixels changed`);
   check('no page errors', errors.length === 0, errors.join(' | '));
+  check('nothing loaded from outside the file', fetched.length === 0, fetched.join(' '));
 } catch (e) {
   failed += 1;
   console.log(`FAIL the test could not go on: ${e.message.split('\n')[0]}`);
