@@ -126,6 +126,33 @@ TEST_CASE("unused vertices, duplicate vertices and repeated faces are repaired",
   REQUIRE(r.vertices == int(sphere.vertices.size()));
 }
 
+TEST_CASE("texture coordinates follow the faces through the repairs", "[mesh][validate]") {
+  const SurfaceMesh sphere = make_sphere(1.0, 3);
+  // Texture index = vertex index: after any repair each corner must still point at its vertex's uv.
+  SurfaceMesh m = sphere;
+  TextureCoords uv;
+  for (const Vec3& p : m.vertices) uv.uv.emplace_back(p.x() + 2 * p.z(), p.y() - p.z());
+  flip_orientation(m);
+  for (std::size_t f = 0; f < m.faces.size(); f += 5) std::swap(m.faces[f][1], m.faces[f][2]);
+  m.faces.push_back(m.faces[7]);
+  m.faces.push_back({m.faces[3][0], m.faces[3][0], m.faces[3][1]});
+  uv.face = m.faces;
+  const ValidationReport r = validate(m, {}, &uv);
+  REQUIRE(r.faces_reoriented > 0);
+  REQUIRE(r.duplicate_faces_removed == 1);
+  REQUIRE(r.degenerate_faces_removed == 1);
+  REQUIRE(m.faces == sphere.faces);
+  REQUIRE(uv.face.size() == m.faces.size());
+  for (std::size_t f = 0; f < m.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = m.vertices[m.faces[f][k]];
+      REQUIRE((uv.uv[uv.face[f][k]] - Eigen::Vector2d(p.x() + 2 * p.z(), p.y() - p.z())).norm() < 1e-12);
+    }
+  }
+  uv.face.pop_back();
+  REQUIRE_THROWS_AS(validate(m, {}, &uv), UsageError);
+}
+
 TEST_CASE("two solids touching at one point stay unmerged and are two components", "[mesh][validate]") {
   // Two spheres whose vertices (0,0,1) and (0,0,-1)+(0,0,2) coincide: merging would pinch them.
   const SurfaceMesh a = make_sphere(1.0, 2), b = make_sphere(1.0, 2, Vec3(0, 0, 2));
@@ -243,7 +270,10 @@ TEST_CASE("near-zero-area needles and caps are removed safely", "[mesh][validate
   // A cap: move a corner onto the midpoint of its opposite edge; flipping that edge removes it.
   SurfaceMesh cap = sphere;
   cap.vertices[c] = 0.5 * (cap.vertices[a] + cap.vertices[b]);
-  r = validate(cap);
+  TextureCoords uv;  // texture index = vertex index: the flip must keep that for every corner
+  uv.face = cap.faces;
+  r = validate(cap, {}, &uv);
+  REQUIRE(uv.face == cap.faces);
   REQUIRE(r.degenerate_faces_removed >= 1);
   REQUIRE(r.degenerate_faces_remaining == 0);
   REQUIRE(r.genus == 0);

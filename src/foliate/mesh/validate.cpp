@@ -1,6 +1,7 @@
 #include "foliate/mesh/validate.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -113,8 +114,16 @@ Topology analyze(const SurfaceMesh& mesh) {
   return t;
 }
 
+/// Per-corner texture indices (TextureCoords::face) kept parallel to the faces, or null.
+using CornerUv = std::vector<std::array<int, 3>>;
+
+void flip_face(SurfaceMesh& mesh, CornerUv* uv, std::size_t f) {
+  std::swap(mesh.faces[f][1], mesh.faces[f][2]);
+  if (uv) std::swap((*uv)[f][1], (*uv)[f][2]);
+}
+
 /// Drops faces with a repeated vertex and repeated copies of a face (same corners in the same cyclic order).
-void clean_faces(std::vector<Face>& faces, int& repeated_vertex, int& duplicates) {
+void clean_faces(std::vector<Face>& faces, CornerUv* uv, int& repeated_vertex, int& duplicates) {
   repeated_vertex = duplicates = 0;
   std::vector<std::pair<Face, int>> keyed;
   keyed.reserve(faces.size());
@@ -138,9 +147,12 @@ void clean_faces(std::vector<Face>& faces, int& repeated_vertex, int& duplicates
   }
   std::size_t out = 0;
   for (std::size_t i = 0; i < faces.size(); ++i) {
-    if (keep[i]) faces[out++] = faces[i];
+    if (!keep[i]) continue;
+    if (uv) (*uv)[out] = (*uv)[i];
+    faces[out++] = faces[i];
   }
   faces.resize(out);
+  if (uv) uv->resize(out);
 }
 
 /// Removes vertices no face uses; returns how many.
@@ -166,7 +178,7 @@ int remove_unused_vertices(SurfaceMesh& mesh) {
 
 /// Merges vertices at exactly the same position when the merged mesh stays manifold (a seam split for
 /// texture or normals); two solids touching at a point keep their separate vertices.
-void merge_duplicate_positions(SurfaceMesh& mesh, ValidationReport& report) {
+void merge_duplicate_positions(SurfaceMesh& mesh, CornerUv* uv, ValidationReport& report) {
   std::vector<int> order(mesh.vertices.size());
   std::iota(order.begin(), order.end(), 0);
   auto less = [&](int a, int b) {
@@ -188,8 +200,9 @@ void merge_duplicate_positions(SurfaceMesh& mesh, ValidationReport& report) {
   for (Face& f : candidate.faces) {
     for (int& v : f) v = remap[v];
   }
+  CornerUv candidate_uv = uv ? *uv : CornerUv{};
   int repeated = 0, duplicates = 0;
-  clean_faces(candidate.faces, repeated, duplicates);
+  clean_faces(candidate.faces, uv ? &candidate_uv : nullptr, repeated, duplicates);
   const Topology t = analyze(candidate);
   if (!t.manifold() || candidate.faces.empty()) {
     report.warnings.push_back(
@@ -202,6 +215,7 @@ void merge_duplicate_positions(SurfaceMesh& mesh, ValidationReport& report) {
   }
   remove_unused_vertices(candidate);
   mesh = std::move(candidate);
+  if (uv) *uv = std::move(candidate_uv);
   report.duplicate_vertices_merged = merged;
   report.degenerate_faces_removed += repeated;
   report.duplicate_faces_removed += duplicates;
@@ -216,7 +230,7 @@ void merge_duplicate_positions(SurfaceMesh& mesh, ValidationReport& report) {
 
 /// Makes the orientation of each component consistent by BFS over faces (flipping the minority);
 /// returns the component of each face and the number of components.
-int orient_consistently(SurfaceMesh& mesh, const Topology& t, std::vector<int>& component,
+int orient_consistently(SurfaceMesh& mesh, CornerUv* uv, const Topology& t, std::vector<int>& component,
                         ValidationReport& report) {
   const int nf = int(mesh.faces.size());
   component.assign(nf, -1);
@@ -255,7 +269,7 @@ int orient_consistently(SurfaceMesh& mesh, const Topology& t, std::vector<int>& 
     for (int f : members) flipped += flip[f];
     const bool invert = 2 * flipped > long(members.size());
     for (int f : members) {
-      if (flip[f] != char(invert)) std::swap(mesh.faces[f][1], mesh.faces[f][2]);
+      if (flip[f] != char(invert)) flip_face(mesh, uv, f);
     }
     flipped_total += invert ? long(members.size()) - flipped : flipped;
     ++count;
@@ -270,7 +284,7 @@ int orient_consistently(SurfaceMesh& mesh, const Topology& t, std::vector<int>& 
 
 /// Orients every component outward: a shell inside an odd number of other shells bounds a cavity and
 /// faces inward, every other shell faces outward (so the total signed volume is the solid's volume).
-void orient_outward(SurfaceMesh& mesh, const std::vector<int>& component, int components,
+void orient_outward(SurfaceMesh& mesh, CornerUv* uv, const std::vector<int>& component, int components,
                     ValidationReport& report) {
   std::vector<std::vector<Face>> shells(components);
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) shells[component[f]].push_back(mesh.faces[f]);
@@ -290,7 +304,7 @@ void orient_outward(SurfaceMesh& mesh, const std::vector<int>& component, int co
   long flipped = 0;
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     if (reverse[component[f]]) {
-      std::swap(mesh.faces[f][1], mesh.faces[f][2]);
+      flip_face(mesh, uv, f);
       ++flipped;
     }
   }
@@ -307,7 +321,7 @@ void orient_outward(SurfaceMesh& mesh, const std::vector<int>& component, int co
 /// a needle (one very short edge) by collapsing that edge when the link condition holds and no neighbouring
 /// face flips; a cap (a corner on the opposite edge) by flipping its longest edge when the new edge is not
 /// already present and both new faces keep the neighbour's orientation. Returns the faces still degenerate.
-int remove_degenerate_faces(SurfaceMesh& mesh, double min_twice_area) {
+int remove_degenerate_faces(SurfaceMesh& mesh, CornerUv* uv, double min_twice_area) {
   const int nf = int(mesh.faces.size());
   std::vector<std::vector<int>> incident(mesh.vertices.size());
   for (int f = 0; f < nf; ++f) {
@@ -399,6 +413,19 @@ int remove_degenerate_faces(SurfaceMesh& mesh, double min_twice_area) {
     const Vec3 nf_new = normal(f_new), ng_new = normal(g_new);
     if (nf_new.dot(n) <= 0 || ng_new.dot(n) <= 0) return false;
     if (nf_new.norm() < min_twice_area || ng_new.norm() < min_twice_area) return false;
+    if (uv) {
+      // Each new corner takes the texture index its vertex had in the old face it comes from.
+      auto corner = [&](int face, int v) {
+        for (int k = 0; k < 3; ++k) {
+          if (mesh.faces[face][k] == v) return (*uv)[face][k];
+        }
+        return -1;
+      };
+      const std::array<int, 3> f_uv{corner(f, c), corner(f, a), corner(g, d)};
+      const std::array<int, 3> g_uv{corner(f, c), corner(g, d), corner(g, b)};
+      (*uv)[f] = f_uv;
+      (*uv)[g] = g_uv;
+    }
     mesh.faces[f] = f_new;
     mesh.faces[g] = g_new;
     incident[d].push_back(f);
@@ -428,16 +455,23 @@ int remove_degenerate_faces(SurfaceMesh& mesh, double min_twice_area) {
   for (int f = 0; f < nf; ++f) {
     if (!alive[f]) continue;
     remaining += twice_area(mesh, mesh.faces[f]) < min_twice_area;
+    if (uv) (*uv)[out] = (*uv)[f];
     mesh.faces[out++] = mesh.faces[f];
   }
   mesh.faces.resize(out);
+  if (uv) uv->resize(out);
   return remaining;
 }
 
 }  // namespace
 
-ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
+ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options, TextureCoords* texture) {
   ValidationReport report;
+  CornerUv* uv = texture && !texture->face.empty() ? &texture->face : nullptr;
+  if (uv && uv->size() != mesh.faces.size()) {
+    throw UsageError("texture coordinates have " + std::to_string(uv->size()) + " faces but the mesh has " +
+                     std::to_string(mesh.faces.size()));
+  }
   if (mesh.faces.empty()) reject("the mesh is empty (no faces)");
   {
     ScopedTimer timer(report.stats, "validate.topology");
@@ -455,7 +489,7 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
         reject("vertex " + std::to_string(i) + " has a non-finite coordinate");
     }
     int repeated = 0, duplicates = 0;
-    clean_faces(mesh.faces, repeated, duplicates);
+    clean_faces(mesh.faces, uv, repeated, duplicates);
     if (repeated > 0) {
       report.degenerate_faces_removed += repeated;
       report.repairs.push_back("dropped " + std::to_string(repeated) + " faces that use one vertex twice");
@@ -485,7 +519,7 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
              "translate it");
     }
 
-    merge_duplicate_positions(mesh, report);
+    merge_duplicate_positions(mesh, uv, report);
     const Topology t = analyze(mesh);
     if (t.boundary_edges > 0) {
       reject("not closed: " + std::to_string(t.boundary_edges) + " boundary edges (e.g. between vertices " +
@@ -506,7 +540,7 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
              point_str(mesh.vertices[t.nonmanifold_vertex_example]) + ")");
     }
     std::vector<int> component;
-    report.components = orient_consistently(mesh, t, component, report);
+    report.components = orient_consistently(mesh, uv, t, component, report);
     if (report.components > 1 && !options.allow_multiple_components) {
       std::vector<int> size(report.components, 0);
       for (int c : component) ++size[c];
@@ -514,13 +548,13 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options) {
              std::to_string(size[0]) + ", " + std::to_string(size[1]) +
              (report.components > 2 ? ", ..." : "") + "); the foliation needs one solid");
     }
-    orient_outward(mesh, component, report.components, report);
+    orient_outward(mesh, uv, component, report.components, report);
 
     const double min_area = options.degenerate_area_ratio * diagonal * diagonal;
     int degenerate = 0;
     for (const Face& f : mesh.faces) degenerate += 0.5 * twice_area(mesh, f) < min_area;
     if (degenerate > 0) {
-      report.degenerate_faces_remaining = remove_degenerate_faces(mesh, 2 * min_area);
+      report.degenerate_faces_remaining = remove_degenerate_faces(mesh, uv, 2 * min_area);
       remove_unused_vertices(mesh);
       const int removed = degenerate - report.degenerate_faces_remaining;
       report.degenerate_faces_removed += removed;

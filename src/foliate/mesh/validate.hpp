@@ -50,6 +50,10 @@ struct ValidationReport {
 /// outward), connected components, near-zero-area faces (collapsed or flipped when the mesh stays closed
 /// and manifold), zero volume, self-intersections. Throws InvalidInput with a one-line message naming the
 /// defect, its count and an example location when the mesh cannot be foliated.
-ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options = {});
+/// `uv` (optional, as read by read_mesh) is kept in step: its per-face table is dropped, flipped and
+/// rebuilt with the faces, so it still matches the mesh after the repairs (UsageError if its face count
+/// differs from the mesh's on entry).
+ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options = {},
+                          TextureCoords* uv = nullptr);
 
 }  // namespace foliate
