@@ -60,7 +60,7 @@ export function start(container, data) {
   const radius = Math.max(0.5 * hi.distanceTo(lo), 1e-9);
 
   const camera = new THREE.PerspectiveCamera(35, container.clientWidth / container.clientHeight, radius / 100, radius * 100);
-  camera.position.set(1.6, -2.6, 1.4).normalize().multiplyScalar(radius * 2.9);
+  camera.position.set(1.2, -2.2, 1.9).normalize().multiplyScalar(radius * 2.9);
   camera.up.set(0, 0, 1);
   camera.lookAt(0, 0, 0);
   scene.add(new THREE.HemisphereLight(0xffffff, 0x555555, 1.6));
@@ -119,6 +119,17 @@ export function start(container, data) {
   const gradient = [];
   for (let k = 0; k <= 10; ++k) gradient.push(`rgb(${viridis(k / 10).map((c) => Math.round(255 * c)).join(',')}) ${k * 10}%`);
   $('colourbar').style.background = `linear-gradient(to right, ${gradient.join(', ')})`;
+
+  // The clipping plane starts through the injection point, like the PNG sections, and moves back there
+  // when its axis changes.
+  const injectionAt = (axis) => {
+    const span = hi.getComponent(axis) - lo.getComponent(axis);
+    return span > 0 ? Math.round((1000 * (data.injection[axis] - lo.getComponent(axis))) / span) : 500;
+  };
+  $('clip-position').value = String(injectionAt(Number($('clip-axis').value)));
+  $('clip-axis').addEventListener('change', () => {
+    $('clip-position').value = String(injectionAt(Number($('clip-axis').value)));
+  });
 
   function update() {
     const current = Number(leafSlider.value);
