@@ -172,6 +172,15 @@ TEST_CASE("hand-written files: polygons, relative OBJ indices, PLY variants, ASC
   }
   const SurfaceMesh tet_big = read_mesh(write_bytes(dir / "tet_big.ply", ply_big));
   const SurfaceMesh tet_off = read_mesh(write_bytes(dir / "tet.off", tetra_off));
+  // OFF variants: counts on the header line, no header at all, colour header with extra values per line.
+  const std::string body = std::string(tetra_off).substr(std::string(tetra_off).find('\n', 4) + 1);
+  require_same(read_mesh(write_bytes(dir / "same_line.off", "OFF 4 4 0\n" + body)), tet_off, 0.0);
+  require_same(read_mesh(write_bytes(dir / "headerless.off", "# comment\n4 4 0\n" + body)), tet_off, 0.0);
+  require_same(
+      read_mesh(write_bytes(dir / "coff.off",
+                            "COFF\n4 4 0\n0 0 0 1 0 0 1\n1 0 0 1 0 0 1\n0 1 0 1 0 0 1\n0 0 1 1 0 0 1\n"
+                            "3 0 2 1 255 0 0\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")),
+      tet_off, 0.0);
   require_same(tet_ascii, tet_off, 0.0);
   require_same(tet_big, tet_off, 0.0);
   REQUIRE(enclosed_volume(tet_off) == Approx(1.0 / 6.0));

@@ -12,7 +12,7 @@
 namespace foliate {
 
 struct ValidationOptions {
-  /// Exact test of every face pair for intersection (CGAL, about 1 s per 100k faces here). Switch it
+  /// Exact test of every face pair for intersection (CGAL; 0.11 s for armadillo's 52k faces here). Switch it
   /// off only for inputs known to be clean: a self-intersecting input makes the tet mesher loop or crash.
   bool check_self_intersections = true;
   /// Accept several closed shells (e.g. a solid with cavities). Each shell is oriented by its nesting
