@@ -14,7 +14,7 @@
 namespace foliate {
 
 struct CrossSectionOptions {
-  int width = 1200;            ///< image width in pixels (whole figure, legend included); >= 200
+  int width = 1200;            ///< whole figure in pixels; at least 200 + the legend (158 at text_scale 2)
   int height = 0;              ///< image height in pixels; 0 = from the aspect ratio of the sections
   double line_width_px = 2.0;  ///< width of the leaf curves; the input outline is 2 px wider
   double margin = 0.06;        ///< empty border around the section, relative to its larger extent
