@@ -28,10 +28,9 @@ SelfIntersections find_self_intersections(const SurfaceMesh& mesh) {
   SelfIntersections result;
   // Count through an output functor: a badly broken mesh can have millions of pairs, never store them.
   auto count = [&](const std::pair<Mesh::Face_index, Mesh::Face_index>& pair) {
-    if (pair.first == pair.second) {
-      ++result.degenerate;
-      return;
-    }
+    // CGAL reports an exactly degenerate face f as the pair (f, f); validate() counts and reports those
+    // by area itself.
+    if (pair.first == pair.second) return;
     if (result.pairs++ == 0) {
       result.example_first = int(pair.first);
       result.example_second = int(pair.second);

@@ -6,8 +6,7 @@
 namespace foliate::detail {
 
 struct SelfIntersections {
-  long pairs = 0;       ///< pairs of distinct faces that intersect other than in their shared vertices/edge
-  long degenerate = 0;  ///< faces CGAL finds exactly degenerate (collinear corners)
+  long pairs = 0;  ///< pairs of distinct faces that intersect other than in their shared vertices/edge
   int example_first = -1;  ///< one intersecting pair (face indices), -1 when none
   int example_second = -1;
 };
