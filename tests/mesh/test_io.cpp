@@ -181,6 +181,10 @@ TEST_CASE("hand-written files: polygons, relative OBJ indices, PLY variants, ASC
                             "COFF\n4 4 0\n0 0 0 1 0 0 1\n1 0 0 1 0 0 1\n0 1 0 1 0 0 1\n0 0 1 1 0 0 1\n"
                             "3 0 2 1 255 0 0\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")),
       tet_off, 0.0);
+  // The tightest legal OFF: every line as short as possible and no newline at the end.
+  std::string tight = tetra_off;
+  tight.pop_back();
+  require_same(read_mesh(write_bytes(dir / "tight.off", tight)), tet_off, 0.0);
   require_same(tet_ascii, tet_off, 0.0);
   require_same(tet_big, tet_off, 0.0);
   REQUIRE(enclosed_volume(tet_off) == Approx(1.0 / 6.0));

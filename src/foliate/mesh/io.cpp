@@ -163,8 +163,8 @@ SurfaceMesh read_off(const fs::path& path, std::string_view text) {
     }
   }
   const long long nv = counts[0], nf = counts[1];
-  // Smallest possible lines: "0 0 0\n" per vertex and "3 0 0 0\n" per face.
-  const long double need = 6.0L * nv + 8.0L * nf;
+  // Smallest possible lines: "0 0 0\n" per vertex and "3 0 0 0\n" per face; the last may lack its '\n'.
+  const long double need = std::max(0.0L, 6.0L * nv + 8.0L * nf - 1);
   if (nv > std::numeric_limits<int>::max() || need > (long double)lines.remaining_bytes()) {
     fail(path, at_line(header_line),
          "header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
@@ -528,8 +528,8 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
   const long long nv = elements[vertex_element].count;
 
   // Lower bound on the body size: binary items hold their scalars and list counts; an ASCII value takes
-  // at least one character and one separator.
-  long double need = 0;
+  // at least one character and one separator (but the last value needs no separator).
+  long double need = format == Format::Ascii ? -1 : 0;
   for (const auto& e : elements) {
     long double item = 0;
     for (const auto& p : e.properties)
