@@ -70,7 +70,10 @@ class FaceTree {
     if (!mesh.faces.empty()) build(0, int(order_.size()));
   }
 
-  double squared_distance(const Vec3& p) const {
+  /// Squared distance from p to the nearest face. With `enough` > 0 the search stops as soon as a face
+  /// closer than sqrt(enough) is found and returns that (an upper bound, below `enough`): the grid search
+  /// only needs the exact value for points deeper than its current candidates.
+  double squared_distance(const Vec3& p, double enough = 0) const {
     double best = kInf;
     if (nodes_.empty()) return best;
     int stack[128];
@@ -82,6 +85,7 @@ class FaceTree {
       if (node.left < 0) {
         for (int i = node.begin; i < node.end; ++i)
           best = std::min(best, squared_distance_to_face(mesh_, mesh_.faces[order_[i]], p));
+        if (best < enough) return best;
         continue;
       }
       // Push the farther child first so the nearer one is searched first and tightens the bound.
@@ -238,7 +242,7 @@ Vec3 refine(const FaceTree& tree, Vec3 p, double d, double step, double min_step
       const Vec3 move = step * dir.normalized();
       if (move.norm() >= 0.99 * d) continue;
       const Vec3 q = p + move;
-      const double dq = std::sqrt(tree.squared_distance(q));
+      const double dq = std::sqrt(tree.squared_distance(q, best_d * best_d));  // exact when it improves
       if (dq > best_d) {
         best_d = dq;
         best = q;
@@ -294,7 +298,8 @@ Vec3 default_injection_point(const SurfaceMesh& mesh, const InjectionOptions& op
         for (int i = 0; i < n[0]; ++i) {
           if (!inside[i]) continue;
           const Vec3 p = box.min + Vec3((i + 0.5) * step.x(), (j + 0.5) * step.y(), (k + 0.5) * step.z());
-          const double d = std::sqrt(tree.squared_distance(p));
+          const double enough = best.size() < kStarts ? 0 : best.back().first * best.back().first;
+          const double d = std::sqrt(tree.squared_distance(p, enough));
           if (best.size() < kStarts || d > best.back().first) {
             if (best.size() == kStarts) best.pop_back();
             best.insert(
