@@ -224,6 +224,8 @@ TEST_CASE("unreadable inputs: missing, folder, permissions, empty, unknown exten
   const fs::path locked = write_bytes(dir / "locked.off", tetra_off);
   fs::permissions(locked, fs::perms::none);
   if (geteuid() != 0) expect_error<InputUnreadable>(locked, "cannot be opened");  // root reads anything
+  // Root (as in CI containers) reads anything: a name longer than NAME_MAX fails for everyone.
+  expect_error<InputUnreadable>(dir / (std::string(300, 'x') + ".off"), "cannot be accessed");
   expect_error<InvalidInput>(write_bytes(dir / "empty.obj", ""), "empty");
   expect_error<InvalidInput>(write_bytes(dir / "blank.off", "\n# nothing\n  \n"), "only blanks");
   expect_error<UsageError>(write_bytes(dir / "mesh.xyz", tetra_off), "unknown mesh format");
