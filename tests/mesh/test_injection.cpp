@@ -136,6 +136,11 @@ TEST_CASE("check_injection_point rejects outside and on-surface points", "[mesh]
   // Inside the bounding box but outside the solid: the hole of a torus.
   const SurfaceMesh torus = make_torus(1.0, 0.3, 48, 24);
   REQUIRE_THROWS_AS(check_injection_point(torus, Vec3::Zero()), InvalidInput);
+  // A flat mesh has no interior to search.
+  SurfaceMesh flat;
+  flat.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  flat.faces = {{0, 1, 2}, {0, 2, 1}};
+  REQUIRE_THROWS_AS(default_injection_point(flat), InvalidInput);
 }
 
 TEST_CASE("default point on real meshes is inside and fast", "[mesh][injection][real]") {

@@ -277,6 +277,10 @@ Vec3 default_injection_point(const SurfaceMesh& mesh, const InjectionOptions& op
   }
   const BoundingBox box = bounding_box(mesh);
   const Vec3 extent = box.max - box.min;
+  if (!(extent.minCoeff() > 0) || !extent.allFinite()) {
+    throw InvalidInput("no injection point: the mesh's bounding box " + point_str(box.min) + " to " +
+                       point_str(box.max) + " has no interior");
+  }
   const FaceTree tree(mesh);
   for (int resolution = options.grid_resolution; resolution <= 4 * options.grid_resolution; resolution *= 2) {
     const double h = extent.maxCoeff() / resolution;
@@ -335,8 +339,9 @@ void check_injection_point(const SurfaceMesh& mesh, const Vec3& p) {
   if (!p.allFinite()) throw InvalidInput(where + " is not finite");
   const double d = distance_to_surface(mesh, p);
   if (d < 1e-6 * box.diagonal()) {
-    throw InvalidInput(where + " lies on the surface (distance " + std::to_string(d) +
-                       " < 1e-6 x diagonal); " + bbox);
+    char distance[32];
+    std::snprintf(distance, sizeof distance, "%.3g", d);
+    throw InvalidInput(where + " lies on the surface (distance " + distance + " < 1e-6 x diagonal); " + bbox);
   }
   if (!is_inside(mesh, p)) throw InvalidInput(where + " is outside the mesh; " + bbox);
 }
