@@ -23,7 +23,7 @@ struct ValidationOptions {
 };
 
 struct ValidationReport {
-  std::vector<std::string> repairs;   ///< each repair applied, e.g. "reoriented 5120 faces outward"
+  std::vector<std::string> repairs;   ///< each repair applied, e.g. "removed 2 vertices no face uses"
   std::vector<std::string> warnings;  ///< defects left in place that the foliation tolerates
   int vertices = 0;                   ///< after the repairs
   int faces = 0;
