@@ -22,3 +22,42 @@ void add_flow_flags(CLI::App& cmd, FoliationOptions& o) {
 }
 
 }  // namespace foliate::cli
+
+namespace foliate::cli {
+
+void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
+  FemOptions& f = o.fem;
+  const char* fem = "FEM backend (docs/fem.md)";
+  cmd.add_option("--fem-eps1", f.eps1, "Smoothness weight of the velocity transfer (Eq. 15)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-eps2", f.eps2, "Laplacian weight of the position update, times mu (Eq. 16)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-remesh-every", f.remesh_every, "Remesh the free surface every N steps (0: never)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-surface-faces", f.surface_faces, "Face count of the remeshed free surface (0: the input's)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-remesh-iterations", f.remesh_iterations, "Isotropic remeshing rounds per remesh")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-regenerate-every", f.regenerate_every, "Regenerate the tets every N steps (Section 3.2)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-facet-size", f.tet_facet_size, "Mesh_3 facet size, relative to the local inverted edge length")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-facet-distance", f.tet_facet_distance, "Mesh_3 facet distance, relative to the local inverted edge length")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-facet-angle", f.tet_facet_angle, "Mesh_3 facet angle bound, degrees")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-radius-edge", f.tet_cell_radius_edge_ratio, "Mesh_3 cell radius-edge ratio bound")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-seed", f.mesh_seed, "Seed of Mesh_3's random generator")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-cholmod", f.use_cholmod, "Factor with CHOLMOD supernodal (1) or Eigen SimplicialLDLT (0)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-substeps", f.evolution_substeps, "Runge-Kutta sub-steps per step of the surface motion")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-corrector", f.corrector, "Heun corrector: a second FEM solve per step (1) or not (0)")->capture_default_str()->group(fem);
+
+  LevelSetOptions& l = o.levelset;
+  const char* ls = "Level-set backend (docs/levelset.md)";
+  cmd.add_option("--ls-resolution", l.resolution, "Voxels across the inverted domain's largest extent")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-coarsen-to", l.coarsen_to, "Fraction of the resolution the domain spans after a coarsening")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-band", l.band_half_width, "Narrow-band half width in voxels")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-time-order", l.time_order, "1: forward Euler, 2: Heun (two potential solves per step)")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-scheme", l.scheme, "Upwind scheme: 1 first order, 3 ENO3, 5 WENO5")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, AdvectionScheme>{
+          {"1", AdvectionScheme::FirstOrder}, {"3", AdvectionScheme::ThirdOrder}, {"5", AdvectionScheme::Weno5}}))
+      ->group(ls);
+  cmd.add_option("--ls-tolerance", l.solver_tolerance, "Relative residual of the potential solve")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-max-iterations", l.solver_max_iterations, "Iteration cap of one potential solve")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-theta-min", l.theta_min, "Lower bound of the interface fraction in the Dirichlet stencil")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-extension-sweeps", l.extension_sweeps, "Fast-sweeping iterations of the speed extension")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-adaptivity", l.mesh_adaptivity, "volumeToMesh adaptivity in [0, 1]")->capture_default_str()->group(ls);
+}
+
+}  // namespace foliate::cli

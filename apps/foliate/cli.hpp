@@ -42,5 +42,8 @@ FlagInterrupter& interrupter();
 /// Registers each subcommand; each returns its exit code through the callback it installs.
 void add_inspect(CLI::App& app, int& exit_code);
 void add_run(CLI::App& app, int& exit_code);
+void add_compare(CLI::App& app, int& exit_code);
+void add_map(CLI::App& app, int& exit_code);
+void add_render(CLI::App& app, int& exit_code);
 
 }  // namespace foliate::cli

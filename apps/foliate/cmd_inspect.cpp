@@ -18,7 +18,7 @@ struct InspectArgs {
   bool no_self_intersection = false;
 };
 
-nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 int inspect(const InspectArgs& a) {
   LoadedInput in = load_input(a.input);
@@ -37,7 +37,7 @@ int inspect(const InspectArgs& a) {
   const BoundingBox ib = bounding_box(inv);
   const RadialExtent r = radial_extent(inv, Vec3::Zero());
 
-  nlohmann::json j;
+  nlohmann::ordered_json j;
   j["input"] = in.name;
   j["valid"] = true;
   j["repairs"] = report.repairs;

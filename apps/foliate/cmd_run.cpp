@@ -4,6 +4,7 @@
 
 #include "backend_flags.hpp"
 #include "cli.hpp"
+#include "pictures.hpp"
 #include "foliate/core/errors.hpp"
 #include "foliate/pipeline/report.hpp"
 
@@ -13,6 +14,7 @@ namespace {
 struct RunArgs {
   std::string input, out, injection, format = "ply";
   bool force = false;
+  bool no_pictures = false;
   Verbosity verbosity;
   FoliationOptions options;
 };
@@ -35,6 +37,11 @@ int run(RunArgs& a) {
   out.format = a.format;
   out.input_name = in.name;
   out.force = a.force;
+  RenderInput pictures;
+  if (!a.no_pictures) {
+    pictures = render_input(result, in.name + " (" + a.options.backend + ")");
+    out.extra_files = [&pictures](const std::filesystem::path& staging) { write_pictures(staging, pictures); };
+  }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   write_run(a.out, result, a.options, out, total);
 
@@ -73,6 +80,7 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--leaf-edge", a->options.leaf_edge_length,
                   "Remesh written leaves to this edge length, relative to the input's bounding-box diagonal (0: keep)")
       ->capture_default_str();
+  cmd->add_flag("--no-pictures", a->no_pictures, "Skip sections.png, viewer.html and paraview/ in the output folder");
   add_flow_flags(*cmd, a->options);
   add_backend_flags(*cmd, a->options);
   cmd->add_flag("--quiet,-q", a->verbosity.quiet, "No progress or summary on stderr");

@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   int exit_code = kOk;
   add_inspect(app, exit_code);
   add_run(app, exit_code);
+  add_compare(app, exit_code);
+  add_map(app, exit_code);
+  add_render(app, exit_code);
   try {
     app.parse(argc, argv);
     return exit_code;

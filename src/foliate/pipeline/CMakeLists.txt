@@ -4,7 +4,7 @@ foreach(dep foliate::fem foliate::levelset foliate::remesh)
     return()
   endif()
 endforeach()
-add_library(foliate_pipeline foliation.cpp report.cpp)
+add_library(foliate_pipeline foliation.cpp report.cpp run_folder.cpp)
 add_library(foliate::pipeline ALIAS foliate_pipeline)
 target_link_libraries(foliate_pipeline PUBLIC foliate::leaves foliate::fem foliate::levelset foliate::mesh
                       PRIVATE foliate::metrics foliate::remesh nlohmann_json::nlohmann_json foliate_warnings)

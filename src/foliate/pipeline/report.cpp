@@ -14,7 +14,7 @@
 
 namespace foliate {
 namespace fs = std::filesystem;
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 
 namespace {
 
@@ -128,13 +128,18 @@ void write_run(const fs::path& dir, const Foliation& run, const FoliationOptions
     for (const Leaf& leaf : run.leaves) write_mesh(staging / leaf_file_name(leaf.index, out.format), leaf.mesh);
     const std::string report = report_json(run, options, out, total_seconds);
     write_file_atomically(staging / "report.json", [&](std::ostream& o) { o << report; });
+    if (out.extra_files) out.extra_files(staging);
     // Swap into place: the old folder (allowed only with force) is moved aside first and removed last.
     fs::path old;
     if (fs::exists(target)) {
       old = target.parent_path() / ("." + target.filename().string() + ".old" + std::to_string(rd()));
       fs::rename(target, old);
     }
-    fs::rename(staging, target);
+    fs::rename(staging, target, ec);
+    if (ec) {
+      if (!old.empty()) fs::rename(old, target);  // put the previous run back under its name
+      throw OutputError("cannot move the finished run to " + target.string() + ": " + ec.message());
+    }
     if (!old.empty()) fs::remove_all(old);
   } catch (const fs::filesystem_error& e) {
     fs::remove_all(staging, ec);

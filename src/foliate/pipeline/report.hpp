@@ -2,6 +2,7 @@
 // Writers of a run: every leaf as a mesh file plus report.json (schema 1, the contract the benchmarks and
 // later tools read: docs/report.md), into an output folder that appears whole or not at all.
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "foliate/pipeline/foliation.hpp"
@@ -12,6 +13,9 @@ struct RunOutputOptions {
   std::string format = "ply";  ///< leaf file format: ply, obj, off or stl
   std::string input_name;      ///< shown in the report ("default" for the embedded shape)
   bool force = false;          ///< replace an existing output folder (only after the new one is complete)
+  /// Called with the staging folder after the leaves and the report are written, to add more files
+  /// (pictures) that then appear with the run, atomically.
+  std::function<void(const std::filesystem::path& staging)> extra_files;
 };
 
 /// The report.json document of a run, as text.
