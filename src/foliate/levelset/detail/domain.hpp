@@ -1,0 +1,64 @@
+#pragma once
+// Internal to src/foliate/levelset (OpenVDB types allowed): the pieces the backend and the solver
+// comparison share. Included only by this folder's .cpp files.
+#include <openvdb/openvdb.h>
+#include <openvdb/util/NullInterrupter.h>
+
+#include <array>
+#include <vector>
+
+#include "foliate/core/progress.hpp"
+#include "foliate/levelset/potential_solver.hpp"
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate::detail {
+
+/// Forwards OpenVDB's interrupter calls to a foliate::Interrupter so OpenVDB tools stop too. The tools
+/// only return early; callers check the interrupter afterwards and throw Interrupted.
+class VdbInterrupter : public openvdb::util::NullInterrupter {
+ public:
+  explicit VdbInterrupter(Interrupter& interrupter) : interrupter_(interrupter) {}
+  void start(const char* name = nullptr) override { interrupter_.start(name ? name : "openvdb"); }
+  void end() override { interrupter_.end(); }
+  bool wasInterrupted(int percent = -1) override { return interrupter_.wasInterrupted(percent); }
+
+ private:
+  Interrupter& interrupter_;
+};
+
+/// The closed `mesh` as a narrow-band signed distance grid (negative inside) with voxel size `voxel_size`
+/// and `half_width` voxels each side; voxel centres sit at integer index times voxel_size.
+openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, double half_width,
+                                    VdbInterrupter& interrupter);
+
+/// A dense copy of a level-set grid over its active bounding box plus a margin, and the Dirichlet
+/// problem of g for unit injection (g = -G = 1/(4 pi |x|) at the interface, method notes section 2).
+struct DenseDomain {
+  openvdb::Coord origin;  ///< VDB index of box cell (0, 0, 0)
+  double h = 1.0;         ///< voxel size
+  std::vector<float> phi; ///< the level set, every box cell (background values off the band)
+  DirichletProblem problem;
+
+  const std::array<int, 3>& dims() const { return problem.dims; }
+  /// World position of the box point with local (continuous) coordinates q.
+  Vec3 world(const Vec3& q) const {
+    return h * Vec3(q.x() + origin.x(), q.y() + origin.y(), q.z() + origin.z());
+  }
+};
+
+/// Interface fraction theta = phi_i / (phi_i - phi_n) of the way from an interior cell to its neighbour.
+inline double interface_fraction(float phi_inside, float phi_outside, double theta_min) {
+  const double theta = double(phi_inside) / (double(phi_inside) - double(phi_outside));
+  return theta < theta_min ? theta_min : (theta > 1.0 ? 1.0 : theta);
+}
+
+/// -G for unit Q: the Dirichlet value of g (Phi = Q (G + g) vanishes on the free surface).
+inline double unit_boundary_value(const Vec3& x) { return 1.0 / (4.0 * M_PI * x.norm()); }
+
+/// The six axis directions, as offsets.
+constexpr int kAxisOffsets[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+
+/// Builds the dense domain of `phi`: cells with phi < 0 are the unknowns.
+DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min);
+
+}  // namespace foliate::detail

@@ -1,0 +1,510 @@
+#include "foliate/levelset/levelset_backend.hpp"
+
+#include <openvdb/math/Operators.h>
+#include <openvdb/tools/FastSweeping.h>
+#include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/LevelSetAdvect.h>
+#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/VelocityFields.h>
+#include <openvdb/tools/VolumeToMesh.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/levelset/detail/domain.hpp"
+#include "foliate/mesh/measures.hpp"
+
+namespace foliate {
+namespace detail {
+
+openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, double half_width,
+                                    VdbInterrupter& interrupter) {
+  std::vector<openvdb::Vec3s> points;
+  points.reserve(mesh.vertices.size());
+  for (const Vec3& v : mesh.vertices) points.emplace_back(float(v.x()), float(v.y()), float(v.z()));
+  std::vector<openvdb::Vec3I> triangles;
+  triangles.reserve(mesh.faces.size());
+  for (const Face& f : mesh.faces) triangles.emplace_back(f[0], f[1], f[2]);
+  const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(voxel_size);
+  openvdb::FloatGrid::Ptr grid =
+      openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(interrupter, *xform, points, triangles, float(half_width));
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  return grid;
+}
+
+DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min) {
+  DenseDomain d;
+  d.h = phi.voxelSize()[0];
+  // Two cells of margin beyond the active band: the unknowns never touch the box's outer layer, and the
+  // ghost layer of g (one cell outside the interface) stays inside the box.
+  const openvdb::CoordBBox bbox = phi.evalActiveVoxelBoundingBox();
+  d.origin = bbox.min() - openvdb::Coord(2);
+  const openvdb::Coord extent = bbox.dim() + openvdb::Coord(4);
+  d.problem.reset({extent.x(), extent.y(), extent.z()});
+  const auto& dims = d.problem.dims;
+  d.phi.resize(d.problem.size());
+  {
+    openvdb::FloatGrid::ConstAccessor acc = phi.getConstAccessor();
+    for (int z = 0; z < dims[2]; ++z)
+      for (int y = 0; y < dims[1]; ++y)
+        for (int x = 0; x < dims[0]; ++x)
+          d.phi[d.problem.cell(x, y, z)] = acc.getValue(d.origin + openvdb::Coord(x, y, z));
+  }
+  const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
+  for (int z = 1; z < dims[2] - 1; ++z)
+    for (int y = 1; y < dims[1] - 1; ++y)
+      for (int x = 1; x < dims[0] - 1; ++x) {
+        const std::size_t i = d.problem.cell(x, y, z);
+        const float pi = d.phi[i];
+        if (!(pi < 0.f)) continue;
+        double diag = 0.0, rhs = 0.0;
+        for (int k = 0; k < 6; ++k) {
+          const int axis = k / 2;
+          const std::size_t j = (k & 1) ? i + stride[axis] : i - stride[axis];
+          if (d.phi[j] < 0.f) {
+            diag += 1.0;
+            continue;
+          }
+          // Method notes, section 6: a Dirichlet value at fraction theta of the way to the neighbour adds
+          // 1/theta to the diagonal and g_b/theta to the right-hand side (symmetric, second order).
+          const double theta = interface_fraction(pi, d.phi[j], theta_min);
+          const Vec3 q(x + theta * kAxisOffsets[k][0], y + theta * kAxisOffsets[k][1],
+                       z + theta * kAxisOffsets[k][2]);
+          diag += 1.0 / theta;
+          rhs += unit_boundary_value(d.world(q)) / theta;
+        }
+        d.problem.diagonal[i] = float(diag);
+        d.problem.rhs[i] = rhs;
+      }
+  return d;
+}
+
+}  // namespace detail
+
+namespace {
+
+using openvdb::Coord;
+using openvdb::FloatGrid;
+using openvdb::Vec3SGrid;
+using detail::DenseDomain;
+using detail::VdbInterrupter;
+
+// g for unit Q on the unknowns, extended one cell across the interface by linear extrapolation through the
+// interface value, so trilinear samples within a voxel of the interface see only defined values.
+struct HarmonicPart {
+  std::vector<double> g;
+  std::vector<unsigned char> defined;
+};
+
+HarmonicPart extend_across_interface(const DenseDomain& d, const std::vector<double>& g, double theta_min) {
+  HarmonicPart part{g, std::vector<unsigned char>(g.size(), 0)};
+  const auto& dims = d.dims();
+  const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
+  for (std::size_t i = 0; i < g.size(); ++i) part.defined[i] = d.problem.diagonal[i] > 0;
+  for (int z = 1; z < dims[2] - 1; ++z)
+    for (int y = 1; y < dims[1] - 1; ++y)
+      for (int x = 1; x < dims[0] - 1; ++x) {
+        const std::size_t i = d.problem.cell(x, y, z);
+        if (d.problem.diagonal[i] > 0) continue;
+        double sum = 0.0;
+        int count = 0;
+        for (int k = 0; k < 6; ++k) {
+          const int axis = k / 2;
+          const std::size_t j = (k & 1) ? i + stride[axis] : i - stride[axis];
+          if (!(d.problem.diagonal[j] > 0)) continue;
+          // The interior neighbour j, the interface at fraction theta from j towards i, this cell at 1.
+          const double theta = detail::interface_fraction(d.phi[j], d.phi[i], theta_min);
+          const double f = 1.0 - theta;
+          const Vec3 qb(x + f * detail::kAxisOffsets[k][0], y + f * detail::kAxisOffsets[k][1],
+                        z + f * detail::kAxisOffsets[k][2]);
+          const double gb = detail::unit_boundary_value(d.world(qb));
+          sum += g[j] + (gb - g[j]) / theta;
+          ++count;
+        }
+        if (count > 0) {
+          part.g[i] = sum / count;
+          part.defined[i] = 1;
+        }
+      }
+  return part;
+}
+
+
+// Trilinear interpolation of a box field at local coordinates q over the cells where `defined` holds
+// (all cells when it is null), with the weights renormalized over those cells; NaN when none is defined.
+template <typename T>
+double trilinear(const DenseDomain& d, const std::vector<T>& field, const std::vector<unsigned char>* defined,
+                 const Vec3& q) {
+  const auto& dims = d.dims();
+  const int x0 = int(std::floor(q.x())), y0 = int(std::floor(q.y())), z0 = int(std::floor(q.z()));
+  const double fx = q.x() - x0, fy = q.y() - y0, fz = q.z() - z0;
+  double sum = 0.0, weight = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const int x = x0 + (c & 1), y = y0 + ((c >> 1) & 1), z = z0 + ((c >> 2) & 1);
+    if (x < 0 || y < 0 || z < 0 || x >= dims[0] || y >= dims[1] || z >= dims[2]) continue;
+    const std::size_t i = d.problem.cell(x, y, z);
+    if (defined && !(*defined)[i]) continue;
+    const double w = ((c & 1) ? fx : 1 - fx) * (((c >> 1) & 1) ? fy : 1 - fy) * (((c >> 2) & 1) ? fz : 1 - fz);
+    sum += w * double(field[i]);
+    weight += w;
+  }
+  return weight > 1e-9 ? sum / weight : std::nan("");
+}
+
+// The normal speed u_n = -dPhi/dn at an interface point (paper Eq. 8; method notes section 2), from
+// Phi = Q (G + g): Phi vanishes at the interface, so the one-sided second-order difference along the inward
+// normal is u_n = (4 Phi(p - s n) - Phi(p - 2 s n)) / (2 s); G is evaluated analytically. s is two voxels so
+// that every trilinear corner of the nearer sample lies inside a flat interface: with one voxel, corners
+// fall outside the one-cell ghost layer and the renormalized weights bias the speed by direction.
+class InterfaceSpeed {
+ public:
+  static constexpr double kStep = 2.0;
+
+  InterfaceSpeed(const DenseDomain& d, const HarmonicPart& g, double q) : d_(&d), g_(&g), q_(q) {}
+
+  /// `p` in VDB index coordinates.
+  double operator()(const Vec3& p) const {
+    const Vec3 q(p.x() - d_->origin.x(), p.y() - d_->origin.y(), p.z() - d_->origin.z());
+    Vec3 n;
+    for (int k = 0; k < 3; ++k) {
+      Vec3 e = Vec3::Zero();
+      e[k] = 0.5;
+      n[k] = trilinear(*d_, d_->phi, nullptr, q + e) - trilinear(*d_, d_->phi, nullptr, q - e);
+    }
+    const double len = n.norm();
+    if (!(len > 1e-12)) return 0.0;
+    n /= len;
+    const double phi1 = potential(q - kStep * n), phi2 = potential(q - 2.0 * kStep * n);
+    if (!std::isfinite(phi1) || !std::isfinite(phi2)) return 0.0;
+    return (4.0 * phi1 - phi2) / (2.0 * kStep * d_->h);
+  }
+
+ private:
+  double potential(const Vec3& q) const {
+    const double g = trilinear(*d_, g_->g, &g_->defined, q);
+    return q_ * (g - detail::unit_boundary_value(d_->world(q)));
+  }
+  const DenseDomain* d_;
+  const HarmonicPart* g_;
+  double q_;
+};
+
+// The functor sdfToExt calls at interface points. OpenVDB 10.0.1 hands it index coordinates, not world
+// coordinates (the extension grid keeps the identity transform; upstream issue 1640).
+struct ExtensionOp {
+  const InterfaceSpeed* speed;
+  float operator()(const openvdb::Vec3R& xyz) const { return float((*speed)(Vec3(xyz[0], xyz[1], xyz[2]))); }
+};
+
+int count_nonmanifold_edges(const SurfaceMesh& m) {
+  // Each undirected edge of a closed, consistently oriented manifold appears once in each direction.
+  std::map<std::pair<int, int>, int> balance;
+  for (const Face& f : m.faces)
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[k], b = f[(k + 1) % 3];
+      balance[{std::min(a, b), std::max(a, b)}] += a < b ? 1 : 1000;
+    }
+  int bad = 0;
+  for (const auto& [edge, code] : balance) bad += code != 1001;
+  return bad;
+}
+
+openvdb::math::BiasedGradientScheme spatial_scheme(AdvectionScheme s) {
+  switch (s) {
+    case AdvectionScheme::FirstOrder: return openvdb::math::FIRST_BIAS;
+    case AdvectionScheme::Weno5: return openvdb::math::HJWENO5_BIAS;
+  }
+  throw UsageError("levelset: unknown advection scheme");
+}
+
+class LevelSetBackend final : public FlowBackend {
+ public:
+  explicit LevelSetBackend(const LevelSetOptions& options) : options_(options) {}
+
+  std::string name() const override { return "levelset"; }
+
+  void initialize(const SurfaceMesh& boundary, Interrupter& interrupter) override {
+    stats_ = Stats{};
+    step_ = 0;
+    previous_ = Previous{};
+    if (boundary.empty()) throw InvalidInput("levelset: the inverted boundary is empty");
+    const BoundingBox box = bounding_box(boundary);
+    const double extent = (box.max - box.min).maxCoeff();
+    if (!(extent > 0) || !std::isfinite(extent)) throw InvalidInput("levelset: the inverted boundary is degenerate");
+    {
+      ScopedTimer timer(stats_, "grid_build");
+      VdbInterrupter vdb(interrupter);
+      phi_ = detail::mesh_to_sdf(boundary, extent / options_.resolution, options_.band_half_width, vdb);
+      check_interrupt(interrupter, "levelset grid build");
+      if (!(phi_->getConstAccessor().getValue(Coord(0)) < 0.f)) {
+        throw SolverError("levelset: the source (origin) is not inside the level set of the inverted boundary");
+      }
+    }
+    extract();
+  }
+
+  void advance(double q, double dtau, Interrupter& interrupter) override {
+    if (!phi_) throw UsageError("levelset: advance() before initialize()");
+    if (!(q < 0) || !std::isfinite(q) || !(dtau > 0) || !std::isfinite(dtau)) {
+      throw UsageError("levelset: the injection rate must be negative and dtau positive");
+    }
+    ++step_;
+    const Velocity v0 = velocity(*phi_, q, dtau, interrupter);
+    FloatGrid::Ptr phi1 = phi_->deepCopy();
+    advect(*phi1, *v0.field, dtau, interrupter);
+    FloatGrid::Ptr next = phi1;
+    if (options_.time_order == 2) {
+      // Heun: phi_new = (phi_0 + E(E(phi_0))) / 2, E one Euler step with the velocity of its own start.
+      const Velocity v1 = velocity(*phi1, q, dtau, interrupter);
+      FloatGrid::Ptr phi2 = phi1->deepCopy();
+      advect(*phi2, *v1.field, dtau, interrupter);
+      ScopedTimer timer(stats_, "renormalization");
+      // The fronts of phi_0 and phi_2 are up to two shifts apart: both must be distances across that gap.
+      const int widen = int(std::ceil(std::max(v0.shift_voxels, v1.shift_voxels))) + 2;
+      FloatGrid::Ptr wide2 = openvdb::tools::dilateSdf(*phi2, widen);
+      const FloatGrid::ConstAccessor acc0 = v0.wide->getConstAccessor();
+      for (auto it = wide2->tree().beginValueOn(); it; ++it) it.setValue(0.5f * (*it + acc0.getValue(it.getCoord())));
+      next = wide2;
+    }
+    {
+      ScopedTimer timer(stats_, "renormalization");
+      VdbInterrupter vdb(interrupter);
+      const float hw = float(options_.band_half_width);
+      phi_ = openvdb::tools::levelSetRebuild(*next, 0.f, hw, hw, nullptr, &vdb);
+      check_interrupt(interrupter, "levelset renormalization");
+    }
+    resample(interrupter);
+    extract();
+  }
+
+  SurfaceMesh free_surface() const override { return surface_; }
+  const Stats& stats() const override { return stats_; }
+
+  std::map<std::string, double> option_values() const override {
+    return {{"resolution", options_.resolution},
+            {"coarsen_to", options_.coarsen_to},
+            {"band_half_width", options_.band_half_width},
+            {"time_order", options_.time_order},
+            {"scheme", double(static_cast<int>(options_.scheme))},
+            {"solver_tolerance", options_.solver_tolerance},
+            {"solver_max_iterations", options_.solver_max_iterations},
+            {"theta_min", options_.theta_min},
+            {"extension_sweeps", options_.extension_sweeps},
+            {"mesh_adaptivity", options_.mesh_adaptivity}};
+  }
+
+ private:
+  struct Velocity {
+    Vec3SGrid::Ptr field;   ///< u_n n over a band that covers the front's sweep during dtau
+    FloatGrid::Ptr wide;    ///< the level set widened to that band
+    double shift_voxels = 0.0;  ///< max u_n * dtau / h
+  };
+
+  // The previous solution, for the warm start (mapped by world position, so it survives coarsening).
+  struct Previous {
+    Coord origin;
+    std::array<int, 3> dims{0, 0, 0};
+    double h = 0.0;
+    std::vector<double> g;
+    std::vector<unsigned char> unknown;
+  };
+
+  std::vector<double> initial_guess(const DenseDomain& d) const {
+    std::vector<double> x(d.problem.size(), 0.0);
+    const auto& dims = d.dims();
+    for (int z = 1; z < dims[2] - 1; ++z)
+      for (int y = 1; y < dims[1] - 1; ++y)
+        for (int xx = 1; xx < dims[0] - 1; ++xx) {
+          const std::size_t i = d.problem.cell(xx, y, z);
+          if (!(d.problem.diagonal[i] > 0)) continue;
+          const Vec3 w = d.world(Vec3(xx, y, z));
+          if (previous_.h > 0) {
+            const Vec3 o = w / previous_.h;
+            const int px = int(std::lround(o.x())) - previous_.origin.x();
+            const int py = int(std::lround(o.y())) - previous_.origin.y();
+            const int pz = int(std::lround(o.z())) - previous_.origin.z();
+            const auto& pd = previous_.dims;
+            if (px >= 0 && py >= 0 && pz >= 0 && px < pd[0] && py < pd[1] && pz < pd[2]) {
+              const std::size_t j = px + std::size_t(pd[0]) * (py + std::size_t(pd[1]) * pz);
+              if (previous_.unknown[j]) {
+                x[i] = previous_.g[j];
+                continue;
+              }
+            }
+          }
+          // g equals -G at the interface and is smooth: the boundary data itself is a fair first guess.
+          x[i] = detail::unit_boundary_value(w.norm() > d.h ? w : Vec3(d.h, 0, 0));
+        }
+    return x;
+  }
+
+  Velocity velocity(const FloatGrid& phi, double q, double dtau, Interrupter& interrupter) {
+    DenseDomain d;
+    std::vector<double> g;
+    {
+      ScopedTimer timer(stats_, "potential_solve");
+      d = detail::make_dense_domain(phi, options_.theta_min);
+      g = initial_guess(d);
+      PotentialSolverOptions so;
+      so.relative_tolerance = options_.solver_tolerance;
+      so.max_iterations = options_.solver_max_iterations;
+      const PotentialSolveResult r = solve_dirichlet(d.problem, g, so);
+      stats_.add_count("solver_iterations", r.iterations);
+      stats_.add_count("potential_solves", 1);
+      double unknowns = 0;
+      for (float v : d.problem.diagonal) unknowns += v > 0;
+      stats_.counts["interior_voxels"] = unknowns;
+      if (!r.converged) {
+        throw SolverError("levelset: the potential solve did not converge at step " + std::to_string(step_) +
+                          " (relative residual " + std::to_string(r.relative_residual) + " after " +
+                          std::to_string(r.iterations) + " iterations)");
+      }
+      previous_.origin = d.origin;
+      previous_.dims = d.dims();
+      previous_.h = d.h;
+      previous_.g = g;
+      previous_.unknown.resize(g.size());
+      for (std::size_t i = 0; i < g.size(); ++i) previous_.unknown[i] = d.problem.diagonal[i] > 0;
+    }
+    check_interrupt(interrupter, "levelset potential solve");
+
+    ScopedTimer timer(stats_, "speed_extension");
+    const HarmonicPart part = extend_across_interface(d, g, options_.theta_min);
+    const InterfaceSpeed speed(d, part, q);
+    // The largest interface speed sets how far the front moves, so how wide the velocity band must be.
+    double max_speed = 0.0;
+    const auto& dims = d.dims();
+    const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
+    for (int z = 1; z < dims[2] - 1; ++z)
+      for (int y = 1; y < dims[1] - 1; ++y)
+        for (int x = 1; x < dims[0] - 1; ++x) {
+          const std::size_t i = d.problem.cell(x, y, z);
+          if (!(d.problem.diagonal[i] > 0)) continue;
+          for (int k = 0; k < 6; ++k) {
+            const std::size_t j = (k & 1) ? i + stride[k / 2] : i - stride[k / 2];
+            if (d.problem.diagonal[j] > 0) continue;
+            const double theta = detail::interface_fraction(d.phi[i], d.phi[j], options_.theta_min);
+            const Vec3 p(x + theta * detail::kAxisOffsets[k][0] + d.origin.x(),
+                         y + theta * detail::kAxisOffsets[k][1] + d.origin.y(),
+                         z + theta * detail::kAxisOffsets[k][2] + d.origin.z());
+            max_speed = std::max(max_speed, speed(p));
+          }
+        }
+    if (!std::isfinite(max_speed) || !(max_speed > 0)) {
+      throw SolverError("levelset: no positive finite interface speed at step " + std::to_string(step_));
+    }
+    Velocity v;
+    v.shift_voxels = max_speed * dtau / d.h;
+    // The front moves outward by up to shift_voxels: the velocity must be known there and a band beyond.
+    const int dilation = int(std::ceil(v.shift_voxels)) + 2;
+    v.wide = openvdb::tools::dilateSdf(phi, dilation);
+    const FloatGrid::Ptr ext =
+        openvdb::tools::sdfToExt(*v.wide, ExtensionOp{&speed}, 0.f, 0.f, options_.extension_sweeps);
+    check_interrupt(interrupter, "levelset speed extension");
+    v.field = Vec3SGrid::create(
+        std::make_shared<openvdb::Vec3STree>(ext->tree(), openvdb::Vec3s(0.f), openvdb::TopologyCopy()));
+    v.field->setTransform(phi.transform().copy());
+    const FloatGrid::ConstAccessor pa = v.wide->getConstAccessor();
+    const FloatGrid::ConstAccessor ea = ext->getConstAccessor();
+    for (auto it = v.field->tree().beginValueOn(); it; ++it) {
+      const Coord c = it.getCoord();
+      const openvdb::Vec3s grad(pa.getValue(c.offsetBy(1, 0, 0)) - pa.getValue(c.offsetBy(-1, 0, 0)),
+                                pa.getValue(c.offsetBy(0, 1, 0)) - pa.getValue(c.offsetBy(0, -1, 0)),
+                                pa.getValue(c.offsetBy(0, 0, 1)) - pa.getValue(c.offsetBy(0, 0, -1)));
+      const float len = grad.length();
+      it.setValue(len > 1e-12f ? grad * (std::max(0.f, ea.getValue(c)) / len) : openvdb::Vec3s(0.f));
+    }
+    return v;
+  }
+
+  void advect(FloatGrid& phi, const Vec3SGrid& velocity, double dtau, Interrupter& interrupter) {
+    ScopedTimer timer(stats_, "advection");
+    VdbInterrupter vdb(interrupter);
+    using Field = openvdb::tools::DiscreteField<Vec3SGrid>;
+    const Field field(velocity);
+    openvdb::tools::LevelSetAdvection<FloatGrid, Field, VdbInterrupter> advection(phi, field, &vdb);
+    advection.setSpatialScheme(spatial_scheme(options_.scheme));
+    advection.setTemporalScheme(openvdb::math::TVD_RK2);
+    advection.setTrackerSpatialScheme(openvdb::math::FIRST_BIAS);
+    advection.setTrackerTemporalScheme(openvdb::math::TVD_RK1);
+    const std::size_t substeps = advection.advect(0.f, float(dtau));
+    check_interrupt(interrupter, "levelset advection");
+    stats_.add_count("advection_substeps", double(substeps));
+  }
+
+  // Keeps the voxel count across the domain within the resolution option (method notes, section 5).
+  void resample(Interrupter& interrupter) {
+    const openvdb::CoordBBox box = phi_->evalActiveVoxelBoundingBox();
+    const double across = box.dim().asVec3d().lengthSqr() > 0
+                              ? double(std::max({box.dim().x(), box.dim().y(), box.dim().z()})) -
+                                    2.0 * options_.band_half_width
+                              : 0.0;
+    if (across <= options_.resolution) return;
+    ScopedTimer timer(stats_, "resampling");
+    VdbInterrupter vdb(interrupter);
+    const double h = phi_->voxelSize()[0] * across / (options_.coarsen_to * options_.resolution);
+    const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(h);
+    const float hw = float(options_.band_half_width);
+    phi_ = openvdb::tools::levelSetRebuild(*phi_, 0.f, hw, hw, xform.get(), &vdb);
+    check_interrupt(interrupter, "levelset resampling");
+    stats_.add_count("resamples", 1);
+  }
+
+  void extract() {
+    ScopedTimer timer(stats_, "extraction");
+    std::vector<openvdb::Vec3s> points;
+    std::vector<openvdb::Vec3I> triangles;
+    std::vector<openvdb::Vec4I> quads;
+    openvdb::tools::volumeToMesh(*phi_, points, triangles, quads, 0.0, options_.mesh_adaptivity);
+    SurfaceMesh m;
+    m.vertices.reserve(points.size());
+    for (const auto& p : points) m.vertices.emplace_back(p[0], p[1], p[2]);
+    m.faces.reserve(triangles.size() + 2 * quads.size());
+    for (const auto& t : triangles) m.faces.push_back({int(t[0]), int(t[1]), int(t[2])});
+    for (const auto& q : quads) {
+      m.faces.push_back({int(q[0]), int(q[1]), int(q[2])});
+      m.faces.push_back({int(q[0]), int(q[2]), int(q[3])});
+    }
+    if (m.empty()) throw SolverError("levelset: the free surface vanished at step " + std::to_string(step_));
+    // volumeToMesh orients every polygon the same way; make that way outward.
+    if (enclosed_volume(m) < 0) flip_orientation(m);
+    stats_.counts["nonmanifold_edges"] = count_nonmanifold_edges(m);
+    stats_.counts["band_voxels"] = double(phi_->activeVoxelCount());
+    stats_.counts["voxel_size"] = phi_->voxelSize()[0];
+    surface_ = std::move(m);
+  }
+
+  LevelSetOptions options_;
+  FloatGrid::Ptr phi_;
+  SurfaceMesh surface_;
+  Stats stats_;
+  Previous previous_;
+  int step_ = 0;
+};
+
+void check_options(const LevelSetOptions& o) {
+  if (o.resolution < 16) throw UsageError("levelset: resolution must be at least 16 voxels");
+  if (!(o.coarsen_to > 0.5 && o.coarsen_to < 1.0)) throw UsageError("levelset: coarsen_to must lie in (0.5, 1)");
+  if (!(o.band_half_width >= 3.0)) throw UsageError("levelset: band_half_width must be at least 3 voxels");
+  if (o.time_order != 1 && o.time_order != 2) throw UsageError("levelset: time_order must be 1 or 2");
+  spatial_scheme(o.scheme);
+  if (!(o.solver_tolerance > 0 && o.solver_tolerance < 1)) throw UsageError("levelset: solver_tolerance in (0, 1)");
+  if (o.solver_max_iterations < 1) throw UsageError("levelset: solver_max_iterations must be positive");
+  if (!(o.theta_min > 0 && o.theta_min < 0.5)) throw UsageError("levelset: theta_min must lie in (0, 0.5)");
+  if (o.extension_sweeps < 1) throw UsageError("levelset: extension_sweeps must be positive");
+  if (!(o.mesh_adaptivity >= 0 && o.mesh_adaptivity <= 1)) throw UsageError("levelset: mesh_adaptivity in [0, 1]");
+}
+
+}  // namespace
+
+std::unique_ptr<FlowBackend> make_levelset_backend(const LevelSetOptions& options) {
+  check_options(options);
+  openvdb::initialize();
+  return std::make_unique<LevelSetBackend>(options);
+}
+
+}  // namespace foliate

@@ -1,0 +1,53 @@
+#pragma once
+// The narrow-band level-set backend (method notes, section 5): the inverted domain as an OpenVDB signed
+// distance grid; Phi = Q G + g with g harmonic, solved on the interior voxels (multigrid-preconditioned CG,
+// levelset/potential_solver.hpp); the normal speed u_n = -dPhi/dn at the interface, extended into the band
+// by fast sweeping; upwind advection phi_t + u_n |grad phi| = 0 with CFL sub-steps; renormalization;
+// coarsening as the domain grows; the free surface by volumeToMesh. Topology changes need no surgery.
+// docs/levelset.md describes the discretization and the measured cost of each option.
+#include <memory>
+#include <string>
+
+#include "foliate/flow/backend.hpp"
+
+namespace foliate {
+
+/// Upwind spatial scheme of the advection (OpenVDB's biased gradient schemes). OpenVDB 10.0.1's
+/// THIRD_BIAS is left out on purpose: measured here, a sphere advected at unit normal speed with it comes
+/// out 3 to 6 % out of round after one driver step, against 0.1 % with HJWENO5 (docs/levelset.md).
+enum class AdvectionScheme {
+  FirstOrder = 1,  ///< first-order Godunov upwind (math::FIRST_BIAS)
+  Weno5 = 5,       ///< fifth-order Hamilton-Jacobi WENO (math::HJWENO5_BIAS)
+};
+
+struct LevelSetOptions {
+  /// Voxels across the largest bounding-box extent of the inverted domain. Sets the voxel size at
+  /// initialize(); when the growing domain exceeds it, the grid is coarsened (see coarsen_to). Cost grows
+  /// like resolution^3 (the potential solve) and resolution^2 (the band).
+  int resolution = 96;
+  /// After a coarsening the domain spans coarsen_to * resolution voxels, in (0.5, 1).
+  double coarsen_to = 0.8;
+  /// Narrow-band half width in voxels, each side of the interface (>= 3 for the upwind stencils).
+  double band_half_width = 3.0;
+  /// Time integration of one driver step: 1 = forward Euler with the velocity frozen over dtau (the
+  /// paper's explicit step); 2 = Heun's method (two potential solves per step, second order in dtau).
+  int time_order = 2;
+  /// Spatial upwind scheme of the advection.
+  AdvectionScheme scheme = AdvectionScheme::Weno5;
+  /// Relative residual ||b - A g|| / ||b|| at which the potential solve stops.
+  double solver_tolerance = 1e-6;
+  /// CG iteration cap of one potential solve; reaching it throws SolverError.
+  int solver_max_iterations = 300;
+  /// Lower bound of the interface fraction theta (in voxels) in the Dirichlet treatment, so that the
+  /// diagonal 1/theta stays bounded when the interface passes through a voxel centre.
+  double theta_min = 1e-3;
+  /// Fast-sweeping iterations (8 sweeps each) of the speed extension.
+  int extension_sweeps = 1;
+  /// volumeToMesh adaptivity in [0, 1]: 0 keeps one vertex per boundary voxel.
+  double mesh_adaptivity = 0.0;
+};
+
+/// The backend with `options`; throws UsageError when an option is out of range.
+std::unique_ptr<FlowBackend> make_levelset_backend(const LevelSetOptions& options = {});
+
+}  // namespace foliate

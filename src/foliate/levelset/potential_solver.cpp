@@ -1,0 +1,276 @@
+#include "foliate/levelset/potential_solver.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "foliate/core/errors.hpp"
+
+namespace foliate {
+namespace {
+
+// Damped Jacobi: 6/7 is the optimal smoothing weight of the 3D 7-point Laplacian, and any weight <= 1
+// keeps the smoother convergent for the Dirichlet-modified diagonal (it only grows).
+constexpr float kJacobiWeight = 6.0f / 7.0f;
+// Coarsening stops when a level gets this thin; the coarsest level is then smoothed this many times.
+constexpr int kMinCoarseDim = 8;
+constexpr int kCoarsestSweeps = 40;
+
+// One multigrid level: a box of cells; unknowns are the cells with inv_diag > 0.
+struct Level {
+  std::array<int, 3> dims{0, 0, 0};
+  std::vector<float> diag, inv_diag, e, r, t;
+  std::size_t size() const { return static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]; }
+  std::size_t sx() const { return 1; }
+  std::size_t sy() const { return static_cast<std::size_t>(dims[0]); }
+  std::size_t sz() const { return static_cast<std::size_t>(dims[0]) * dims[1]; }
+};
+
+// Runs f(z) for every interior plane z of a box with nz planes, in parallel.
+template <typename F>
+void for_planes(int nz, const F& f) {
+  tbb::parallel_for(tbb::blocked_range<int>(1, nz - 1), [&](const tbb::blocked_range<int>& r) {
+    for (int z = r.begin(); z != r.end(); ++z) f(z);
+  });
+}
+
+// out = rhs - A v over the unknowns (0 elsewhere); A v = diag v - sum of the 6 neighbours, since v is 0
+// off the unknowns. With rhs == nullptr, out = A v.
+template <typename T, typename D>
+void residual(const std::array<int, 3>& dims, const D* diag, const T* v, const T* rhs, T* out) {
+  const std::size_t sy = dims[0], sz = static_cast<std::size_t>(dims[0]) * dims[1];
+  for_planes(dims[2], [&](int z) {
+    for (int y = 1; y < dims[1] - 1; ++y) {
+      const std::size_t row = sy * y + sz * z;
+      for (int x = 1; x < dims[0] - 1; ++x) {
+        const std::size_t i = row + x;
+        const T av = T(diag[i]) * v[i] - (v[i - 1] + v[i + 1] + v[i - sy] + v[i + sy] + v[i - sz] + v[i + sz]);
+        const T value = rhs ? rhs[i] - av : av;
+        out[i] = diag[i] > 0 ? value : T(0);
+      }
+    }
+  });
+}
+
+// e += inv_diag * (r - A e), through the level's scratch t.
+void jacobi_sweep(Level& l) {
+  residual(l.dims, l.diag.data(), l.e.data(), l.r.data(), l.t.data());
+  const std::size_t n = l.size();
+  for (std::size_t i = 0; i < n; ++i) l.e[i] += l.inv_diag[i] * l.t[i];
+}
+
+// Fine index i has the coarse parent i / 2 + 1 (weight 3/4) and the coarse neighbour parent + (i odd ? 1 : -1)
+// (weight 1/4): trilinear interpolation between cell centres. Coarse index c gathers fine 2c-3 .. 2c.
+void prolong_add(const Level& coarse, Level& fine) {
+  const std::array<int, 3>& fd = fine.dims;
+  const std::size_t csy = coarse.sy(), csz = coarse.sz();
+  for_planes(fd[2], [&](int z) {
+    const int cz = z / 2 + 1, oz = (z & 1) ? 1 : -1;
+    for (int y = 1; y < fd[1] - 1; ++y) {
+      const int cy = y / 2 + 1, oy = (y & 1) ? 1 : -1;
+      for (int x = 1; x < fd[0] - 1; ++x) {
+        const std::size_t fi = x + fine.sy() * y + fine.sz() * z;
+        if (!(fine.diag[fi] > 0)) continue;
+        const int cx = x / 2 + 1, ox = (x & 1) ? 1 : -1;
+        const float* e = coarse.e.data() + cx + csy * cy + csz * cz;
+        const std::ptrdiff_t dx = ox, dy = oy * static_cast<std::ptrdiff_t>(csy),
+                             dz = oz * static_cast<std::ptrdiff_t>(csz);
+        const float v = 27.f * e[0] + 9.f * (e[dx] + e[dy] + e[dz]) + 3.f * (e[dx + dy] + e[dx + dz] + e[dy + dz]) +
+                        e[dx + dy + dz];
+        fine.e[fi] += v * (1.f / 64.f);
+      }
+    }
+  });
+}
+
+// coarse.r = 4 * P^T t / 8: the transpose of prolong_add (so the V-cycle is symmetric), scaled by the
+// ratio of coarse to fine index-unit Laplacians (h^2 / H^2 = 1/4).
+void restrict_residual(const Level& fine, Level& coarse) {
+  const std::array<int, 3>& fd = fine.dims;
+  const std::array<int, 3>& cd = coarse.dims;
+  static constexpr float w[4] = {0.25f, 0.75f, 0.75f, 0.25f};
+  for_planes(cd[2], [&](int cz) {
+    for (int cy = 1; cy < cd[1] - 1; ++cy) {
+      for (int cx = 1; cx < cd[0] - 1; ++cx) {
+        const std::size_t ci = cx + coarse.sy() * cy + coarse.sz() * cz;
+        if (!(coarse.diag[ci] > 0)) {
+          coarse.r[ci] = 0.f;
+          continue;
+        }
+        float sum = 0.f;
+        for (int a = 0; a < 4; ++a) {
+          const int z = 2 * cz - 3 + a;
+          if (z < 0 || z >= fd[2]) continue;
+          for (int b = 0; b < 4; ++b) {
+            const int y = 2 * cy - 3 + b;
+            if (y < 0 || y >= fd[1]) continue;
+            const float wzy = w[a] * w[b];
+            const std::size_t row = fine.sy() * y + fine.sz() * z;
+            for (int c = 0; c < 4; ++c) {
+              const int x = 2 * cx - 3 + c;
+              if (x < 0 || x >= fd[0]) continue;
+              sum += wzy * w[c] * fine.t[row + x];
+            }
+          }
+        }
+        coarse.r[ci] = 0.5f * sum;
+      }
+    }
+  });
+}
+
+class Multigrid {
+ public:
+  Multigrid(const DirichletProblem& p, int sweeps) : sweeps_(sweeps) {
+    levels_.emplace_back();
+    Level& fine = levels_.back();
+    fine.dims = p.dims;
+    fine.diag = p.diagonal;
+    allocate(fine);
+    // Coarse unknowns: any unknown child. The coarse operator is the plain 7-point Laplacian with
+    // Dirichlet 0 on the other coarse cells: it misplaces the boundary by up to one coarse voxel, which
+    // only weakens the preconditioner (CG corrects it).
+    while (true) {
+      const Level& f = levels_.back();
+      if (std::min({f.dims[0], f.dims[1], f.dims[2]}) <= kMinCoarseDim) break;
+      Level c;
+      for (int k = 0; k < 3; ++k) c.dims[k] = f.dims[k] / 2 + 3;
+      c.diag.assign(c.size(), 0.f);
+      for (int z = 1; z < f.dims[2] - 1; ++z)
+        for (int y = 1; y < f.dims[1] - 1; ++y)
+          for (int x = 1; x < f.dims[0] - 1; ++x)
+            if (f.diag[x + f.sy() * y + f.sz() * z] > 0)
+              c.diag[(x / 2 + 1) + c.sy() * (y / 2 + 1) + c.sz() * (z / 2 + 1)] = 6.f;
+      allocate(c);
+      levels_.push_back(std::move(c));
+    }
+  }
+
+  int levels() const { return static_cast<int>(levels_.size()); }
+
+  /// z = M r: one V-cycle from a zero guess.
+  void apply(const std::vector<double>& r, std::vector<double>& z) {
+    Level& fine = levels_.front();
+    for (std::size_t i = 0; i < r.size(); ++i) fine.r[i] = static_cast<float>(r[i]);
+    vcycle(0);
+    for (std::size_t i = 0; i < r.size(); ++i) z[i] = fine.e[i];
+  }
+
+ private:
+  static void allocate(Level& l) {
+    const std::size_t n = l.size();
+    l.inv_diag.resize(n);
+    for (std::size_t i = 0; i < n; ++i) l.inv_diag[i] = l.diag[i] > 0 ? kJacobiWeight / l.diag[i] : 0.f;
+    l.e.assign(n, 0.f);
+    l.r.assign(n, 0.f);
+    l.t.assign(n, 0.f);
+  }
+
+  void vcycle(std::size_t k) {
+    Level& l = levels_[k];
+    const std::size_t n = l.size();
+    for (std::size_t i = 0; i < n; ++i) l.e[i] = l.inv_diag[i] * l.r[i];
+    const bool coarsest = k + 1 == levels_.size();
+    const int pre = coarsest ? kCoarsestSweeps : sweeps_;
+    for (int s = 1; s < pre; ++s) jacobi_sweep(l);
+    if (coarsest) return;
+    residual(l.dims, l.diag.data(), l.e.data(), l.r.data(), l.t.data());
+    restrict_residual(l, levels_[k + 1]);
+    vcycle(k + 1);
+    prolong_add(levels_[k + 1], l);
+    for (int s = 0; s < sweeps_; ++s) jacobi_sweep(l);
+  }
+
+  int sweeps_;
+  std::vector<Level> levels_;
+};
+
+double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+}  // namespace
+
+void DirichletProblem::reset(const std::array<int, 3>& d) {
+  dims = d;
+  diagonal.assign(size(), 0.f);
+  rhs.assign(size(), 0.0);
+}
+
+void apply_dirichlet_operator(const DirichletProblem& p, const std::vector<double>& x, std::vector<double>& y) {
+  y.assign(p.size(), 0.0);
+  residual<double, float>(p.dims, p.diagonal.data(), x.data(), nullptr, y.data());
+}
+
+PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<double>& x,
+                                     const PotentialSolverOptions& options) {
+  const std::size_t n = p.size();
+  if (p.diagonal.size() != n || p.rhs.size() != n || x.size() != n) {
+    throw SolverError("levelset potential: the problem arrays do not match the box size");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(p.diagonal[i]) || !std::isfinite(p.rhs[i]) || !std::isfinite(x[i])) {
+      throw SolverError("levelset potential: non-finite coefficient, right-hand side or initial guess");
+    }
+    if (!(p.diagonal[i] > 0)) x[i] = 0.0;
+  }
+  PotentialSolveResult result;
+  const double bnorm = std::sqrt(dot(p.rhs, p.rhs));
+  if (bnorm == 0.0) {
+    std::fill(x.begin(), x.end(), 0.0);
+    result.converged = true;
+    return result;
+  }
+  std::unique_ptr<Multigrid> mg;
+  if (options.multigrid) mg = std::make_unique<Multigrid>(p, options.smoothing_sweeps);
+  result.levels = mg ? mg->levels() : 1;
+  auto precondition = [&](const std::vector<double>& r, std::vector<double>& z) {
+    if (mg) {
+      mg->apply(r, z);
+    } else {
+      for (std::size_t i = 0; i < n; ++i) z[i] = p.diagonal[i] > 0 ? r[i] / p.diagonal[i] : 0.0;
+    }
+  };
+
+  std::vector<double> r(n), z(n), q(n), ap(n);
+  residual<double, float>(p.dims, p.diagonal.data(), x.data(), p.rhs.data(), r.data());
+  double rnorm = std::sqrt(dot(r, r));
+  result.relative_residual = rnorm / bnorm;
+  if (result.relative_residual <= options.relative_tolerance) {
+    result.converged = true;
+    return result;
+  }
+  precondition(r, z);
+  q = z;
+  double rz = dot(r, z);
+  for (int it = 1; it <= options.max_iterations; ++it) {
+    residual<double, float>(p.dims, p.diagonal.data(), q.data(), nullptr, ap.data());
+    const double qaq = dot(q, ap);
+    if (!(qaq > 0) || !std::isfinite(qaq)) break;  // lost positive definiteness: report non-convergence
+    const double alpha = rz / qaq;
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] += alpha * q[i];
+      r[i] -= alpha * ap[i];
+    }
+    rnorm = std::sqrt(dot(r, r));
+    result.iterations = it;
+    result.relative_residual = rnorm / bnorm;
+    if (result.relative_residual <= options.relative_tolerance) {
+      result.converged = true;
+      break;
+    }
+    precondition(r, z);
+    const double rz_new = dot(r, z);
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for (std::size_t i = 0; i < n; ++i) q[i] = z[i] + beta * q[i];
+  }
+  return result;
+}
+
+}  // namespace foliate
