@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "foliate/core/errors.hpp"
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/mesh/injection.hpp"
 #include "foliate/mesh/measures.hpp"
@@ -24,13 +25,18 @@ int inspect(const InspectArgs& a) {
   LoadedInput in = load_input(a.input);
   ValidationOptions vopt;
   vopt.check_self_intersections = !a.no_self_intersection;
-  const ValidationReport report = validate(in.mesh, vopt);
+  ValidationReport report;
   Vec3 c;
-  if (!a.injection.empty()) {
-    c = parse_point(a.injection);
-    check_injection_point(in.mesh, c);
-  } else {
-    c = default_injection_point(in.mesh);
+  try {
+    report = validate(in.mesh, vopt);
+    if (!a.injection.empty()) {
+      c = parse_point(a.injection);
+      check_injection_point(in.mesh, c);
+    } else {
+      c = default_injection_point(in.mesh);
+    }
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(in.name + ": " + e.what());  // validation does not know the file's name
   }
   const Frame frame = make_frame(in.mesh, c);
   const SurfaceMesh inv = to_inverted(in.mesh, frame);

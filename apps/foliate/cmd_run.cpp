@@ -30,7 +30,12 @@ int run(RunArgs& a) {
   LoadedInput in = load_input(a.input);
 
   const StepCallback progress = make_progress(a.verbosity, a.options.flow, a.options.backend);
-  Foliation result = foliate_mesh(std::move(in.mesh), a.options, interrupter(), progress);
+  Foliation result;
+  try {
+    result = foliate_mesh(std::move(in.mesh), a.options, interrupter(), progress);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(in.name + ": " + e.what());  // validation does not know the file's name
+  }
   if (progress && !a.verbosity.verbose) std::cerr << "\n";
 
   RunOutputOptions out;
