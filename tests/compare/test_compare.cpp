@@ -33,8 +33,8 @@ CompareOptions quick_options() {
   return o;
 }
 
-/// A sphere with the source off its centre: the leaves must move from the sphere to a sphere about the source.
-SurfaceMesh off_centre_sphere() { return make_sphere(0.5, 4, Vec3(0.15, 0.0, 0.05)); }
+/// A smooth non-spherical solid (degree-3 harmonic bump): the flow has to move it towards a sphere.
+SurfaceMesh bumpy_sphere() { return make_harmonic_sphere(0.5, 3, 0.25, 4); }
 
 /// Counts the entries of `dir` whose name starts with `prefix` (staging folders left behind).
 int entries_starting_with(const fs::path& dir, const std::string& prefix) {
@@ -46,12 +46,12 @@ int entries_starting_with(const fs::path& dir, const std::string& prefix) {
 }  // namespace
 
 TEST_CASE("compare runs both backends from the same frame and matches leaves by volume fraction", "[compare]") {
-  const fs::path scratch = test::scratch_dir("compare_sphere");
+  const fs::path scratch = test::scratch_dir("compare_bumpy");
   const fs::path dir = scratch / "out";
   const CompareOptions options = quick_options();
   RunOutputOptions out;
   Interrupter none;
-  const Comparison c = compare_backends(off_centre_sphere(), "off-centre sphere", dir, options, out, none);
+  const Comparison c = compare_backends(bumpy_sphere(), "bumpy sphere", dir, options, out, none);
 
   // The folder is complete and nothing is left beside it.
   for (const char* f : {"compare.json", "compare.md", "fem/report.json", "levelset/report.json"}) {
@@ -85,7 +85,7 @@ TEST_CASE("compare runs both backends from the same frame and matches leaves by 
   }
 
   // The reported distance is the metric on the written files, relative to the bounding-box diagonal.
-  const double diag = bounding_box(off_centre_sphere()).diagonal();
+  const double diag = bounding_box(bumpy_sphere()).diagonal();
   REQUIRE(c.bbox_diagonal == Approx(diag));
   bool checked = false;
   for (const LeafMatch& m : c.matches) {
@@ -123,13 +123,13 @@ TEST_CASE("compare refuses a non-empty output folder before running and leaves n
   std::ofstream(dir / "keep.txt") << "x";
   RunOutputOptions out;
   Interrupter none;
-  REQUIRE_THROWS_AS(compare_backends(off_centre_sphere(), "s", dir, quick_options(), out, none), OutputError);
+  REQUIRE_THROWS_AS(compare_backends(bumpy_sphere(), "s", dir, quick_options(), out, none), OutputError);
   REQUIRE(fs::is_regular_file(dir / "keep.txt"));
 
   FlagInterrupter stop;
   stop.request();
   const fs::path dir2 = scratch / "interrupted";
-  REQUIRE_THROWS_AS(compare_backends(off_centre_sphere(), "s", dir2, quick_options(), out, stop), Interrupted);
+  REQUIRE_THROWS_AS(compare_backends(bumpy_sphere(), "s", dir2, quick_options(), out, stop), Interrupted);
   REQUIRE(!fs::exists(dir2));
   REQUIRE(entries_starting_with(scratch, ".interrupted") == 0);
 }

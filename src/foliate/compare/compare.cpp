@@ -36,7 +36,8 @@ BackendRun run_backend(const std::string& name, const SurfaceMesh& input, const 
                        const ProgressFactory& progress) {
   BackendRun run;
   run.backend = name;
-  FoliationOptions o = options.foliation;
+  FoliationOptions& o = run.options;
+  o = options.foliation;
   o.backend = name;
   if (injection_point) o.injection_point = injection_point;
   reset_peak_rss();
@@ -172,7 +173,7 @@ Comparison compare_backends(const SurfaceMesh& input, const std::string& input_n
     Comparison c;
     c.input_name = input_name;
     c.fem = run_backend("fem", input, options, options.foliation.injection_point, interrupter, progress);
-    write_run(staging / "fem", c.fem.result, options.foliation, run_out, c.fem.total_seconds);
+    write_run(staging / "fem", c.fem.result, c.fem.options, run_out, c.fem.total_seconds);
     c.injection_point = c.fem.result.injection_point;
     c.frame = c.fem.result.frame;
     c.bbox_diagonal = bounding_box(c.fem.result.input).diagonal();
@@ -182,7 +183,7 @@ Comparison compare_backends(const SurfaceMesh& input, const std::string& input_n
     std::vector<FlowStep>().swap(c.fem.result.flow.steps);
 
     c.levelset = run_backend("levelset", input, options, c.injection_point, interrupter, progress);
-    write_run(staging / "levelset", c.levelset.result, options.foliation, run_out, c.levelset.total_seconds);
+    write_run(staging / "levelset", c.levelset.result, c.levelset.options, run_out, c.levelset.total_seconds);
     if ((c.levelset.result.frame.center - c.frame.center).norm() != 0 || c.levelset.result.frame.scale != c.frame.scale) {
       throw SolverError("compare: the two runs ended up with different frames");
     }

@@ -24,6 +24,7 @@ struct CompareOptions {
 /// One backend's run and the figures of it that the comparison shows.
 struct BackendRun {
   std::string backend;
+  FoliationOptions options;  ///< the options this run had: the comparison's, with its backend and injection point
   Foliation result;
   double total_seconds = 0.0;  ///< wall time of foliate_mesh for this backend
   /// Peak resident memory while this backend ran, MiB. The peak is reset before each run (Linux
