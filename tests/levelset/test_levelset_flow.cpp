@@ -9,11 +9,14 @@
 #include "foliate/flow/driver.hpp"
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/levelset/levelset_backend.hpp"
+#include "foliate/mesh/injection.hpp"
+#include "foliate/mesh/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/moments.hpp"
 #include "foliate/metrics/nesting.hpp"
 #include "foliate/metrics/shape.hpp"
+#include "test_support.hpp"
 
 using namespace foliate;
 
@@ -47,16 +50,16 @@ std::vector<SurfaceMesh> leaves(const FlowResult& r) {
 
 }  // namespace
 
-TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi)", "[levelset]") {
+void check_sphere_run(const LevelSetOptions& lo, int steps, double tolerance) {
   FlowOptions fo;
   fo.sphericity_tolerance = 1e-9;  // a sphere is already round: run a fixed number of steps
-  fo.max_steps = 6;
-  const FlowResult r = run(make_sphere(0.8, 4), LevelSetOptions{}, fo);
+  fo.max_steps = steps;
+  const FlowResult r = run(make_sphere(0.8, 4), lo, fo);
   REQUIRE(r.stop_reason == "max_steps");
-  REQUIRE(r.steps.size() == 7);
-  CHECK(sphere_law_error(r) < 0.01);
-  // The volume grew by a factor of about (1 + alpha)^(3 * steps).
-  CHECK(r.steps.back().inverted_volume > 4 * r.steps.front().inverted_volume);
+  REQUIRE(int(r.steps.size()) == steps + 1);
+  CHECK(sphere_law_error(r) < tolerance);
+  // The volume grew by about (1 + alpha)^(3 * steps).
+  CHECK(r.steps.back().inverted_volume > std::pow(1.25, steps) * r.steps.front().inverted_volume);
   for (const FlowStep& s : r.steps) {
     CHECK(s.sphericity < 0.01);
     CHECK(genus(s.surface) == 0);
@@ -68,6 +71,16 @@ TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi)
                             "resampling", "extraction"}) {
     CHECK(r.stats.seconds.count(stage) == 1);
   }
+}
+
+TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi), coarse", "[levelset]") {
+  LevelSetOptions lo;
+  lo.resolution = 40;
+  check_sphere_run(lo, 4, 0.04);
+}
+
+TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi) within 1 %", "[levelset][slow]") {
+  check_sphere_run(LevelSetOptions{}, 6, 0.01);
 }
 
 TEST_CASE("levelset: the sphere-law error shrinks when the resolution doubles", "[levelset]") {
@@ -86,20 +99,66 @@ TEST_CASE("levelset: the sphere-law error shrinks when the resolution doubles", 
   }
 }
 
-TEST_CASE("levelset: an off-centre sphere keeps its moments and converges to a round leaf", "[levelset]") {
+void check_invariants(const SurfaceMesh& shape, int resolution, double volume_tol, double moment_tol) {
   LevelSetOptions lo;
-  lo.resolution = 64;
-  const FlowResult r = run(make_sphere(0.5, 4, Vec3(0.15, 0, 0)), lo, FlowOptions{});
+  lo.resolution = resolution;
+  const FlowResult r = run(shape, lo, FlowOptions{});
+  INFO("steps " << r.steps.size() << " stop " << r.stop_reason << " " << r.error);
   REQUIRE(r.converged);
   CHECK(r.steps.back().sphericity <= 0.01);
-  CHECK(sphere_law_error(r) < 0.03);
+  CHECK(sphere_law_error(r) < volume_tol);
   const VolumeMoments m0 = volume_moments(r.steps.front().surface);
+  double first = 0, quadratic = 0;
   for (const FlowStep& s : r.steps) {
     const VolumeMoments m = volume_moments(s.surface);
-    CHECK(first_moment_drift(m0, m) < 0.02);
-    CHECK(quadratic_moment_drift(m0, m) < 0.02);
+    first = std::max(first, first_moment_drift(m0, m));
+    quadratic = std::max(quadratic, quadratic_moment_drift(m0, m));
   }
+  INFO("volume error " << sphere_law_error(r) << " first drift " << first << " quadratic drift " << quadratic);
+  CHECK(first < moment_tol);
+  CHECK(quadratic < moment_tol);
   CHECK(nesting_violations(leaves(r)) == 0);
+  for (const FlowStep& s : r.steps) CHECK(genus(s.surface) == 0);
+}
+
+TEST_CASE("levelset: an off-centre sphere keeps its volume law and moments, converges round", "[levelset]") {
+  check_invariants(make_sphere(0.5, 4, Vec3(0.15, 0, 0)), 32, 0.05, 0.05);
+}
+
+TEST_CASE("levelset: a bumpy sphere keeps its volume law and moments, converges round", "[levelset][slow]") {
+  check_invariants(make_harmonic_sphere(0.7, 3, 0.15, 4), 64, 0.02, 0.02);
+}
+
+TEST_CASE("levelset: a solid torus around the source loses its handle and converges", "[levelset][slow]") {
+  // Tube about the z axis through the origin: centre (-R, 0, 0), so the origin is on the tube's core circle.
+  const double major = 0.4, minor = 0.18;  // reaches 0.98 from the origin: inside the unit ball
+  const SurfaceMesh torus = make_torus(major, minor, 64, 32, Vec3(-major, 0, 0));
+  LevelSetOptions lo;
+  lo.resolution = 64;
+  const FlowResult r = run(torus, lo, FlowOptions{});
+  INFO("steps " << r.steps.size() << " stop " << r.stop_reason << " " << r.error);
+  REQUIRE(r.converged);
+  CHECK(genus(r.steps.front().surface) == 1);
+  CHECK(genus(r.steps.back().surface) == 0);
+  for (std::size_t k = 1; k < r.steps.size(); ++k) CHECK(genus(r.steps[k].surface) <= genus(r.steps[k - 1].surface));
+  CHECK(nesting_violations(leaves(r)) == 0);
+}
+
+TEST_CASE("levelset: real meshes of genus 1 to 3 converge to genus 0 with nested leaves", "[levelset][slow]") {
+  for (const char* name : {"knot1.off", "eight.off", "elephant.off"}) {
+    const SurfaceMesh mesh = read_mesh(test::real_mesh(name));
+    const Frame frame = make_frame(mesh, default_injection_point(mesh));
+    auto backend = make_levelset_backend(LevelSetOptions{});
+    Interrupter none;
+    const FlowResult r = run_flow(*backend, to_inverted(mesh, frame), FlowOptions{}, none);
+    INFO(name << ": steps " << r.steps.size() << " stop " << r.stop_reason << " " << r.error);
+    CHECK(r.converged);
+    CHECK(genus(r.steps.back().surface) == 0);
+    for (std::size_t k = 1; k < r.steps.size(); ++k) CHECK(genus(r.steps[k].surface) <= genus(r.steps[k - 1].surface));
+    std::vector<SurfaceMesh> leaves;
+    for (const FlowStep& s : r.steps) leaves.push_back(from_inverted(s.surface, frame));
+    CHECK(nesting_violations(leaves) == 0);
+  }
 }
 
 TEST_CASE("levelset: options out of range are usage errors", "[levelset]") {

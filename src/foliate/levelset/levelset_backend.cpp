@@ -155,11 +155,13 @@ double trilinear(const DenseDomain& d, const std::vector<T>& field, const std::v
   return weight > 1e-9 ? sum / weight : std::nan("");
 }
 
-// The normal speed u_n = -dPhi/dn at an interface point (paper Eq. 8; method notes section 2), from
-// Phi = Q (G + g): Phi vanishes at the interface, so the one-sided second-order difference along the inward
-// normal is u_n = (4 Phi(p - s n) - Phi(p - 2 s n)) / (2 s); G is evaluated analytically. s is two voxels so
-// that every trilinear corner of the nearer sample lies inside a flat interface: with one voxel, corners
-// fall outside the one-cell ghost layer and the renormalized weights bias the speed by direction.
+// The normal speed u_n = -dPhi/dn at an interface point p (paper Eq. 8; method notes section 2) from
+// Phi = Q (G + g): the singular part analytically, u_n = -Q (grad G . n + dg/dn), and dg/dn by the one-sided
+// second-order difference along the inward normal through the Dirichlet value g(p) = -G(p):
+// dg/dn = (3 g(p) - 4 g(p - s n) + g(p - 2 s n)) / (2 s). Differencing Phi itself instead would put the
+// large curvature of G into the truncation error (-1.9 % on a sphere of 23 voxels with s = 2).
+// s is two voxels so every trilinear corner of the nearer sample lies inside a flat interface; with one
+// voxel some corners fall outside the one-cell ghost layer of g.
 class InterfaceSpeed {
  public:
   static constexpr double kStep = 2.0;
@@ -178,16 +180,17 @@ class InterfaceSpeed {
     const double len = n.norm();
     if (!(len > 1e-12)) return 0.0;
     n /= len;
-    const double phi1 = potential(q - kStep * n), phi2 = potential(q - 2.0 * kStep * n);
-    if (!std::isfinite(phi1) || !std::isfinite(phi2)) return 0.0;
-    return (4.0 * phi1 - phi2) / (2.0 * kStep * d_->h);
+    const Vec3 x = d_->world(q);
+    const double g0 = detail::unit_boundary_value(x);
+    const double g1 = trilinear(*d_, g_->g, &g_->defined, q - kStep * n);
+    const double g2 = trilinear(*d_, g_->g, &g_->defined, q - 2.0 * kStep * n);
+    if (!std::isfinite(g1) || !std::isfinite(g2)) return 0.0;
+    const double dg_dn = (3.0 * g0 - 4.0 * g1 + g2) / (2.0 * kStep * d_->h);
+    const double dG_dn = x.dot(n) / (4.0 * M_PI * std::pow(x.norm(), 3));
+    return -q_ * (dG_dn + dg_dn);
   }
 
  private:
-  double potential(const Vec3& q) const {
-    const double g = trilinear(*d_, g_->g, &g_->defined, q);
-    return q_ * (g - detail::unit_boundary_value(d_->world(q)));
-  }
   const DenseDomain* d_;
   const HarmonicPart* g_;
   double q_;
@@ -429,7 +432,7 @@ class LevelSetBackend final : public FlowBackend {
     openvdb::tools::LevelSetAdvection<FloatGrid, Field, VdbInterrupter> advection(phi, field, &vdb);
     advection.setSpatialScheme(spatial_scheme(options_.scheme));
     advection.setTemporalScheme(openvdb::math::TVD_RK2);
-    advection.setTrackerSpatialScheme(openvdb::math::FIRST_BIAS);
+    advection.setTrackerSpatialScheme(openvdb::math::HJWENO5_BIAS);
     advection.setTrackerTemporalScheme(openvdb::math::TVD_RK1);
     const std::size_t substeps = advection.advect(0.f, float(dtau));
     check_interrupt(interrupter, "levelset advection");
