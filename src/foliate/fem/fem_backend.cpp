@@ -1,6 +1,8 @@
 #include "foliate/fem/fem_backend.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "foliate/core/errors.hpp"
@@ -54,6 +56,7 @@ void check_options(const FemOptions& o) {
   if (!(o.tet_facet_angle > 0 && o.tet_facet_angle <= 30)) {
     throw UsageError("fem: tet_facet_angle must lie in (0, 30] degrees (Mesh_3 terminates only up to 30)");
   }
+  if (!(o.tet_cell_size >= 0)) throw UsageError("fem: tet_cell_size cannot be negative");
   if (!(o.tet_cell_radius_edge_ratio >= 2)) throw UsageError("fem: tet_cell_radius_edge_ratio must be at least 2");
   if (o.evolution_substeps < 1) throw UsageError("fem: evolution_substeps must be at least 1");
 }
@@ -163,6 +166,7 @@ class FemBackend final : public FlowBackend {
             {"tet_facet_distance", o.tet_facet_distance},
             {"tet_facet_angle", o.tet_facet_angle},
             {"tet_cell_radius_edge_ratio", o.tet_cell_radius_edge_ratio},
+            {"tet_cell_size", o.tet_cell_size},
             {"mesh_seed", double(o.mesh_seed)},
             {"use_cholmod", o.use_cholmod ? 1.0 : 0.0},
             {"evolution_substeps", o.evolution_substeps},
@@ -180,6 +184,10 @@ class FemBackend final : public FlowBackend {
       params.facet_distance = options_.tet_facet_distance;
       params.facet_angle = options_.tet_facet_angle;
       params.cell_radius_edge_ratio = options_.tet_cell_radius_edge_ratio;
+      params.cell_size = options_.tet_cell_size;
+      // Inside, sizes stop shrinking at the closest surface point: the source side needs no finer cells.
+      params.min_radius = std::numeric_limits<double>::infinity();
+      for (const Vec3& p : surface_.vertices) params.min_radius = std::min(params.min_radius, p.norm());
       params.seed = options_.mesh_seed;
       tets = detail::generate_tet_mesh(surface_, params);
     }

@@ -37,8 +37,11 @@ struct FemOptions {
   double tet_facet_distance = 0.1;
   /// Mesh_3 facet_angle, degrees.
   double tet_facet_angle = 25.0;
-  /// Mesh_3 cell_radius_edge_ratio (no cell size bound: cells grade away from the surface).
+  /// Mesh_3 cell_radius_edge_ratio.
   double tet_cell_radius_edge_ratio = 3.0;
+  /// Mesh_3 cell_size, relative to the local edge length (with |x| clamped below at the closest surface
+  /// point's distance); 0 bounds the cells by shape only (graded from the surface, fewest tets).
+  double tet_cell_size = 0.0;
   /// Seed of Mesh_3's random generator: fixed, so that runs are reproducible.
   unsigned mesh_seed = 0;
 

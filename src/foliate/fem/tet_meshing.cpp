@@ -61,8 +61,13 @@ TetMesh generate_tet_mesh(const SurfaceMesh& boundary, const TetMeshingParams& p
   namespace P = CGAL::parameters;
   const LocalSize size{params.facet_size, params.edge_scale, params.min_radius};
   const LocalSize distance{params.facet_distance, params.edge_scale, params.min_radius};
-  const Criteria criteria(P::facet_angle = params.facet_angle, P::facet_size = size,
-                          P::facet_distance = distance, P::cell_radius_edge_ratio = params.cell_radius_edge_ratio);
+  const LocalSize cell{params.cell_size, params.edge_scale, params.min_radius};
+  const Criteria criteria =
+      params.cell_size > 0
+          ? Criteria(P::facet_angle = params.facet_angle, P::facet_size = size, P::facet_distance = distance,
+                     P::cell_radius_edge_ratio = params.cell_radius_edge_ratio, P::cell_size = cell)
+          : Criteria(P::facet_angle = params.facet_angle, P::facet_size = size, P::facet_distance = distance,
+                     P::cell_radius_edge_ratio = params.cell_radius_edge_ratio);
   // CGAL's default random generator is used by parts of the refinement too: seed it for reproducible meshes.
   CGAL::get_default_random() = CGAL::Random(params.seed);
   const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, P::no_perturb(), P::no_exude(), P::manifold());

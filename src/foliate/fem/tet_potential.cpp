@@ -69,18 +69,36 @@ TetPotential::~TetPotential() = default;
 void TetPotential::set_mesh(TetMesh mesh, const std::string& stage) {
   mesh_ = std::move(mesh);
   // Boundary faces of a tet mesh are the faces owned by exactly one tet.
-  std::unordered_map<std::array<int, 3>, int, FaceHash> count;
-  count.reserve(mesh_.tets.size() * 3);
+  // Per face key: how many tets own it, and the last owner's face with its opposite vertex.
+  struct Owner {
+    int count = 0;
+    std::array<int, 4> face{};
+  };
+  std::unordered_map<std::array<int, 3>, Owner, FaceHash> owners;
+  owners.reserve(mesh_.tets.size() * 3);
   for (const auto& t : mesh_.tets) {
-    ++count[sorted(t[1], t[2], t[3])];
-    ++count[sorted(t[0], t[2], t[3])];
-    ++count[sorted(t[0], t[1], t[3])];
-    ++count[sorted(t[0], t[1], t[2])];
+    const std::array<std::array<int, 4>, 4> faces{{{t[1], t[2], t[3], t[0]},
+                                                   {t[0], t[2], t[3], t[1]},
+                                                   {t[0], t[1], t[3], t[2]},
+                                                   {t[0], t[1], t[2], t[3]}}};
+    for (const auto& f : faces) {
+      Owner& o = owners[sorted(f[0], f[1], f[2])];
+      ++o.count;
+      o.face = f;
+    }
   }
   std::vector<char> on_boundary(mesh_.vertices.size(), 0);
-  for (const auto& [key, n] : count) {
-    if (n == 1) {
+  boundary_faces_.clear();
+  for (const auto& [key, o] : owners) {
+    if (o.count == 1) {
       for (int v : key) on_boundary[v] = 1;
+      // Orient the face away from its tet's opposite vertex (outward); tets never invert between
+      // regenerations, so the order stays outward when the vertices move.
+      std::array<int, 4> f = o.face;
+      const Vec3& a = mesh_.vertices[f[0]];
+      const Vec3 n = (mesh_.vertices[f[1]] - a).cross(mesh_.vertices[f[2]] - a);
+      if (n.dot(mesh_.vertices[f[3]] - a) > 0) std::swap(f[1], f[2]);
+      boundary_faces_.push_back(f);
     }
   }
   boundary_.clear();
@@ -99,6 +117,22 @@ void TetPotential::set_mesh(TetMesh mesh, const std::string& stage) {
     throw SolverError(stage + ": the tet mesh has no " + (boundary_.empty() ? "boundary" : "interior") + " vertex");
   }
   assemble(stage, true);
+}
+
+void TetPotential::update_boundary_geometry() {
+  const int nb = int(boundary_.size());
+  boundary_normals_.assign(nb, Vec3::Zero());
+  boundary_areas_.assign(nb, 0.0);
+  for (const auto& f : boundary_faces_) {
+    const Vec3& a = mesh_.vertices[f[0]];
+    const Vec3 n = 0.5 * (mesh_.vertices[f[1]] - a).cross(mesh_.vertices[f[2]] - a);
+    for (int k = 0; k < 3; ++k) {
+      const int b = -1 - slot_[f[k]];
+      boundary_normals_[b] += n;
+      boundary_areas_[b] += n.norm() / 3.0;
+    }
+  }
+  for (Vec3& n : boundary_normals_) n.normalize();
 }
 
 void TetPotential::set_positions(std::vector<Vec3> positions, const std::string& stage) {
@@ -120,15 +154,12 @@ void TetPotential::assemble(const std::string& stage, bool analyze) {
     }
     for (int a = 0; a < 4; ++a) {
       const int ra = slot_[t[a]];
-      if (ra < 0) continue;  // Dirichlet rows are not assembled: those values are given
       for (int b = 0; b < 4; ++b) {
         const double k = g.volume * g.grad[a].dot(g.grad[b]);
         const int cb = slot_[t[b]];
-        if (cb >= 0) {
-          tii.emplace_back(ra, cb, k);
-        } else {
-          tib.emplace_back(ra, -1 - cb, k);
-        }
+        // Dirichlet rows (ra < 0) are not assembled: those values are given.
+        if (ra >= 0 && cb >= 0) tii.emplace_back(ra, cb, k);
+        if (ra >= 0 && cb < 0) tib.emplace_back(ra, -1 - cb, k);
       }
     }
   }
@@ -140,6 +171,7 @@ void TetPotential::assemble(const std::string& stage, bool analyze) {
   f.l_ii.setFromTriplets(tii.begin(), tii.end());
   f.l_ib.resize(ni, nb);
   f.l_ib.setFromTriplets(tib.begin(), tib.end());
+  update_boundary_geometry();
   bool ok = false;
   if (solver_kind_ == LinearSolver::kCholmodSupernodal) {
     if (analyze) f.cholmod.analyzePattern(f.l_ii);
@@ -194,7 +226,16 @@ std::vector<Vec3> TetPotential::boundary_gradients(const Eigen::VectorXd& values
       weight[-1 - slot_[v]] += g.volume;
     }
   }
-  for (int k = 0; k < nb; ++k) sum[k] /= weight[k];
+  // Section 2.5's average lags a quarter tet into the domain, which biases the normal derivative. A harmonic
+  // function has zero total boundary flux: remove the area-weighted mean normal derivative (one constant).
+  double mean_flux = 0.0, area = 0.0;
+  for (int k = 0; k < nb; ++k) {
+    sum[k] /= weight[k];
+    mean_flux += boundary_areas_[k] * sum[k].dot(boundary_normals_[k]);
+    area += boundary_areas_[k];
+  }
+  mean_flux /= area;
+  for (int k = 0; k < nb; ++k) sum[k] -= mean_flux * boundary_normals_[k];
   return sum;
 }
 

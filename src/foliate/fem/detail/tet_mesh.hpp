@@ -23,6 +23,7 @@ struct TetMeshingParams {
   double facet_distance = 0.1;  ///< Mesh_3 facet_distance, in local units
   double facet_angle = 25.0;    ///< degrees
   double cell_radius_edge_ratio = 3.0;
+  double cell_size = 0.0;       ///< Mesh_3 cell_size, in local units; 0 bounds the cells by shape only
   double min_radius = 1.0;      ///< |x| below which the local unit stops shrinking (the source side)
   unsigned seed = 0;            ///< Mesh_3's random generator
 };

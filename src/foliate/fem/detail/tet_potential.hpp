@@ -36,9 +36,13 @@ class TetPotential {
   /// boundary values (one column per function, rows ordered as boundary()).
   Eigen::MatrixXd solve_dirichlet(const Eigen::MatrixXd& boundary_values, const std::string& stage) const;
 
-  /// Gradient of the P1 function `values` at the boundary vertices, averaged over each vertex's tets with
-  /// weights Vol(t) / 4 (Section 2.5), rows ordered as boundary().
+  /// Gradient of the discrete harmonic function `values` at the boundary vertices, rows ordered as boundary():
+  /// the tet-volume-weighted average of Section 2.5, minus the area-weighted mean of its normal component
+  /// along the normals, so that the total boundary flux is zero as for any harmonic function.
   std::vector<Vec3> boundary_gradients(const Eigen::VectorXd& values) const;
+
+  /// Outward unit normals of the tet boundary at boundary(), area weighted.
+  const std::vector<Vec3>& boundary_normals() const { return boundary_normals_; }
 
   /// Smallest signed tet volume of the mesh with its vertices at `positions`.
   double min_volume(const std::vector<Vec3>& positions) const;
@@ -46,10 +50,14 @@ class TetPotential {
  private:
   struct Factorization;
   void assemble(const std::string& stage, bool analyze);
+  void update_boundary_geometry();
 
   LinearSolver solver_kind_;
   TetMesh mesh_;
   std::vector<int> boundary_, interior_;
+  std::vector<Vec3> boundary_normals_;
+  std::vector<double> boundary_areas_;  ///< lumped: a third of the adjacent boundary face areas
+  std::vector<std::array<int, 4>> boundary_faces_;  ///< boundary face (outward order) and the opposite vertex
   std::vector<int> slot_;  ///< per vertex: index into interior_ (>= 0) or -1 - index into boundary_
   std::unique_ptr<Factorization> factorization_;
 };
