@@ -28,6 +28,9 @@
 #include <thread>
 #include <vector>
 
+#include "foliate/mesh/io.hpp"
+#include "foliate/mesh/shapes.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -157,7 +160,7 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
   fs::create_directories(out_dir.parent_path());
   const fs::path log = out_dir.string() + ".stderr";
   std::vector<std::string> argv = {s.foliate.string(), "run", job.input, "--backend", job.backend,
-                                   "--out", out_dir.string(), "--quiet"};
+                                   "--out", out_dir.string(), "--verbose"};
   argv.insert(argv.end(), job.args.begin(), job.args.end());
   std::string command;
   for (const auto& a : argv) command += (command.empty() ? "" : " ") + shell_quote(a);
@@ -234,8 +237,11 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
   }
   std::string reason;
   if (timed_out) {
+    // --verbose logs one line per step: the last one says how far the run got.
     std::ostringstream m;
-    m << "timeout: stopped after " << std::fixed << std::setprecision(0) << job.timeout_s << " s";
+    m << "timeout after " << std::fixed << std::setprecision(0) << job.timeout_s << " s"
+      << (WIFSIGNALED(status) ? " (killed: no exit within 10 s of SIGTERM)" : " (stopped by SIGTERM)")
+      << (tail.empty() ? "" : "; last: " + tail);
     reason = m.str();
   } else if (WIFSIGNALED(status)) {
     reason = "crashed: " + signal_name(WTERMSIG(status)) + (tail.empty() ? "" : " (" + tail + ")");
@@ -251,9 +257,10 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
   if (!reason.empty()) r["reason"] = reason;
   if (!s.keep) {
     // Keep the report, drop the leaves (tens of MB per run on the real meshes).
-    if (fs::is_directory(out_dir)) {
-      for (const auto& e : fs::directory_iterator(out_dir)) {
-        if (e.path().filename() != "report.json") fs::remove(e.path());
+    std::error_code ec;
+    if (fs::is_directory(out_dir, ec)) {
+      for (const auto& e : fs::directory_iterator(out_dir, ec)) {
+        if (e.path().filename() != "report.json") fs::remove_all(e.path(), ec);
       }
     }
   }
@@ -268,19 +275,47 @@ std::vector<std::string> strings(const json& j) {
   return v;
 }
 
+/// "shape:NAME:SUBDIVISIONS": the embedded shapes at a chosen density (builtin:NAME has 5 subdivisions,
+/// 20k faces), written once as an OFF file into `dir`. Small inputs keep the quick cases quick.
+fs::path generate_shape(const std::string& spec, const fs::path& dir) {
+  const std::size_t colon = spec.find(':', 6);
+  const std::string name = spec.substr(6, colon == std::string::npos ? std::string::npos : colon - 6);
+  const int level = colon == std::string::npos ? 5 : std::max(1, std::stoi(spec.substr(colon + 1)));
+  foliate::SurfaceMesh mesh;
+  // The same shapes as the CLI's builtin:NAME (apps/foliate/cli.cpp), at `level` subdivisions.
+  if (name == "sphere") {
+    mesh = foliate::make_sphere(0.5, level, foliate::Vec3(0.1, 0.05, 0.0));
+  } else if (name == "bumpy") {
+    mesh = foliate::make_harmonic_sphere(0.5, 3, 0.25, level);
+  } else if (name == "default") {
+    mesh = foliate::make_default_shape(level);
+  } else if (name == "torus") {
+    mesh = foliate::make_torus(0.5, 0.2, 4 << level, 3 << (level - 1));
+  } else {
+    throw std::runtime_error("unknown generated shape " + spec + " (sphere, bumpy, default, torus)");
+  }
+  fs::create_directories(dir);
+  const fs::path path = dir / (name + "-" + std::to_string(level) + ".off");
+  foliate::write_mesh(path, mesh);
+  return path;
+}
+
 std::vector<Job> make_jobs(const json& manifest, const Settings& s) {
   const json& defaults = manifest.value("defaults", json::object());
   const json& presets = manifest.at("presets");
   const std::vector<std::string> backends = strings(manifest.at("backends"));
   const json quick = manifest.value("quick", json::object());
-  std::vector<std::string> quick_cases = strings(quick.value("cases", json::array()));
   std::vector<Job> jobs;
-  for (const json& c : manifest.at("cases")) {
+  // The quick section lists its own cases (small generated inputs), in the same form as the manifest's.
+  for (const json& c : s.quick ? quick.at("cases") : manifest.at("cases")) {
     const std::string name = c.at("name");
-    if (s.quick && std::find(quick_cases.begin(), quick_cases.end(), name) == quick_cases.end()) continue;
     if (!s.only.empty() && name.find(s.only) == std::string::npos) continue;
     std::string input = c.at("input");
-    if (input.rfind("builtin:", 0) != 0 && fs::path(input).is_relative()) input = (s.data_dir / input).string();
+    if (input.rfind("shape:", 0) == 0) {
+      input = generate_shape(input, s.work / "inputs").string();
+    } else if (input.rfind("builtin:", 0) != 0 && fs::path(input).is_relative()) {
+      input = (s.data_dir / input).string();
+    }
     const std::vector<std::string> case_presets =
         s.quick ? strings(quick.at("presets")) : strings(c.value("presets", manifest.at("default_presets")));
     for (const std::string& backend : backends) {
@@ -536,7 +571,10 @@ int main(int argc, char** argv) {
       if (r.contains("report")) std::cerr << (r["report"].value("converged", false) ? ", converged" : ", not converged");
       std::cerr << "\n";
       results["runs"].push_back(std::move(r));
+      // Written after every run, so an interrupted benchmark keeps what it measured.
+      write_text(s.results / (s.name + ".partial.json"), results.dump(1) + "\n");
     }
+    fs::remove(s.results / (s.name + ".partial.json"));
     results["total_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     results["loadavg_min"] = load_min;
     results["loadavg_max"] = load_max;

@@ -29,12 +29,13 @@ CompareOptions quick_options() {
   o.foliation.flow.sphericity_tolerance = 0.05;
   o.foliation.flow.alpha = 0.2;
   o.foliation.flow.max_steps = 60;
+  o.foliation.levelset.resolution = 48;
   o.distance.samples = 4000;
   return o;
 }
 
 /// A smooth non-spherical solid (degree-3 harmonic bump): the flow has to move it towards a sphere.
-SurfaceMesh bumpy_sphere() { return make_harmonic_sphere(0.5, 3, 0.25, 4); }
+SurfaceMesh bumpy_sphere() { return make_harmonic_sphere(0.5, 3, 0.25, 3); }
 
 /// Counts the entries of `dir` whose name starts with `prefix` (staging folders left behind).
 int entries_starting_with(const fs::path& dir, const std::string& prefix) {
