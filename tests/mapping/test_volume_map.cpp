@@ -103,4 +103,7 @@ TEST_CASE("a map between different connectivities is refused", "[mapping]") {
   const SurfaceMesh b = make_sphere(0.5, 2);
   const SameTriangulation stb = foliation_of(b, {b, make_sphere(0.2, 3)}, Vec3::Zero());
   REQUIRE_THROWS_AS(make_volume_map(sta, Vec3::Zero(), stb, Vec3::Zero(), 4), InvalidInput);
+  // A flow that stopped at step 0 (the input was already a sphere) leaves nothing to match.
+  const SameTriangulation only_input = foliation_of(a, {a}, Vec3::Zero());
+  REQUIRE_THROWS_AS(make_volume_map(only_input, Vec3::Zero(), only_input, Vec3::Zero(), 4), InvalidInput);
 }

@@ -209,6 +209,7 @@ VolumeMap make_volume_map(const SameTriangulation& a, const Vec3& injection_a, c
     throw InvalidInput("volume map: the two inputs do not have the same connectivity");
   }
   const double last = std::max(volume_fractions(a.leaves).back(), volume_fractions(b.leaves).back());
+  if (!(last < 1.0 - 1e-9)) throw InvalidInput("volume map: a foliation has no leaf inside its input");
   std::vector<double> fractions = even_fractions(leaves, last);
   return VolumeMap{LayeredVolume(resample_by_volume_fraction(a.leaves, fractions), injection_a),
                    LayeredVolume(resample_by_volume_fraction(b.leaves, fractions), injection_b),

@@ -61,7 +61,7 @@ struct VolumeMap {
 
 /// Resamples both same-triangulation foliations to `leaves` leaves at the same evenly spaced volume fractions,
 /// from 1 down to the larger of the two last fractions, and prepares them. InvalidInput when the two have
-/// different faces; UsageError for leaves < 2.
+/// different faces or when a foliation has no leaf strictly inside its input; UsageError for leaves < 2.
 VolumeMap make_volume_map(const SameTriangulation& a, const Vec3& injection_a, const SameTriangulation& b,
                           const Vec3& injection_b, int leaves);
 
