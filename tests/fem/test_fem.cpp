@@ -1,12 +1,20 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 
 #include "foliate/fem/fem_backend.hpp"
 #include "foliate/flow/driver.hpp"
 #include "foliate/inversion/inversion.hpp"
+#include "foliate/leaves/leaf.hpp"
+#include "foliate/mesh/injection.hpp"
+#include "foliate/mesh/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
+#include "foliate/metrics/distance.hpp"
+#include "foliate/metrics/moments.hpp"
+#include "foliate/metrics/nesting.hpp"
 #include "foliate/metrics/shape.hpp"
+#include "test_support.hpp"
 
 using namespace foliate;
 
@@ -34,3 +42,120 @@ TEST_CASE("a centred sphere stays a centred sphere and follows R^3 = R0^3 + 3|Q|
   CHECK(radial_extent(result.steps.back().surface, Vec3::Zero()).mean > 2.0 * r0);
   CHECK(result.stats.counts.at("outward_violations") == 0);
 }
+
+namespace {
+
+struct InvariantReport {
+  double worst_volume_error = 0.0;  ///< max over steps of |(V_k - V_0) / injected_k - 1|
+  double worst_first_drift = 0.0;
+  double worst_quadratic_drift = 0.0;
+};
+
+/// Section 3 of the method notes: volume grows by the injected volume, and the first and traceless quadratic
+/// moments of the inverted domain are constant (Richardson's theorem for a source at the origin).
+InvariantReport check_invariants(const FlowResult& result) {
+  InvariantReport r;
+  const VolumeMoments m0 = volume_moments(result.steps.front().surface);
+  for (const FlowStep& s : result.steps) {
+    if (s.step == 0) continue;
+    const VolumeMoments m = volume_moments(s.surface);
+    r.worst_volume_error =
+        std::max(r.worst_volume_error, std::abs((m.volume - m0.volume) / s.injected_volume - 1.0));
+    r.worst_first_drift = std::max(r.worst_first_drift, first_moment_drift(m0, m));
+    r.worst_quadratic_drift = std::max(r.worst_quadratic_drift, quadratic_moment_drift(m0, m));
+  }
+  return r;
+}
+
+/// The leaves of `count` steps spread by volume, in normalized coordinates (identity frame), outer to inner.
+std::vector<SurfaceMesh> leaves(const FlowResult& result, const Frame& frame, int count) {
+  std::vector<SurfaceMesh> out;
+  for (int i : select_leaf_steps(result.steps, frame, count)) out.push_back(extract_leaf(result.steps[i], frame).mesh);
+  return out;
+}
+
+void check_converged_foliation(const SurfaceMesh& normalized_input, const char* name) {
+  auto backend = make_fem_backend();
+  FlowOptions flow;
+  Interrupter none;
+  const FlowResult result = run_flow(*backend, invert_mesh(normalized_input), flow, none);
+  INFO(name << ": " << result.steps.size() - 1 << " steps, stop: " << result.stop_reason << " " << result.error);
+  REQUIRE(result.converged);
+  CHECK(result.steps.back().sphericity <= flow.sphericity_tolerance);
+  const InvariantReport inv = check_invariants(result);
+  INFO("volume error " << inv.worst_volume_error << ", first-moment drift " << inv.worst_first_drift
+                       << ", quadratic drift " << inv.worst_quadratic_drift);
+  CHECK(inv.worst_volume_error < 0.01);
+  CHECK(inv.worst_first_drift < 1e-2);
+  CHECK(inv.worst_quadratic_drift < 1e-2);
+  CHECK(result.stats.counts.at("outward_violations") == 0);
+  const std::vector<SurfaceMesh> ls = leaves(result, Frame{}, 8);
+  CHECK(ls.size() >= 5);
+  CHECK(nesting_violations(ls) == 0);
+  for (const SurfaceMesh& l : ls) CHECK(genus(l) == 0);
+}
+
+}  // namespace
+
+TEST_CASE("an off-centre sphere converges with the flow invariants kept", "[fem]") {
+  check_converged_foliation(make_sphere(0.5, 3, Vec3(0.15, 0.0, 0.0)), "off-centre sphere");
+}
+
+TEST_CASE("a bumpy sphere (l = 3) converges with the flow invariants kept", "[fem]") {
+  check_converged_foliation(make_harmonic_sphere(0.6, 3, 0.25, 3), "harmonic sphere");
+}
+
+
+TEST_CASE("translating and scaling the input moves the leaves by the same similarity", "[fem]") {
+  const SurfaceMesh shape = make_harmonic_sphere(0.6, 3, 0.25, 3);
+  const double a = 3.5;
+  const Vec3 t(10.0, -4.0, 2.5);
+  SurfaceMesh moved = shape;
+  for (Vec3& v : moved.vertices) v = a * v + t;
+  const Vec3 c(0.05, -0.02, 0.01);
+  const Frame f1 = make_frame(shape, c);
+  const Frame f2 = make_frame(moved, a * c + t);
+  FlowOptions flow;
+  flow.max_steps = 6;
+  Interrupter none;
+  auto b1 = make_fem_backend();
+  auto b2 = make_fem_backend();
+  const FlowResult r1 = run_flow(*b1, to_inverted(shape, f1), flow, none);
+  const FlowResult r2 = run_flow(*b2, to_inverted(moved, f2), flow, none);
+  REQUIRE(r1.error.empty());
+  REQUIRE(r2.error.empty());
+  REQUIRE(r1.steps.size() == r2.steps.size());
+  for (std::size_t k = 0; k < r1.steps.size(); ++k) {
+    const Leaf l1 = extract_leaf(r1.steps[k], f1);
+    const Leaf l2 = extract_leaf(r2.steps[k], f2);
+    SurfaceMesh mapped = l1.mesh;
+    for (Vec3& v : mapped.vertices) v = a * v + t;
+    INFO("step " << k);
+    CHECK(l2.volume == Approx(a * a * a * l1.volume).epsilon(1e-3));
+    const SurfaceDistance d = surface_distance(mapped, l2.mesh, DistanceOptions{2000});
+    CHECK(d.hausdorff < 1e-3 * a);
+  }
+}
+
+namespace {
+
+void check_real_mesh(const char* name) {
+  const SurfaceMesh input = read_mesh(test::real_mesh(name));
+  const Frame frame = make_frame(input, default_injection_point(input));
+  auto backend = make_fem_backend();
+  FlowOptions flow;
+  Interrupter none;
+  const FlowResult result = run_flow(*backend, to_inverted(input, frame), flow, none);
+  INFO(name << ": " << result.steps.size() - 1 << " steps, stop: " << result.stop_reason << " " << result.error);
+  REQUIRE(result.converged);
+  std::vector<SurfaceMesh> ls;
+  for (int i : select_leaf_steps(result.steps, frame, 10)) ls.push_back(extract_leaf(result.steps[i], frame).mesh);
+  CHECK(nesting_violations(ls) == 0);
+  for (const SurfaceMesh& l : ls) CHECK(genus(l) == 0);
+}
+
+}  // namespace
+
+TEST_CASE("hand.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("hand.off"); }
+TEST_CASE("dino.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("dino.off"); }
+TEST_CASE("homer.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("homer.off"); }

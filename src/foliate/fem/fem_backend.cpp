@@ -118,7 +118,8 @@ class FemBackend final : public FlowBackend {
 
     if (options_.corrector) {
       // Corrector: the tets follow the predicted surface, grad g is solved there again, and the step is redone
-      // with grad g interpolated linearly in time between both (trapezoidal rule on g: second order).
+      // with grad g interpolated linearly in time between both (trapezoidal rule on g: second order). When the
+      // tets cannot follow without inverting, they are regenerated on the predicted surface (counted).
       surface_.vertices = x1;
       if (!move_tets(samples, x1, stage + " (corrector tet move)")) {
         stats_.add_count("early_regenerations", 1);
@@ -134,7 +135,12 @@ class FemBackend final : public FlowBackend {
       ScopedTimer t(stats_, "evolution");
       x1 = detail::regularized_positions(laplacian_, x1, options_.eps2 * mu_, stage + " (evolution)");
     }
+    // The exact flow only grows the domain (u_n > 0): a volume that does not grow means the surface folded.
+    const double volume_before = enclosed_volume(surface_);
     surface_.vertices = x1;
+    if (!(enclosed_volume(surface_) > volume_before)) {
+      throw SolverError(stage + ": the free surface folded (its enclosed volume did not grow)");
+    }
     ++tet_age_;
     check_interrupt(interrupter, stage.c_str());
 

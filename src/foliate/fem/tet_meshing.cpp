@@ -70,7 +70,7 @@ TetMesh generate_tet_mesh(const SurfaceMesh& boundary, const TetMeshingParams& p
                      P::cell_radius_edge_ratio = params.cell_radius_edge_ratio);
   // CGAL's default random generator is used by parts of the refinement too: seed it for reproducible meshes.
   CGAL::get_default_random() = CGAL::Random(params.seed);
-  const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, P::no_perturb(), P::no_exude(), P::manifold());
+  const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, P::no_perturb(), P::no_exude());
 
   TetMesh out;
   std::unordered_map<Tr::Vertex_handle, int> index;
