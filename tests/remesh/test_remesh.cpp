@@ -1,0 +1,37 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/shapes.hpp"
+#include "foliate/remesh/remesh.hpp"
+
+using namespace foliate;
+
+TEST_CASE("remeshing a sphere reaches the target edge length and keeps the shape", "[remesh]") {
+  const SurfaceMesh sphere = make_sphere(1.0, 3);
+  RemeshOptions o;
+  o.target_edge_length = 0.05;
+  const SurfaceMesh out = isotropic_remesh(sphere, o);
+  CHECK(mean_edge_length(out) == Approx(o.target_edge_length).epsilon(0.2));
+  CHECK(genus(out) == 0);
+  CHECK(connected_components(out) == 1);
+  // Orientation is kept (positive volume) and the volume is that of the input polyhedron up to the chords.
+  CHECK(enclosed_volume(out) == Approx(enclosed_volume(sphere)).epsilon(0.01));
+  for (const Vec3& v : out.vertices) CHECK(v.norm() == Approx(1.0).epsilon(0.01));
+}
+
+TEST_CASE("remeshing refuses bad input and bad options", "[remesh]") {
+  SurfaceMesh sphere = make_sphere(1.0, 2);
+  RemeshOptions o;
+  CHECK_THROWS_AS(isotropic_remesh(sphere, o), UsageError);  // no target set
+  o.target_edge_length = 1e-5;
+  CHECK_THROWS_AS(isotropic_remesh(sphere, o), UsageError);  // would make ~1e11 faces
+  o.target_edge_length = 0.1;
+  SurfaceMesh open = sphere;
+  open.faces.pop_back();
+  CHECK_THROWS_AS(isotropic_remesh(open, o), InvalidInput);
+  SurfaceMesh nan = sphere;
+  nan.vertices[0].x() = std::nan("");
+  CHECK_THROWS_AS(isotropic_remesh(nan, o), InvalidInput);
+}
