@@ -46,7 +46,8 @@ int entries_starting_with(const fs::path& dir, const std::string& prefix) {
 
 }  // namespace
 
-TEST_CASE("compare runs both backends from the same frame and matches leaves by volume fraction", "[compare]") {
+TEST_CASE("compare runs both backends from the same frame and matches leaves by volume fraction",
+          "[compare][slow]") {
   const fs::path scratch = test::scratch_dir("compare_bumpy");
   const fs::path dir = scratch / "out";
   const CompareOptions options = quick_options();
