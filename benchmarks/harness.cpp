@@ -367,7 +367,8 @@ std::string top_stage(const json& report) {
   std::string best;
   double best_s = -1;
   for (auto it = stages.begin(); it != stages.end(); ++it) {
-    if (it.value().get<double>() > best_s) {
+    // flow_total is the sum of the flow's own stages, not a stage.
+    if (it.key() != "flow_total" && it.value().get<double>() > best_s) {
       best_s = it.value().get<double>();
       best = it.key();
     }
