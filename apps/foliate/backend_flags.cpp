@@ -49,9 +49,10 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--ls-coarsen-to", l.coarsen_to, "Fraction of the resolution the domain spans after a coarsening")->capture_default_str()->group(ls);
   cmd.add_option("--ls-band", l.band_half_width, "Narrow-band half width in voxels")->capture_default_str()->group(ls);
   cmd.add_option("--ls-time-order", l.time_order, "1: forward Euler, 2: Heun (two potential solves per step)")->capture_default_str()->group(ls);
-  cmd.add_option("--ls-scheme", l.scheme, "Upwind scheme: 1 first order, 3 ENO3, 5 WENO5")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, AdvectionScheme>{
-          {"1", AdvectionScheme::FirstOrder}, {"3", AdvectionScheme::ThirdOrder}, {"5", AdvectionScheme::Weno5}}))
+  cmd.add_option("--ls-scheme", l.scheme, "Upwind scheme of the advection: first (Godunov) or weno5 (HJ-WENO5)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, AdvectionScheme>{{"first", AdvectionScheme::FirstOrder}, {"weno5", AdvectionScheme::Weno5}}))
+      ->default_str("weno5")
       ->group(ls);
   cmd.add_option("--ls-tolerance", l.solver_tolerance, "Relative residual of the potential solve")->capture_default_str()->group(ls);
   cmd.add_option("--ls-max-iterations", l.solver_max_iterations, "Iteration cap of one potential solve")->capture_default_str()->group(ls);

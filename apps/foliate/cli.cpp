@@ -25,7 +25,10 @@ LoadedInput load_input(const std::string& path) {
     if (name == "torus") return {make_torus(0.5, 0.2, 128, 48), path};
     throw UsageError("unknown embedded shape '" + path + "' (builtin:default, builtin:sphere, builtin:bumpy, builtin:torus)");
   }
-  return {read_mesh(path), path};
+  LoadedInput in;
+  in.name = path;
+  in.mesh = read_mesh(path, &in.uv);
+  return in;
 }
 
 Vec3 parse_point(const std::string& text) {

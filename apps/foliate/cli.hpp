@@ -20,6 +20,7 @@ enum ExitCode : int {
 struct LoadedInput {
   SurfaceMesh mesh;
   std::string name;  ///< the path as given, or "builtin:default"
+  TextureCoords uv;  ///< an OBJ's texture coordinates and material, else empty
 };
 LoadedInput load_input(const std::string& path);
 

@@ -3,7 +3,12 @@
 #include <iostream>
 
 #include "backend_flags.hpp"
+#include <nlohmann/json.hpp>
+
 #include "cli.hpp"
+#include "foliate/mapping/same_triangulation.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/validate.hpp"
 #include "pictures.hpp"
 #include "foliate/core/errors.hpp"
 #include "foliate/pipeline/report.hpp"
@@ -15,6 +20,7 @@ struct RunArgs {
   std::string input, out, injection, format = "ply";
   bool force = false;
   bool no_pictures = false;
+  bool same_triangulation = false;
   Verbosity verbosity;
   FoliationOptions options;
 };
@@ -28,6 +34,15 @@ int run(RunArgs& a) {
   check_output_dir(a.out, a.force);  // before the long run, not after
   if (!a.injection.empty()) a.options.injection_point = parse_point(a.injection);
   LoadedInput in = load_input(a.input);
+  if (a.same_triangulation && !in.uv.face.empty()) {
+    // Validate with the UVs so a repair (reorientation) keeps them attached to their corners; the
+    // pipeline's own validation then finds nothing left to repair.
+    try {
+      validate(in.mesh, a.options.validation, &in.uv);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(in.name + ": " + e.what());
+    }
+  }
 
   const StepCallback progress = make_progress(a.verbosity, a.options.flow, a.options.backend);
   Foliation result;
@@ -39,6 +54,31 @@ int run(RunArgs& a) {
   if (progress && !a.verbosity.verbose) std::cerr << "\n";
 
   RunOutputOptions out;
+  TextureCoords leaf_uv;
+  if (a.same_triangulation) {
+    std::vector<SurfaceMesh> leaves;
+    for (const Leaf& leaf : result.leaves) leaves.push_back(leaf.mesh);
+    const SameTriangulation st = project_same_triangulation(result.input, leaves, result.injection_point);
+    nlohmann::ordered_json fit = nlohmann::ordered_json::array();
+    for (std::size_t k = 0; k < st.leaves.size(); ++k) {
+      result.leaves[k].mesh = st.leaves[k];
+      result.leaves[k].volume = enclosed_volume(st.leaves[k]);
+      fit.push_back({{"index", k},
+                     {"max_distance", st.fit[k].max_distance},
+                     {"mean_distance", st.fit[k].mean_distance},
+                     {"flipped", st.fit[k].flipped},
+                     {"degenerate", st.fit[k].degenerate}});
+    }
+    nlohmann::ordered_json extra;
+    extra["same_triangulation"] = {{"nesting_violations", st.nesting_violations},
+                                   {"non_nested", st.non_nested},
+                                   {"fit", fit}};
+    out.extra_report_json = extra.dump();
+    if (!in.uv.face.empty()) {
+      leaf_uv = texture_for_folder(in.uv, std::filesystem::path(in.name).parent_path(), a.out);
+      out.uv = &leaf_uv;
+    }
+  }
   out.format = a.format;
   out.input_name = in.name;
   out.force = a.force;
@@ -85,6 +125,9 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--leaf-edge", a->options.leaf_edge_length,
                   "Remesh written leaves to this edge length, relative to the input's bounding-box diagonal (0: keep)")
       ->capture_default_str();
+  cmd->add_flag("--same-triangulation", a->same_triangulation,
+                "Give every leaf the input's connectivity by projecting its vertices leaf by leaf (Section 2.7); with an "
+                "OBJ input that has texture coordinates and --format obj, every leaf carries the input's UVs and material");
   cmd->add_flag("--no-pictures", a->no_pictures, "Skip sections.png, viewer.html and paraview/ in the output folder");
   add_flow_flags(*cmd, a->options);
   add_backend_flags(*cmd, a->options);

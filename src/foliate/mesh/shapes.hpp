@@ -19,6 +19,6 @@ SurfaceMesh make_torus(double major, double minor, int nu, int nv, const Vec3& c
 
 /// The embedded default input: a unit-size genus-0 solid, star-shaped about the origin but clearly
 /// non-convex (a sphere with three large smooth bumps and two dents). `subdivisions` sets the density.
-SurfaceMesh make_default_shape(int subdivisions = 5);
+SurfaceMesh make_default_shape(int subdivisions = 4);
 
 }  // namespace foliate

@@ -101,6 +101,9 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   j["timing"] = {{"total_s", total_seconds}, {"stages", run.stats.seconds}};
   j["counts"] = run.stats.counts;
   j["peak_rss_mb"] = peak_rss_mb();
+  if (!out.extra_report_json.empty()) {
+    for (auto& [key, value] : json::parse(out.extra_report_json).items()) j[key] = value;
+  }
   return j.dump(2) + "\n";
 }
 
@@ -125,7 +128,10 @@ void write_run(const fs::path& dir, const Foliation& run, const FoliationOptions
   std::error_code ec;
   if (!fs::create_directory(staging, ec)) throw OutputError("cannot create " + staging.string() + ": " + ec.message());
   try {
-    for (const Leaf& leaf : run.leaves) write_mesh(staging / leaf_file_name(leaf.index, out.format), leaf.mesh);
+    for (const Leaf& leaf : run.leaves) {
+      const bool textured = out.uv && out.format == "obj" && out.uv->face.size() == leaf.mesh.faces.size();
+      write_mesh(staging / leaf_file_name(leaf.index, out.format), leaf.mesh, textured ? out.uv : nullptr);
+    }
     const std::string report = report_json(run, options, out, total_seconds);
     write_file_atomically(staging / "report.json", [&](std::ostream& o) { o << report; });
     if (out.extra_files) out.extra_files(staging);

@@ -16,6 +16,11 @@ struct RunOutputOptions {
   /// Called with the staging folder after the leaves and the report are written, to add more files
   /// (pictures) that then appear with the run, atomically.
   std::function<void(const std::filesystem::path& staging)> extra_files;
+  /// Texture coordinates written with every leaf that has exactly this many faces' worth of corners (the
+  /// same-triangulation leaves) when the format is obj; nullptr writes none.
+  const TextureCoords* uv = nullptr;
+  /// A JSON object whose members are added to report.json (e.g. "same_triangulation"); empty adds nothing.
+  std::string extra_report_json;
 };
 
 /// The report.json document of a run, as text.
