@@ -8,6 +8,8 @@
 
 #include "backend_flags.hpp"
 #include "cli.hpp"
+#include "foliate/render/cross_section.hpp"
+#include "pictures.hpp"
 #include "foliate/compare/compare.hpp"
 #include "foliate/core/errors.hpp"
 
@@ -46,6 +48,10 @@ int compare(CompareArgs& a) {
   };
   if (!v.quiet) std::cerr << "foliate compare: " << in.name << ": fem, then levelset\n";
   const Comparison c = compare_backends(in.mesh, in.name, a.out, a.options, out, interrupter(), progress);
+  // Side by side: the z section through the injection point of both backends' leaves, at one scale.
+  const auto section = std::filesystem::path(a.out) / "sections.png";
+  write_comparison_png(section, render_input(c.fem.result, "fem"), "fem", render_input(c.levelset.result, "levelset"),
+                       "levelset", parse_plane("z", c.fem.result.injection_point));
   if (!v.quiet) {
     if (isatty(2) && !v.verbose) std::cerr << "\n";
     for (const BackendRun* r : {&c.fem, &c.levelset}) {
