@@ -50,7 +50,7 @@ int compare(CompareArgs& a) {
   const Comparison c = compare_backends(in.mesh, in.name, a.out, a.options, out, interrupter(), progress);
   // Side by side: the z section through the injection point of both backends' leaves, at one scale.
   const auto section = std::filesystem::path(a.out) / "sections.png";
-  write_comparison_png(section, render_input(c.fem.result, "fem"), "fem", render_input(c.levelset.result, "levelset"),
+  write_comparison_png(section, render_input(c.fem.result, in.name + ": fem and levelset"), "fem", render_input(c.levelset.result, "levelset"),
                        "levelset", parse_plane("z", c.fem.result.injection_point));
   if (!v.quiet) {
     if (isatty(2) && !v.verbose) std::cerr << "\n";
