@@ -31,9 +31,7 @@ add_library(foliate_warnings INTERFACE)
 target_compile_options(foliate_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(src/foliate)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/apps/foliate/CMakeLists.txt")
-  add_subdirectory(apps/foliate)
-endif()
+add_subdirectory(apps/foliate)
 
 if(FOLIATE_BUILD_TESTS)
   enable_testing()

@@ -1,9 +1,3 @@
-foreach(dep foliate::pipeline foliate::compare foliate::mapping foliate::render)
-  if(NOT TARGET ${dep})
-    message(STATUS "foliate: command-line tool not built yet (${dep} missing)")
-    return()
-  endif()
-endforeach()
 add_executable(foliate main.cpp cli.cpp cmd_inspect.cpp cmd_run.cpp cmd_compare.cpp cmd_map.cpp cmd_render.cpp backend_flags.cpp pictures.cpp)
 target_link_libraries(foliate PRIVATE foliate::pipeline foliate::compare foliate::mapping foliate::render
                       foliate::mesh foliate::inversion foliate::metrics

@@ -1,9 +1,3 @@
-foreach(dep foliate::fem foliate::levelset foliate::remesh)
-  if(NOT TARGET ${dep})
-    message(STATUS "foliate: pipeline not built yet (${dep} missing)")
-    return()
-  endif()
-endforeach()
 add_library(foliate_pipeline foliation.cpp report.cpp run_folder.cpp)
 add_library(foliate::pipeline ALIAS foliate_pipeline)
 target_link_libraries(foliate_pipeline PUBLIC foliate::leaves foliate::fem foliate::levelset foliate::mesh
