@@ -178,9 +178,9 @@ Comparison compare_backends(const SurfaceMesh& input, const std::string& input_n
     c.frame = c.fem.result.frame;
     c.bbox_diagonal = bounding_box(c.fem.result.input).diagonal();
     c.input_volume = enclosed_volume(c.fem.result.input);
-    // The FEM flow states are not needed past this point (the matches use its written leaves): free them
-    // before the level-set run so its peak memory is not inflated by them.
-    std::vector<FlowStep>().swap(c.fem.result.flow.steps);
+    // The FEM flow surfaces are not needed past this point (the matches use its written leaves): free them
+    // before the level-set run so its peak memory is not inflated by them; the per-step figures stay.
+    for (FlowStep& s : c.fem.result.flow.steps) s.surface = SurfaceMesh{};
 
     c.levelset = run_backend("levelset", input, options, c.injection_point, interrupter, progress);
     write_run(staging / "levelset", c.levelset.result, c.levelset.options, run_out, c.levelset.total_seconds);
