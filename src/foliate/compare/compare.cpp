@@ -6,7 +6,6 @@
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <sstream>
 
 #include "foliate/core/atomic_file.hpp"
@@ -161,16 +160,11 @@ Comparison compare_backends(const SurfaceMesh& input, const std::string& input_n
                             const CompareOptions& options, const RunOutputOptions& out, Interrupter& interrupter,
                             const ProgressFactory& progress) {
   check_output_dir(dir, out.force);
-  const fs::path target = fs::absolute(dir).lexically_normal();
-  std::random_device rd;
-  const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".staging" + std::to_string(rd()));
-  std::error_code ec;
-  if (!fs::create_directory(staging, ec)) throw OutputError("cannot create " + staging.string() + ": " + ec.message());
   RunOutputOptions run_out = out;
   run_out.input_name = input_name;
   run_out.force = false;
-  try {
-    Comparison c;
+  Comparison c;
+  write_folder_atomically(dir, [&](const fs::path& staging) {
     c.input_name = input_name;
     c.fem = run_backend("fem", input, options, options.foliation.injection_point, interrupter, progress);
     write_run(staging / "fem", c.fem.result, c.fem.options, run_out, c.fem.total_seconds);
@@ -206,21 +200,8 @@ Comparison compare_backends(const SurfaceMesh& input, const std::string& input_n
     write_file_atomically(staging / "compare.json", [&](std::ostream& o) { o << report; });
     const std::string md = compare_markdown(c);
     write_file_atomically(staging / "compare.md", [&](std::ostream& o) { o << md; });
-    fs::path old;
-    if (fs::exists(target)) {
-      old = target.parent_path() / ("." + target.filename().string() + ".old" + std::to_string(rd()));
-      fs::rename(target, old);
-    }
-    fs::rename(staging, target);
-    if (!old.empty()) fs::remove_all(old);
-    return c;
-  } catch (const fs::filesystem_error& e) {
-    fs::remove_all(staging, ec);
-    throw OutputError(std::string("cannot write ") + target.string() + ": " + e.what());
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
-  }
+  });
+  return c;
 }
 
 std::string compare_json(const Comparison& c, const CompareOptions& options) {

@@ -29,4 +29,34 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
   }
 }
 
+void write_folder_atomically(const std::filesystem::path& target_dir,
+                             const std::function<void(const std::filesystem::path& staging)>& fill) {
+  namespace fs = std::filesystem;
+  const fs::path target = fs::absolute(target_dir).lexically_normal();
+  std::random_device rd;
+  const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".staging" + std::to_string(rd()));
+  std::error_code ec;
+  if (!fs::create_directory(staging, ec)) throw OutputError("cannot create " + staging.string() + ": " + ec.message());
+  try {
+    fill(staging);
+    fs::path old;
+    if (fs::exists(target)) {
+      old = target.parent_path() / ("." + target.filename().string() + ".old" + std::to_string(rd()));
+      fs::rename(target, old);
+    }
+    fs::rename(staging, target, ec);
+    if (ec) {
+      if (!old.empty()) fs::rename(old, target);  // put the previous folder back under its name
+      throw OutputError("cannot move the finished folder to " + target.string() + ": " + ec.message());
+    }
+    if (!old.empty()) fs::remove_all(old);
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(staging, ec);
+    throw OutputError(std::string("cannot write ") + target.string() + ": " + e.what());
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+}
+
 }  // namespace foliate

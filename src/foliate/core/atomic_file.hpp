@@ -12,4 +12,11 @@ namespace foliate {
 /// writing fails; the temporary file is removed on any failure.
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
+/// Writes a whole folder atomically: `fill` populates a fresh staging folder beside `target`, which is then
+/// renamed to `target`. An existing `target` is moved aside first and removed last (and put back if the
+/// rename fails), so `target` is never a mix of two writes. The staging folder is removed on any failure.
+/// Throws OutputError when a folder cannot be created or moved; whatever `fill` throws passes through.
+void write_folder_atomically(const std::filesystem::path& target,
+                             const std::function<void(const std::filesystem::path& staging)>& fill);
+
 }  // namespace foliate

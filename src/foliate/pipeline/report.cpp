@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <iomanip>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <sstream>
 
 #include "foliate/core/atomic_file.hpp"
@@ -122,12 +121,7 @@ void check_output_dir(const fs::path& dir, bool force) {
 void write_run(const fs::path& dir, const Foliation& run, const FoliationOptions& options,
                const RunOutputOptions& out, double total_seconds) {
   check_output_dir(dir, out.force);
-  const fs::path target = fs::absolute(dir).lexically_normal();
-  std::random_device rd;
-  const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".staging" + std::to_string(rd()));
-  std::error_code ec;
-  if (!fs::create_directory(staging, ec)) throw OutputError("cannot create " + staging.string() + ": " + ec.message());
-  try {
+  write_folder_atomically(dir, [&](const fs::path& staging) {
     for (const Leaf& leaf : run.leaves) {
       const bool textured = out.uv && out.format == "obj" && out.uv->face.size() == leaf.mesh.faces.size();
       write_mesh(staging / leaf_file_name(leaf.index, out.format), leaf.mesh, textured ? out.uv : nullptr);
@@ -135,25 +129,7 @@ void write_run(const fs::path& dir, const Foliation& run, const FoliationOptions
     const std::string report = report_json(run, options, out, total_seconds);
     write_file_atomically(staging / "report.json", [&](std::ostream& o) { o << report; });
     if (out.extra_files) out.extra_files(staging);
-    // Swap into place: the old folder (allowed only with force) is moved aside first and removed last.
-    fs::path old;
-    if (fs::exists(target)) {
-      old = target.parent_path() / ("." + target.filename().string() + ".old" + std::to_string(rd()));
-      fs::rename(target, old);
-    }
-    fs::rename(staging, target, ec);
-    if (ec) {
-      if (!old.empty()) fs::rename(old, target);  // put the previous run back under its name
-      throw OutputError("cannot move the finished run to " + target.string() + ": " + ec.message());
-    }
-    if (!old.empty()) fs::remove_all(old);
-  } catch (const fs::filesystem_error& e) {
-    fs::remove_all(staging, ec);
-    throw OutputError(std::string("cannot write ") + target.string() + ": " + e.what());
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
-  }
+  });
 }
 
 }  // namespace foliate
