@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "foliate/mapping/leaf_field.hpp"
 #include "foliate/mapping/same_triangulation.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/validate.hpp"
@@ -21,6 +22,7 @@ struct RunArgs {
   bool force = false;
   bool no_pictures = false;
   bool same_triangulation = false;
+  double field_voxel = 0.0;
   Verbosity verbosity;
   FoliationOptions options;
 };
@@ -31,6 +33,7 @@ int run(RunArgs& a) {
   if (a.format != "ply" && a.format != "obj" && a.format != "off" && a.format != "stl") {
     throw UsageError("run: --format must be ply, obj, off or stl");
   }
+  if (a.field_voxel < 0) throw UsageError("run: --field must be a voxel size > 0");
   check_output_dir(a.out, a.force);  // before the long run, not after
   if (!a.injection.empty()) a.options.injection_point = parse_point(a.injection);
   LoadedInput in = load_input(a.input);
@@ -83,10 +86,17 @@ int run(RunArgs& a) {
   out.input_name = in.name;
   out.force = a.force;
   RenderInput pictures;
-  if (!a.no_pictures) {
-    pictures = render_input(result, in.name + " (" + a.options.backend + ")");
-    out.extra_files = [&pictures](const std::filesystem::path& staging) { write_pictures(staging, pictures); };
-  }
+  if (!a.no_pictures) pictures = render_input(result, in.name + " (" + a.options.backend + ")");
+  out.extra_files = [&](const std::filesystem::path& staging) {
+    if (!a.no_pictures) write_pictures(staging, pictures);
+    if (a.field_voxel > 0) {
+      std::vector<SurfaceMesh> leaves;
+      for (const Leaf& leaf : result.leaves) leaves.push_back(leaf.mesh);
+      LeafFieldGridOptions g;
+      g.voxel_size = a.field_voxel;
+      write_leaf_field_vdb(staging / "field.vdb", LeafField(std::move(leaves), result.injection_point), g);
+    }
+  };
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   write_run(a.out, result, a.options, out, total);
 
@@ -128,6 +138,9 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_flag("--same-triangulation", a->same_triangulation,
                 "Give every leaf the input's connectivity by projecting its vertices leaf by leaf (Section 2.7); with an "
                 "OBJ input that has texture coordinates and --format obj, every leaf carries the input's UVs and material");
+  cmd->add_option("--field", a->field_voxel,
+                  "Also write field.vdb: the leaf parameter (k on leaf k, between leaves in between) of every interior point, "
+                  "an OpenVDB grid with this voxel size relative to the bounding-box diagonal");
   cmd->add_flag("--no-pictures", a->no_pictures, "Skip sections.png, viewer.html and paraview/ in the output folder");
   add_flow_flags(*cmd, a->options);
   add_backend_flags(*cmd, a->options);

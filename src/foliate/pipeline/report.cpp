@@ -101,7 +101,8 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   j["counts"] = run.stats.counts;
   j["peak_rss_mb"] = peak_rss_mb();
   if (!out.extra_report_json.empty()) {
-    for (auto& [key, value] : json::parse(out.extra_report_json).items()) j[key] = value;
+    const json extra = json::parse(out.extra_report_json);  // named: items() only refers to it
+    for (const auto& [key, value] : extra.items()) j[key] = value;
   }
   return j.dump(2) + "\n";
 }

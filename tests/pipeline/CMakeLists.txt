@@ -1,0 +1,1 @@
+foliate_add_test(test_pipeline SOURCES test_report.cpp LIBS foliate::pipeline foliate::mesh nlohmann_json::nlohmann_json)
