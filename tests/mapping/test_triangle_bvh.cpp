@@ -17,7 +17,7 @@ TEST_CASE("the triangle tree's closest points agree with brute force", "[mapping
     double brute = 1e300;
     for (const Face& f : mesh.faces) {
       Vec3 b;
-      const Vec3 q = detail::closest_point_on_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]], &b);
+      const Vec3 q = closest_point_on_triangle(p, mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]], &b);
       brute = std::min(brute, (q - p).norm());
       // Barycentric coordinates reproduce the closest point.
       REQUIRE((b[0] * mesh.vertices[f[0]] + b[1] * mesh.vertices[f[1]] + b[2] * mesh.vertices[f[2]] - q).norm() < 1e-12);

@@ -322,11 +322,7 @@ TEST_CASE("truncated binary files and counts that differ from the header", "[mes
   const SurfaceMesh sphere = make_sphere(1, 2);
   write_mesh(dir / "full.stl", sphere);
   write_mesh(dir / "full.ply", sphere);
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
-  const std::string stl = slurp(dir / "full.stl"), ply = slurp(dir / "full.ply");
+  const std::string stl = test::read_file(dir / "full.stl"), ply = test::read_file(dir / "full.ply");
   expect_error<InvalidInput>(write_bytes(dir / "cut.stl", stl.substr(0, stl.size() - 20)), "(truncated)");
   expect_error<InvalidInput>(write_bytes(dir / "extra.stl", stl + "junk"), "extra data");
   expect_error<InvalidInput>(write_bytes(dir / "short.stl", stl.substr(0, 50)),

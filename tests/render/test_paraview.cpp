@@ -16,14 +16,6 @@ using namespace foliate;
 
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  REQUIRE(in);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 /// Element tags open and close in order (a small well-formedness check: no XML library needed).
 bool tags_balance(const std::string& xml) {
   std::vector<std::string> open;
@@ -72,7 +64,7 @@ TEST_CASE("the ParaView series names every leaf and each .vtp holds the leaf", "
   const auto dir = test::scratch_dir("render_paraview") / "series";  // created by the writer
   write_paraview_series(dir, in);
 
-  const std::string pvd = slurp(dir / "leaves.pvd");
+  const std::string pvd = test::read_file(dir / "leaves.pvd");
   CHECK(tags_balance(pvd));
   CHECK(attribute(pvd, "type") == "Collection");
   const std::regex dataset(R"re(<DataSet\s+timestep="(\d+)"[^>]*file="([^"]+)")re");
@@ -85,7 +77,7 @@ TEST_CASE("the ParaView series names every leaf and each .vtp holds the leaf", "
     INFO("leaf " << i);
     CHECK(entries[i].first == static_cast<int>(i));
     const SurfaceMesh& leaf = in.leaves[i];
-    const std::string vtp = slurp(dir / entries[i].second);
+    const std::string vtp = test::read_file(dir / entries[i].second);
     CHECK(tags_balance(vtp));
     CHECK(attribute(vtp, "type") == "PolyData");
     CHECK(std::stoul(attribute(vtp, "NumberOfPoints")) == leaf.vertices.size());
@@ -106,7 +98,7 @@ TEST_CASE("the ParaView series names every leaf and each .vtp holds the leaf", "
     CHECK(parameter.front() == in.parameters[i]);
     CHECK(data_array(vtp, "leaf_index") == std::vector<double>{static_cast<double>(i)});
   }
-  const std::string input = slurp(dir / "input.vtp");
+  const std::string input = test::read_file(dir / "input.vtp");
   CHECK(tags_balance(input));
   CHECK(std::stoul(attribute(input, "NumberOfPoints")) == in.input.vertices.size());
 }

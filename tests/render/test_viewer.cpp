@@ -16,14 +16,6 @@ using namespace foliate;
 
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  REQUIRE(in);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string base64_decode(const std::string& text) {
   auto value = [](char c) -> int {
     if (c >= 'A' && c <= 'Z') return c - 'A';
@@ -67,7 +59,7 @@ TEST_CASE("the viewer embeds three.js and every leaf, and escapes the title", "[
   }
   const auto html = test::scratch_dir("render_viewer") / "viewer.html";
   write_viewer_html(html, in);
-  const std::string page = slurp(html);
+  const std::string page = test::read_file(html);
 
   // Only the page's own three scripts (import map, data, start-up module) open and close.
   CHECK(count(page, "<script") == 3);

@@ -1,6 +1,7 @@
 #include "foliate/mesh/measures.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <unordered_set>
 
@@ -103,6 +104,71 @@ std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh) {
     if (len > 0) v /= len;
   }
   return n;
+}
+
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* barycentric) {
+  Vec3 ignored;
+  Vec3& bary = barycentric ? *barycentric : ignored;
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) {
+    bary = Vec3(1, 0, 0);
+    return a;
+  }
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) {
+    bary = Vec3(0, 1, 0);
+    return b;
+  }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    bary = Vec3(1 - v, v, 0);
+    return a + v * ab;
+  }
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) {
+    bary = Vec3(0, 0, 1);
+    return c;
+  }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    bary = Vec3(1 - w, 0, w);
+    return a + w * ac;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    bary = Vec3(0, 1 - w, w);
+    return b + w * (c - b);
+  }
+  const double denom = va + vb + vc;
+  if (!(std::abs(denom) > 0)) {
+    // Degenerate triangle: the closest point of its three edges.
+    const Vec3* corner[3] = {&a, &b, &c};
+    Vec3 best = a;
+    bary = Vec3(1, 0, 0);
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3;
+      const Vec3 d = *corner[j] - *corner[i];
+      const double len2 = d.squaredNorm();
+      const double t = len2 > 0 ? std::clamp((p - *corner[i]).dot(d) / len2, 0.0, 1.0) : 0.0;
+      const Vec3 q = *corner[i] + t * d;
+      if ((q - p).squaredNorm() < (best - p).squaredNorm()) {
+        best = q;
+        bary = Vec3::Zero();
+        bary[i] = 1 - t;
+        bary[j] = t;
+      }
+    }
+    return best;
+  }
+  const double v = vb / denom, w = vc / denom;
+  bary = Vec3(1 - v - w, v, w);
+  return a + ab * v + ac * w;
 }
 
 void flip_orientation(SurfaceMesh& mesh) {

@@ -37,6 +37,12 @@ int genus(const SurfaceMesh& mesh);
 /// Area-weighted unit normal per vertex (zero for isolated vertices).
 std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh);
 
+/// Closest point to p on the triangle (a, b, c) by Voronoi regions (Ericson, Real-Time Collision Detection,
+/// 5.1.5); a degenerate triangle gives the closest point of its edges. `barycentric`, when given, receives the
+/// point's barycentric coordinates with respect to (a, b, c).
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                               Vec3* barycentric = nullptr);
+
 /// Reverses the orientation of every face.
 void flip_orientation(SurfaceMesh& mesh);
 

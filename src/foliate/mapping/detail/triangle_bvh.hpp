@@ -5,7 +5,7 @@
 #include <limits>
 #include <vector>
 
-#include "foliate/mesh/surface_mesh.hpp"
+#include "foliate/mesh/measures.hpp"
 
 namespace foliate::detail {
 
@@ -67,9 +67,6 @@ class BoxTree {
   std::vector<Node> nodes_;
   std::vector<int> order_;
 };
-
-/// Closest point to a triangle and its barycentric coordinates (Ericson, Real-Time Collision Detection, 5.1.5).
-Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* barycentric);
 
 class TriangleBvh {
  public:
