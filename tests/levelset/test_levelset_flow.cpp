@@ -99,6 +99,26 @@ TEST_CASE("levelset: the sphere-law error shrinks when the resolution doubles", 
   }
 }
 
+TEST_CASE("levelset: a grid-scale bump decays when the driver step moves the front several voxels", "[levelset]") {
+  // A degree-12 zonal bump (wavelength about 8 voxels at resolution 40) decays like R^-14 relative to the
+  // radius: by 97 % in one step of alpha = 0.3. The driver step moves the front about 5 voxels; done as one
+  // explicit update it would amplify the bump (measured: sphericity stuck at 3 to 4 %), so the backend
+  // splits it into sub-steps of at most max_front_move voxels.
+  LevelSetOptions lo;
+  lo.resolution = 40;
+  FlowOptions fo;
+  fo.alpha = 0.3;
+  fo.sphericity_tolerance = 1e-9;
+  fo.max_steps = 3;
+  const FlowResult r = run(make_harmonic_sphere(0.7, 12, 0.03, 5), lo, fo);
+  REQUIRE(r.stop_reason == "max_steps");
+  CHECK(r.stats.counts.at("front_substeps") >= 3 * 4);
+  for (std::size_t k = 1; k < r.steps.size(); ++k) {
+    INFO("step " << k << " sphericity " << r.steps[k].sphericity);
+    CHECK(r.steps[k].sphericity < 0.01);
+  }
+}
+
 void check_invariants(const SurfaceMesh& shape, int resolution, double volume_tol, double moment_tol) {
   LevelSetOptions lo;
   lo.resolution = resolution;
@@ -168,6 +188,9 @@ TEST_CASE("levelset: options out of range are usage errors", "[levelset]") {
   CHECK_THROWS_AS(make_levelset_backend(lo), UsageError);
   lo = LevelSetOptions{};
   lo.time_order = 3;
+  CHECK_THROWS_AS(make_levelset_backend(lo), UsageError);
+  lo = LevelSetOptions{};
+  lo.max_front_move = 0;
   CHECK_THROWS_AS(make_levelset_backend(lo), UsageError);
 }
 

@@ -256,30 +256,48 @@ class LevelSetBackend final : public FlowBackend {
       throw UsageError("levelset: the injection rate must be negative and dtau positive");
     }
     ++step_;
-    const Velocity v0 = velocity(*phi_, q, dtau, interrupter);
-    FloatGrid::Ptr phi1 = phi_->deepCopy();
-    advect(*phi1, *v0.field, dtau, interrupter);
-    FloatGrid::Ptr next = phi1;
-    if (options_.time_order == 2) {
-      // Heun: phi_new = (phi_0 + E(E(phi_0))) / 2, E one Euler step with the velocity of its own start.
-      const Velocity v1 = velocity(*phi1, q, dtau, interrupter);
-      FloatGrid::Ptr phi2 = phi1->deepCopy();
-      advect(*phi2, *v1.field, dtau, interrupter);
-      ScopedTimer timer(stats_, "renormalization");
-      // The fronts of phi_0 and phi_2 are up to two shifts apart: both must be distances across that gap.
-      const int widen = int(std::ceil(std::max(v0.shift_voxels, v1.shift_voxels))) + 2;
-      FloatGrid::Ptr wide2 = openvdb::tools::dilateSdf(*phi2, widen);
-      const FloatGrid::ConstAccessor acc0 = v0.wide->getConstAccessor();
-      for (auto it = wide2->tree().beginValueOn(); it; ++it) it.setValue(0.5f * (*it + acc0.getValue(it.getCoord())));
-      next = wide2;
+    // The step is split into sub-steps that move the front by at most max_front_move voxels each: the
+    // explicit update of a front whose speed comes from a Dirichlet problem is stiff. A bump of angular
+    // degree l on a sphere of radius R decays like R^-(l+1); one frozen-velocity update that moves the front
+    // by dR scales it by about 1 - (l+1) dR / R, and the grid carries l up to about pi R / h, so the update
+    // amplifies the finest bumps unless dR < 2 h / pi (Heun: about the same); the advection's dissipation
+    // damps those, and 1 voxel measured as good as 0.5. Measured on hand.off: with the whole driver step
+    // (4 voxels late in the run) in one update, a dent of 0.6 voxels kept the sphericity at 1.4 to 2.3 %.
+    double left = dtau;
+    int substeps = 0;
+    while (left > 0) {
+      if (++substeps > kMaxSubsteps) {
+        throw SolverError("levelset: more than " + std::to_string(kMaxSubsteps) + " sub-steps at step " +
+                          std::to_string(step_));
+      }
+      const Velocity v0 = velocity(*phi_, q, left, true, interrupter);
+      const double dt = v0.dt;
+      FloatGrid::Ptr phi1 = phi_->deepCopy();
+      advect(*phi1, *v0.field, dt, interrupter);
+      FloatGrid::Ptr next = phi1;
+      if (options_.time_order == 2) {
+        // Heun: phi_new = (phi_0 + E(E(phi_0))) / 2, E one Euler step with the velocity of its own start.
+        const Velocity v1 = velocity(*phi1, q, dt, false, interrupter);
+        FloatGrid::Ptr phi2 = phi1->deepCopy();
+        advect(*phi2, *v1.field, dt, interrupter);
+        ScopedTimer timer(stats_, "renormalization");
+        // The fronts of phi_0 and phi_2 are up to two shifts apart: both must be distances across that gap.
+        const int widen = int(std::ceil(std::max(v0.shift_voxels, v1.shift_voxels))) + 2;
+        FloatGrid::Ptr wide2 = openvdb::tools::dilateSdf(*phi2, widen);
+        const FloatGrid::ConstAccessor acc0 = v0.wide->getConstAccessor();
+        for (auto it = wide2->tree().beginValueOn(); it; ++it) it.setValue(0.5f * (*it + acc0.getValue(it.getCoord())));
+        next = wide2;
+      }
+      {
+        ScopedTimer timer(stats_, "renormalization");
+        VdbInterrupter vdb(interrupter);
+        const float hw = float(options_.band_half_width);
+        phi_ = openvdb::tools::levelSetRebuild(*next, 0.f, hw, hw, nullptr, &vdb);
+        check_interrupt(interrupter, "levelset renormalization");
+      }
+      left = dt < left ? left - dt : 0.0;
     }
-    {
-      ScopedTimer timer(stats_, "renormalization");
-      VdbInterrupter vdb(interrupter);
-      const float hw = float(options_.band_half_width);
-      phi_ = openvdb::tools::levelSetRebuild(*next, 0.f, hw, hw, nullptr, &vdb);
-      check_interrupt(interrupter, "levelset renormalization");
-    }
+    stats_.add_count("front_substeps", substeps);
     resample(interrupter);
     extract();
   }
@@ -297,15 +315,19 @@ class LevelSetBackend final : public FlowBackend {
             {"solver_max_iterations", options_.solver_max_iterations},
             {"theta_min", options_.theta_min},
             {"extension_sweeps", options_.extension_sweeps},
-            {"mesh_adaptivity", options_.mesh_adaptivity}};
+            {"mesh_adaptivity", options_.mesh_adaptivity},
+            {"max_front_move", options_.max_front_move}};
   }
 
  private:
   struct Velocity {
-    Vec3SGrid::Ptr field;   ///< u_n n over a band that covers the front's sweep during dtau
+    Vec3SGrid::Ptr field;   ///< u_n n over a band that covers the front's sweep during dt
     FloatGrid::Ptr wide;    ///< the level set widened to that band
-    double shift_voxels = 0.0;  ///< max u_n * dtau / h
+    double dt = 0.0;            ///< the time this velocity is used for
+    double shift_voxels = 0.0;  ///< max u_n * dt / h
   };
+
+  static constexpr int kMaxSubsteps = 1000;
 
   // The previous solution, for the warm start (mapped by world position, so it survives coarsening).
   struct Previous {
@@ -345,7 +367,10 @@ class LevelSetBackend final : public FlowBackend {
     return x;
   }
 
-  Velocity velocity(const FloatGrid& phi, double q, double dtau, Interrupter& interrupter) {
+  // The velocity of the front of `phi` for injection rate q, over a band wide enough for the time it is used:
+  // `time` itself, or (split) the largest time time / n, n integer, over which the front moves at most
+  // max_front_move voxels.
+  Velocity velocity(const FloatGrid& phi, double q, double time, bool split, Interrupter& interrupter) {
     DenseDomain d;
     std::vector<double> g;
     {
@@ -401,7 +426,12 @@ class LevelSetBackend final : public FlowBackend {
       throw SolverError("levelset: no positive finite interface speed at step " + std::to_string(step_));
     }
     Velocity v;
-    v.shift_voxels = max_speed * dtau / d.h;
+    v.dt = time;
+    if (split) {
+      const double move = max_speed * time / d.h;
+      v.dt = time / std::max(1.0, std::ceil(move / options_.max_front_move - 1e-9));
+    }
+    v.shift_voxels = max_speed * v.dt / d.h;
     // The front moves outward by up to shift_voxels: the velocity must be known there and a band beyond.
     const int dilation = int(std::ceil(v.shift_voxels)) + 2;
     v.wide = openvdb::tools::dilateSdf(phi, dilation);
@@ -499,6 +529,7 @@ void check_options(const LevelSetOptions& o) {
   if (o.solver_max_iterations < 1) throw UsageError("levelset: solver_max_iterations must be positive");
   if (!(o.theta_min > 0 && o.theta_min < 0.5)) throw UsageError("levelset: theta_min must lie in (0, 0.5)");
   if (o.extension_sweeps < 1) throw UsageError("levelset: extension_sweeps must be positive");
+  if (!(o.max_front_move > 0)) throw UsageError("levelset: max_front_move must be positive");
   if (!(o.mesh_adaptivity >= 0 && o.mesh_adaptivity <= 1)) throw UsageError("levelset: mesh_adaptivity in [0, 1]");
 }
 

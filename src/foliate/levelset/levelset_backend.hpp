@@ -43,6 +43,11 @@ struct LevelSetOptions {
   double theta_min = 1e-3;
   /// Fast-sweeping iterations (8 sweeps each) of the speed extension.
   int extension_sweeps = 1;
+  /// Largest move of the front, in voxels, per velocity evaluation: a driver step is split into equal
+  /// sub-steps (each a Heun or Euler update) so that the fastest interface point moves at most this far.
+  /// The explicit update amplifies grid-scale bumps when it moves the front several voxels (the bound for
+  /// the finest mode is 2/pi voxels; docs/levelset.md); the cost is one or two potential solves per sub-step.
+  double max_front_move = 1.0;
   /// volumeToMesh adaptivity in [0, 1]: 0 keeps one vertex per boundary voxel.
   double mesh_adaptivity = 0.0;
 };
