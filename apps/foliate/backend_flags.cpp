@@ -42,6 +42,8 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--fem-cholmod", f.use_cholmod, "Factor with CHOLMOD supernodal (1) or Eigen SimplicialLDLT (0)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-substeps", f.evolution_substeps, "Runge-Kutta sub-steps per step of the surface motion")->capture_default_str()->group(fem);
   cmd.add_option("--fem-corrector", f.corrector, "Heun corrector: a second FEM solve per step (1) or not (0)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-max-move", f.max_move, "Largest move of a vertex per FEM update, in its edge lengths; steps are split into sub-steps to keep it")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-max-substeps", f.max_substeps, "Cap on the sub-steps of one step (past it the fastest vertices move more than --fem-max-move)")->capture_default_str()->group(fem);
 
   LevelSetOptions& l = o.levelset;
   const char* ls = "Level-set backend (docs/levelset.md)";

@@ -28,6 +28,7 @@ TEST_CASE("a centred sphere stays a centred sphere and follows R^3 = R0^3 + 3|Q|
   flow.sphericity_tolerance = 1e-300;  // it is a sphere from the start: run the full 20 steps
   Interrupter none;
   const FlowResult result = run_flow(*backend, inverted, flow, none);
+  INFO(result.error);
   REQUIRE(result.error.empty());
   REQUIRE(result.steps.size() == 21);
   const double r0 = radial_extent(result.steps.front().surface, Vec3::Zero()).mean;

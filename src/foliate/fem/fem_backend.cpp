@@ -59,6 +59,8 @@ void check_options(const FemOptions& o) {
   if (!(o.tet_cell_size >= 0)) throw UsageError("fem: tet_cell_size cannot be negative");
   if (!(o.tet_cell_radius_edge_ratio >= 2)) throw UsageError("fem: tet_cell_radius_edge_ratio must be at least 2");
   if (o.evolution_substeps < 1) throw UsageError("fem: evolution_substeps must be at least 1");
+  if (!(o.max_move > 0) || !std::isfinite(o.max_move)) throw UsageError("fem: max_move must be positive");
+  if (o.max_substeps < 1) throw UsageError("fem: max_substeps must be at least 1");
 }
 
 class FemBackend final : public FlowBackend {
@@ -97,58 +99,39 @@ class FemBackend final : public FlowBackend {
     ++step_;
     const std::string stage = "fem step " + std::to_string(step_);
 
-    if (regenerate_next_ || tet_age_ >= options_.regenerate_every) {
+    if (tet_age_ >= options_.regenerate_every) {
       check_interrupt(interrupter, stage.c_str());
       stats_.add_count("regenerations", 1);
       regenerate(stage + " (tet meshing)");
     }
-    check_interrupt(interrupter, stage.c_str());
-    {
-      ScopedTimer t(stats_, "evolution");
-      laplacian_ = detail::cotan_laplacian(surface_);
-    }
-
-    // Predictor: grad g on the current surface (Sections 2.4 to 2.6).
-    std::vector<SurfacePoint> samples;
-    const std::vector<Vec3> grad_g0 = surface_grad_g(q, samples, stage);
-    const std::vector<Vec3> x0 = surface_.vertices;
-    count_outward_violations(x0, grad_g0, q);
-    check_interrupt(interrupter, stage.c_str());
-    std::vector<Vec3> x1 = integrate(x0, grad_g0, grad_g0, q, dtau);
-
-    if (options_.corrector) {
-      // Corrector: the tets follow the predicted surface, grad g is solved there again, and the step is redone
-      // with grad g interpolated linearly in time between both (trapezoidal rule on g: second order). When the
-      // tets cannot follow without inverting, they are regenerated on the predicted surface (counted).
-      surface_.vertices = x1;
-      if (!move_tets(samples, x1, stage + " (corrector tet move)")) {
-        stats_.add_count("early_regenerations", 1);
-        stats_.add_count("regenerations", 1);
-        regenerate(stage + " (corrector tet meshing)");
-      }
+    // The update is explicit: a surface mode of wavelength lambda relaxes at a rate ~ u_n / lambda, so a
+    // vertex that moves several of its edge lengths in one update overshoots (the bumps it creates grow from
+    // step to step, and u_n turns negative near fast tips). The step is therefore split into sub-steps in which
+    // no vertex moves more than max_move of its mean edge length; the driver's dtau and Q are unchanged.
+    double remaining = dtau;
+    int substeps = 0;
+    while (remaining > 0) {
       check_interrupt(interrupter, stage.c_str());
-      const std::vector<Vec3> grad_g1 = surface_grad_g(q, samples, stage + " (corrector)");
-      surface_.vertices = x0;
-      x1 = integrate(x0, grad_g0, grad_g1, q, dtau);
+      {
+        ScopedTimer t(stats_, "evolution");
+        laplacian_ = detail::cotan_laplacian(surface_);
+      }
+      std::vector<SurfacePoint> samples;
+      const std::vector<Vec3> grad_g0 = surface_grad_g(q, samples, stage);
+      double h = remaining;
+      const double h_max = std::max(stable_step(surface_.vertices, grad_g0, q), dtau / options_.max_substeps);
+      if (h_max < remaining) {
+        // Equal sub-steps over what is left, so that the last one is not a sliver of time.
+        h = remaining / std::ceil(remaining / h_max);
+      }
+      count_outward_violations(surface_.vertices, grad_g0, q);
+      substep(q, h, grad_g0, samples, stage);
+      remaining = remaining - h > 1e-12 * dtau ? remaining - h : 0.0;
+      ++substeps;
     }
-    {
-      ScopedTimer t(stats_, "evolution");
-      x1 = detail::regularized_positions(laplacian_, x1, options_.eps2 * mu_, stage + " (evolution)");
-    }
-    // The exact flow only grows the domain (u_n > 0): a volume that does not grow means the surface folded.
-    const double volume_before = enclosed_volume(surface_);
-    surface_.vertices = x1;
-    if (!(enclosed_volume(surface_) > volume_before)) {
-      throw SolverError(stage + ": the free surface folded (its enclosed volume did not grow)");
-    }
+    stats_.add_count("substeps", substeps);
+    stats_.counts["max_substeps"] = std::max(stats_.counts["max_substeps"], double(substeps));
     ++tet_age_;
-    check_interrupt(interrupter, stage.c_str());
-
-    // Section 2.8: between regenerations the tets follow the surface.
-    if (tet_age_ < options_.regenerate_every && !move_tets(samples, x1, stage + " (tet move)")) {
-      stats_.add_count("early_regenerations", 1);
-      regenerate_next_ = true;
-    }
     if (options_.remesh_every > 0 && step_ % options_.remesh_every == 0) {
       check_interrupt(interrupter, stage.c_str());
       remesh_surface(stage);
@@ -176,10 +159,73 @@ class FemBackend final : public FlowBackend {
             {"mesh_seed", double(o.mesh_seed)},
             {"use_cholmod", o.use_cholmod ? 1.0 : 0.0},
             {"evolution_substeps", o.evolution_substeps},
-            {"corrector", o.corrector ? 1.0 : 0.0}};
+            {"corrector", o.corrector ? 1.0 : 0.0},
+            {"max_move", o.max_move},
+            {"max_substeps", o.max_substeps}};
   }
 
  private:
+  /// One explicit update over h: predictor with grad_g0 (computed on the current surface; `samples` holds
+  /// the projections of the tet boundary onto it), optional Heun corrector, Eq. 16 regularization; then the
+  /// tets follow the new surface (Section 2.8), or are regenerated on it when that would invert one.
+  void substep(double q, double h, const std::vector<Vec3>& grad_g0, std::vector<SurfacePoint>& samples,
+               const std::string& stage) {
+    const std::vector<Vec3> x0 = surface_.vertices;
+    std::vector<Vec3> x1 = integrate(x0, grad_g0, grad_g0, q, h);
+    if (options_.corrector) {
+      // Corrector: the tets follow the predicted surface, grad g is solved there again, and the update is redone
+      // with grad g interpolated linearly in time between both (trapezoidal rule on g: second order).
+      surface_.vertices = x1;
+      follow_surface(samples, x1, stage + " (corrector)");
+      const std::vector<Vec3> grad_g1 = surface_grad_g(q, samples, stage + " (corrector)");
+      surface_.vertices = x0;
+      x1 = integrate(x0, grad_g0, grad_g1, q, h);
+    }
+    {
+      ScopedTimer t(stats_, "evolution");
+      x1 = detail::regularized_positions(laplacian_, x1, options_.eps2 * mu_, stage + " (evolution)");
+    }
+    // The exact flow only grows the domain (u_n > 0): a volume that does not grow means the surface folded.
+    const double volume_before = enclosed_volume(surface_);
+    surface_.vertices = x1;
+    if (!(enclosed_volume(surface_) > volume_before)) {
+      throw SolverError(stage + ": the free surface folded (its enclosed volume did not grow)");
+    }
+    follow_surface(samples, x1, stage);
+  }
+
+  /// Moves the tets onto the surface with vertices `moved` (same connectivity as the one `samples` were
+  /// projected on), or regenerates them there when the move would invert a tet (counted).
+  void follow_surface(const std::vector<SurfacePoint>& samples, const std::vector<Vec3>& moved,
+                      const std::string& stage) {
+    if (move_tets(samples, moved, stage + " (tet move)")) return;
+    stats_.add_count("early_regenerations", 1);
+    stats_.add_count("regenerations", 1);
+    regenerate(stage + " (tet meshing)");
+  }
+
+  /// The largest sub-step over which no vertex moves more than max_move of its mean incident edge length.
+  double stable_step(const std::vector<Vec3>& x, const std::vector<Vec3>& grad_g, double q) const {
+    std::vector<double> length(x.size(), 0.0), count(x.size(), 0.0);
+    for (const Face& f : surface_.faces) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = f[k], b = f[(k + 1) % 3];
+        const double l = (x[a] - x[b]).norm();
+        length[a] += l;
+        length[b] += l;
+        count[a] += 1;
+        count[b] += 1;
+      }
+    }
+    const std::vector<Vec3> nrm = normals(surface_.faces, x);
+    double h = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double speed = std::abs((q * grad_green(x[i]) + grad_g[i]).dot(nrm[i]));
+      if (count[i] > 0 && speed > 0) h = std::min(h, options_.max_move * length[i] / (count[i] * speed));
+    }
+    return h;
+  }
+
   void regenerate(const std::string& stage) {
     detail::TetMesh tets;
     {
@@ -208,7 +254,6 @@ class FemBackend final : public FlowBackend {
       mu_ = detail::smallest_nonzero_eigenvalue(detail::cotan_laplacian(surface_), stage + " (surface spectrum)");
     }
     tet_age_ = 0;
-    regenerate_next_ = false;
   }
 
   /// grad g at the surface vertices: Dirichlet solve with g = -Q G on the tet boundary (Eqs. 11 to 13),
@@ -343,7 +388,6 @@ class FemBackend final : public FlowBackend {
   int target_faces_ = 0;
   int step_ = 0;
   int tet_age_ = 0;
-  bool regenerate_next_ = false;
 };
 
 }  // namespace

@@ -53,6 +53,14 @@ struct FemOptions {
   /// Heun predictor-corrector on grad g: a second FEM solve on the predicted surface per step, making the
   /// time integration second order (the enclosed volume then grows by |Q| dtau to well under 1%).
   bool corrector = true;
+  /// Largest normal move of a surface vertex in one explicit update, in units of its mean incident edge length;
+  /// a driver step is split into equal sub-steps (each a full FEM solve) to respect it. The paper takes one
+  /// update per step; on inputs with thin features near the source that update moves tips by several edge
+  /// lengths and goes unstable (docs/fem.md, "Sub-steps").
+  double max_move = 0.5;
+  /// Cap on the sub-steps of one driver step: a single vertex with a tiny edge must not stall the run; past
+  /// the cap, the fastest vertices move more than max_move.
+  int max_substeps = 16;
 };
 
 /// The FEM backend. Throws UsageError for invalid options.
