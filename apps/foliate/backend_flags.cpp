@@ -39,6 +39,7 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--fem-facet-angle", f.tet_facet_angle, "Mesh_3 facet angle bound, degrees")->capture_default_str()->group(fem);
   cmd.add_option("--fem-radius-edge", f.tet_cell_radius_edge_ratio, "Mesh_3 cell radius-edge ratio bound")->capture_default_str()->group(fem);
   cmd.add_option("--fem-seed", f.mesh_seed, "Seed of Mesh_3's random generator")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-max-tet-vertices", f.tet_max_vertices, "Mesh_3 stops with a solver error at this many vertices (bounded memory)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-cholmod", f.use_cholmod, "Factor with CHOLMOD supernodal (1) or Eigen SimplicialLDLT (0)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-substeps", f.evolution_substeps, "Runge-Kutta sub-steps per step of the surface motion")->capture_default_str()->group(fem);
   cmd.add_option("--fem-corrector", f.corrector, "Heun corrector: a second FEM solve per step (1) or not (0)")->capture_default_str()->group(fem);

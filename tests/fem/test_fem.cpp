@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
+#include "foliate/core/errors.hpp"
 #include "foliate/fem/fem_backend.hpp"
 #include "foliate/flow/driver.hpp"
 #include "foliate/inversion/inversion.hpp"
@@ -137,6 +139,37 @@ TEST_CASE("translating and scaling the input moves the leaves by the same simila
     CHECK(l2.volume == Approx(a * a * a * l1.volume).epsilon(1e-3));
     const SurfaceDistance d = surface_distance(mapped, l2.mesh, DistanceOptions{2000});
     CHECK(d.hausdorff < 1e-3 * a);
+  }
+}
+
+namespace {
+
+/// Asks to stop only when polled from a thread other than the one that built it: only the watcher thread that
+/// guards Mesh_3 sees the request, so the test shows that a running Mesh_3 call is stopped.
+class OtherThreadInterrupter : public Interrupter {
+ public:
+  bool wasInterrupted(int) override { return std::this_thread::get_id() != owner_; }
+
+ private:
+  std::thread::id owner_ = std::this_thread::get_id();
+};
+
+}  // namespace
+
+TEST_CASE("tet meshing stops when interrupted and at its vertex cap", "[fem]") {
+  const SurfaceMesh inverted = invert_mesh(make_sphere(0.5, 4));
+  {
+    auto backend = make_fem_backend();
+    OtherThreadInterrupter interrupter;
+    CHECK_THROWS_AS(backend->initialize(inverted, interrupter), Interrupted);
+  }
+  {
+    FemOptions fo;
+    fo.tet_facet_size = 0.3;  // a few thousand vertices
+    fo.tet_max_vertices = 1000;
+    auto backend = make_fem_backend(fo);
+    Interrupter none;
+    CHECK_THROWS_WITH(backend->initialize(inverted, none), Catch::Contains("cap of 1000 vertices"));
   }
 }
 

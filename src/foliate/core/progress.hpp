@@ -14,7 +14,8 @@ class Interrupter {
   /// The current stage ends.
   virtual void end() {}
   /// Polled inside loops; `percent` is the stage's progress in [0, 100] or -1 when unknown.
-  /// Returning true asks the stage to stop by throwing foliate::Interrupted.
+  /// Returning true asks the stage to stop by throwing foliate::Interrupted. Stages that wait in a third-party
+  /// call (Mesh_3) poll it from a watcher thread: implementations must be thread-safe (FlagInterrupter is).
   virtual bool wasInterrupted(int percent = -1) { return false; }
 };
 

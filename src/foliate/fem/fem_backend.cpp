@@ -60,6 +60,7 @@ void check_options(const FemOptions& o) {
   if (!(o.tet_cell_radius_edge_ratio >= 2)) throw UsageError("fem: tet_cell_radius_edge_ratio must be at least 2");
   if (o.evolution_substeps < 1) throw UsageError("fem: evolution_substeps must be at least 1");
   if (!(o.max_move > 0) || !std::isfinite(o.max_move)) throw UsageError("fem: max_move must be positive");
+  if (o.tet_max_vertices < 1000) throw UsageError("fem: tet_max_vertices must be at least 1000");
   if (o.max_substeps < 1) throw UsageError("fem: max_substeps must be at least 1");
 }
 
@@ -82,6 +83,7 @@ class FemBackend final : public FlowBackend {
       }
     }
     stats_ = Stats{};
+    interrupter_ = &interrupter;
     surface_ = inverted_boundary;
     step_ = 0;
     target_faces_ = options_.surface_faces > 0 ? options_.surface_faces : int(surface_.faces.size());
@@ -97,6 +99,7 @@ class FemBackend final : public FlowBackend {
     if (!(q < 0) || !std::isfinite(q)) throw UsageError("fem: the injection rate must be negative (injection)");
     if (!(dtau > 0) || !std::isfinite(dtau)) throw UsageError("fem: dtau must be positive");
     ++step_;
+    interrupter_ = &interrupter;
     const std::string stage = "fem step " + std::to_string(step_);
 
     if (tet_age_ >= options_.regenerate_every) {
@@ -157,6 +160,7 @@ class FemBackend final : public FlowBackend {
             {"tet_cell_radius_edge_ratio", o.tet_cell_radius_edge_ratio},
             {"tet_cell_size", o.tet_cell_size},
             {"mesh_seed", double(o.mesh_seed)},
+            {"tet_max_vertices", double(o.tet_max_vertices)},
             {"use_cholmod", o.use_cholmod ? 1.0 : 0.0},
             {"evolution_substeps", o.evolution_substeps},
             {"corrector", o.corrector ? 1.0 : 0.0},
@@ -241,7 +245,8 @@ class FemBackend final : public FlowBackend {
       params.min_radius = std::numeric_limits<double>::infinity();
       for (const Vec3& p : surface_.vertices) params.min_radius = std::min(params.min_radius, p.norm());
       params.seed = options_.mesh_seed;
-      tets = detail::generate_tet_mesh(surface_, params);
+      params.max_vertices = options_.tet_max_vertices;
+      tets = detail::generate_tet_mesh(surface_, params, *interrupter_);
     }
     {
       ScopedTimer t(stats_, "fem_solve");
@@ -388,6 +393,7 @@ class FemBackend final : public FlowBackend {
   int target_faces_ = 0;
   int step_ = 0;
   int tet_age_ = 0;
+  Interrupter* interrupter_ = nullptr;  ///< the caller's, for the long Mesh_3 calls of the current step
 };
 
 }  // namespace

@@ -3,6 +3,7 @@
 // for the harmonic part g of the potential Phi = Q G + g, least-squares transfer of grad g to the free
 // surface mesh, regularized normal evolution, periodic surface remeshing, and tet reuse between
 // regenerations. docs/fem.md describes every option and the discretization.
+#include <cstddef>
 #include <memory>
 
 #include "foliate/flow/backend.hpp"
@@ -44,6 +45,9 @@ struct FemOptions {
   double tet_cell_size = 0.0;
   /// Seed of Mesh_3's random generator: fixed, so that runs are reproducible.
   unsigned mesh_seed = 0;
+  /// Mesh_3 stops with a SolverError at this many vertices: bounded memory (about 1 GB) when a surface has
+  /// features far finer than its edges.
+  std::size_t tet_max_vertices = 2000000;
 
   /// Factor the tet stiffness matrix with CHOLMOD's supernodal LLT (true) or Eigen's SimplicialLDLT.
   bool use_cholmod = true;

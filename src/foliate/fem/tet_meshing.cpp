@@ -9,10 +9,16 @@
 #include <CGAL/make_mesh_3.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <string>
 #include <unordered_map>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/core/progress.hpp"
 #include "foliate/fem/detail/tet_mesh.hpp"
 
 namespace foliate::detail {
@@ -50,9 +56,38 @@ Mesh to_cgal(const SurfaceMesh& mesh) {
   return sm;
 }
 
+/// Mesh_3 cannot call back into foliate, but it polls an atomic flag: while it runs, a watcher thread polls
+/// the interrupter every 50 ms and raises the flag, so a long meshing stops within that time.
+class MeshingWatch {
+ public:
+  explicit MeshingWatch(Interrupter& interrupter)
+      : thread_([this, &interrupter] {
+          std::unique_lock<std::mutex> lock(mutex_);
+          while (!done_) {
+            if (interrupter.wasInterrupted()) stop.store(true, std::memory_order_release);
+            wake_.wait_for(lock, std::chrono::milliseconds(50));
+          }
+        }) {}
+  ~MeshingWatch() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  std::atomic<bool> stop{false};
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
 }  // namespace
 
-TetMesh generate_tet_mesh(const SurfaceMesh& boundary, const TetMeshingParams& params) {
+TetMesh generate_tet_mesh(const SurfaceMesh& boundary, const TetMeshingParams& params, Interrupter& interrupter) {
   if (!(params.edge_scale > 0)) throw SolverError("tet meshing: the edge scale must be positive");
   const Mesh sm = to_cgal(boundary);
   CGAL::Random rng(params.seed);
@@ -70,7 +105,17 @@ TetMesh generate_tet_mesh(const SurfaceMesh& boundary, const TetMeshingParams& p
                      P::cell_radius_edge_ratio = params.cell_radius_edge_ratio);
   // CGAL's default random generator is used by parts of the refinement too: seed it for reproducible meshes.
   CGAL::get_default_random() = CGAL::Random(params.seed);
-  const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(domain, criteria, P::no_perturb(), P::no_exude());
+  CGAL::Mesh_error_code code = CGAL::CGAL_MESH_3_NO_ERROR;
+  MeshingWatch watch(interrupter);
+  const C3t3 c3t3 = CGAL::make_mesh_3<C3t3>(
+      domain, criteria, P::no_perturb(), P::no_exude(),
+      P::mesh_3_options(P::pointer_to_stop_atomic_boolean = &watch.stop, P::pointer_to_error_code = &code,
+                        P::maximal_number_of_vertices = params.max_vertices));
+  if (code == CGAL::CGAL_MESH_3_STOPPED) throw Interrupted("tet meshing was interrupted");
+  if (code == CGAL::CGAL_MESH_3_MAXIMAL_NUMBER_OF_VERTICES_REACHED) {
+    throw SolverError("tet meshing: Mesh_3 reached the cap of " + std::to_string(params.max_vertices) +
+                      " vertices (the free surface has features far finer than its edge length)");
+  }
 
   TetMesh out;
   std::unordered_map<Tr::Vertex_handle, int> index;

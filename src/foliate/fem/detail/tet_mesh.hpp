@@ -4,6 +4,7 @@
 #include <array>
 #include <vector>
 
+#include "foliate/core/progress.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate::detail {
@@ -26,11 +27,13 @@ struct TetMeshingParams {
   double cell_size = 0.0;       ///< Mesh_3 cell_size, in local units; 0 bounds the cells by shape only
   double min_radius = 1.0;      ///< |x| below which the local unit stops shrinking (the source side)
   unsigned seed = 0;            ///< Mesh_3's random generator
+  std::size_t max_vertices = 0; ///< Mesh_3 stops at this many vertices (SolverError); 0: no cap
 };
 
 /// Tetrahedralizes the domain bounded by `boundary` (closed, outward-oriented, manifold) with CGAL Mesh_3
 /// (no perturbation, no exudation). Only the cells inside the domain are kept; unused vertices are dropped.
-/// Throws SolverError when the mesher yields no cells.
-TetMesh generate_tet_mesh(const SurfaceMesh& boundary, const TetMeshingParams& params);
+/// Throws SolverError when the mesher yields no cells or reaches max_vertices, Interrupted when `interrupter`
+/// asks to stop (polled from a watcher thread every 50 ms while Mesh_3 runs).
+TetMesh generate_tet_mesh(const SurfaceMesh& boundary, const TetMeshingParams& params, Interrupter& interrupter);
 
 }  // namespace foliate::detail
