@@ -270,6 +270,7 @@ class LevelSetBackend final : public FlowBackend {
         throw SolverError("levelset: more than " + std::to_string(kMaxSubsteps) + " sub-steps at step " +
                           std::to_string(step_));
       }
+      const FloatGrid::Ptr start = phi_;
       const Velocity v0 = velocity(*phi_, q, left, true, interrupter);
       const double dt = v0.dt;
       FloatGrid::Ptr phi1 = phi_->deepCopy();
@@ -294,6 +295,7 @@ class LevelSetBackend final : public FlowBackend {
         const float hw = float(options_.band_half_width);
         phi_ = openvdb::tools::levelSetRebuild(*next, 0.f, hw, hw, nullptr, &vdb);
         check_interrupt(interrupter, "levelset renormalization");
+        keep_outward(*phi_, *start, v0, dt);
       }
       left = dt < left ? left - dt : 0.0;
     }
@@ -454,6 +456,32 @@ class LevelSetBackend final : public FlowBackend {
     return v;
   }
 
+  // The exact front only moves outward (u_n >= 0), by about u_n dt over the sub-step; advection,
+  // averaging and rebuilding each move it by a small fraction of a voxel either way. Where the front is
+  // slow (the far side of a handle, late leaves around a region the front has passed) that noise exceeds
+  // the true move and consecutive fronts cross, so the leaves are not nested. Clamping
+  // phi <= phi_start - u_n dt / 2 (both distances on the same grid) makes every point of the new front
+  // lie at least half its own predicted move outside the old one, and changes nothing where the
+  // scheme already moved it that far. It cannot separate the triangulated fronts where the true move is
+  // below their chord error (a few hundredths of a voxel, early on the far side of a torus).
+  // `start` is the grid the previous front was extracted from (not its dilated copy, whose fast sweeping
+  // moves the zero crossing slightly).
+  void keep_outward(FloatGrid& phi, const FloatGrid& start, const Velocity& v, double dt) {
+    const FloatGrid::ConstAccessor old = start.getConstAccessor();
+    const Vec3SGrid::ConstAccessor vel = v.field->getConstAccessor();
+    const float half_dt = float(0.5 * dt);
+    double clamped = 0;
+    for (auto it = phi.tree().beginValueOn(); it; ++it) {
+      const Coord c = it.getCoord();
+      const float bound = old.getValue(c) - half_dt * vel.getValue(c).length();
+      if (*it > bound) {
+        it.setValue(bound);
+        ++clamped;
+      }
+    }
+    stats_.add_count("outward_clamped_voxels", clamped);
+  }
+
   void advect(FloatGrid& phi, const Vec3SGrid& velocity, double dtau, Interrupter& interrupter) {
     ScopedTimer timer(stats_, "advection");
     VdbInterrupter vdb(interrupter);
@@ -471,11 +499,16 @@ class LevelSetBackend final : public FlowBackend {
 
   // Keeps the voxel count across the domain within the resolution option (method notes, section 5).
   void resample(Interrupter& interrupter) {
-    const openvdb::CoordBBox box = phi_->evalActiveVoxelBoundingBox();
-    const double across = box.dim().asVec3d().lengthSqr() > 0
-                              ? double(std::max({box.dim().x(), box.dim().y(), box.dim().z()})) -
-                                    2.0 * options_.band_half_width
-                              : 0.0;
+    // The extent of the inside voxels (within a voxel of the front's extent). The active bounding box
+    // minus the band overstates it by about a voxel, which coarsened the grid right after the first step
+    // of every run; rebuilding a barely moved front on a coarser grid moves it inwards by up to 0.2
+    // voxels, so the first two leaves crossed (measured on the solid torus).
+    openvdb::CoordBBox inside;
+    for (auto it = phi_->tree().cbeginValueOn(); it; ++it) {
+      if (*it < 0.f) inside.expand(it.getCoord());
+    }
+    const openvdb::Coord span = inside.dim();
+    const double across = inside.empty() ? 0.0 : double(std::max({span.x(), span.y(), span.z()}) - 1);
     if (across <= options_.resolution) return;
     ScopedTimer timer(stats_, "resampling");
     VdbInterrupter vdb(interrupter);
