@@ -115,10 +115,6 @@ class FemBackend final : public FlowBackend {
     int substeps = 0;
     while (remaining > 0) {
       check_interrupt(interrupter, stage.c_str());
-      {
-        ScopedTimer t(stats_, "evolution");
-        laplacian_ = detail::cotan_laplacian(surface_);
-      }
       std::vector<SurfacePoint> samples;
       const std::vector<Vec3> grad_g0 = surface_grad_g(q, samples, stage);
       double h = remaining;
@@ -185,9 +181,11 @@ class FemBackend final : public FlowBackend {
       surface_.vertices = x0;
       x1 = integrate(x0, grad_g0, grad_g1, q, h);
     }
-    {
+    if (mu_ > 0) {
+      // Eq. 16 with the Laplacian of the surface at the start of the update (surface_ holds x0 here).
       ScopedTimer t(stats_, "evolution");
-      x1 = detail::regularized_positions(laplacian_, x1, options_.eps2 * mu_, stage + " (evolution)");
+      x1 = detail::regularized_positions(detail::cotan_laplacian(surface_), x1, options_.eps2 * mu_,
+                                         stage + " (evolution)");
     }
     // The exact flow only grows the domain (u_n > 0): a volume that does not grow means the surface folded.
     const double volume_before = enclosed_volume(surface_);
@@ -254,9 +252,31 @@ class FemBackend final : public FlowBackend {
       stats_.add_count("factorizations", 1);
     }
     {
-      // mu of Eq. 16 is costly (an eigen-solve): computed once per tet mesh.
+      // mu of Eq. 16 is costly (an eigen-solve): computed once per tet mesh, and only when the term can change
+      // a position at double precision. Any vector orthogonal to the constants bounds the smallest non-zero
+      // eigenvalue from above (Rayleigh quotient), and twice the largest diagonal entry bounds the spectrum:
+      // the solve of Eq. 16 moves no coordinate by more than (eps2 * mu * lambda_max)^2 times the target's
+      // magnitude. Below 1e-12 (a picometre on a metre) it is skipped, marked by mu_ = 0 (with the paper's
+      // eps2 = 6e-7 this is the usual case, docs/fem.md).
       ScopedTimer t(stats_, "evolution");
-      mu_ = detail::smallest_nonzero_eigenvalue(detail::cotan_laplacian(surface_), stage + " (surface spectrum)");
+      const detail::SpMat l = detail::cotan_laplacian(surface_);
+      double lambda_max = 0.0;
+      for (Eigen::Index i = 0; i < l.rows(); ++i) lambda_max = std::max(lambda_max, 2.0 * std::abs(l.coeff(i, i)));
+      double mu_bound = std::numeric_limits<double>::infinity();
+      for (int c = 0; c < 3; ++c) {
+        Eigen::VectorXd x(l.rows());
+        for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = surface_.vertices[i][c];
+        x.array() -= x.mean();
+        const double xx = x.squaredNorm();
+        if (xx > 0) mu_bound = std::min(mu_bound, x.dot(l * x) / xx);
+      }
+      const double effect = options_.eps2 * mu_bound * lambda_max;
+      if (options_.eps2 > 0 && !(effect * effect < 1e-12)) {
+        mu_ = detail::smallest_nonzero_eigenvalue(l, stage + " (surface spectrum)");
+      } else {
+        mu_ = 0.0;
+        stats_.add_count("eq16_skipped", 1);
+      }
     }
     tet_age_ = 0;
   }
@@ -387,8 +407,7 @@ class FemBackend final : public FlowBackend {
   Stats stats_;
   SurfaceMesh surface_;
   detail::TetPotential potential_;
-  detail::SpMat laplacian_;  ///< cotangent Laplacian of the surface at the start of the step (Eq. 16)
-  double mu_ = 0.0;
+  double mu_ = 0.0;  ///< Eq. 16's eigenvalue; 0 when the term is below round-off (skipped)
   double edge_scale_ = 0.0;
   int target_faces_ = 0;
   int step_ = 0;

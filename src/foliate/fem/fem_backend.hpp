@@ -61,7 +61,7 @@ struct FemOptions {
   /// a driver step is split into equal sub-steps (each a full FEM solve) to respect it. The paper takes one
   /// update per step; on inputs with thin features near the source that update moves tips by several edge
   /// lengths and goes unstable (docs/fem.md, "Sub-steps").
-  double max_move = 0.5;
+  double max_move = 1.0;
   /// Cap on the sub-steps of one driver step: a single vertex with a tiny edge must not stall the run; past
   /// the cap, the fastest vertices move more than max_move.
   int max_substeps = 16;
