@@ -254,14 +254,14 @@ class FemBackend final : public FlowBackend {
     {
       // mu of Eq. 16 is costly (an eigen-solve): computed once per tet mesh, and only when the term can change
       // a position at double precision. Any vector orthogonal to the constants bounds the smallest non-zero
-      // eigenvalue from above (Rayleigh quotient), and twice the largest diagonal entry bounds the spectrum:
+      // eigenvalue from above (Rayleigh quotient), and the largest absolute row sum bounds the spectrum:
       // the solve of Eq. 16 moves no coordinate by more than (eps2 * mu * lambda_max)^2 times the target's
       // magnitude. Below 1e-12 (a picometre on a metre) it is skipped, marked by mu_ = 0 (with the paper's
       // eps2 = 6e-7 this is the usual case, docs/fem.md).
       ScopedTimer t(stats_, "evolution");
       const detail::SpMat l = detail::cotan_laplacian(surface_);
-      double lambda_max = 0.0;
-      for (Eigen::Index i = 0; i < l.rows(); ++i) lambda_max = std::max(lambda_max, 2.0 * std::abs(l.coeff(i, i)));
+      // Gershgorin; L is symmetric, so column sums are row sums.
+      const double lambda_max = (l.cwiseAbs().transpose() * Eigen::VectorXd::Ones(l.rows())).maxCoeff();
       double mu_bound = std::numeric_limits<double>::infinity();
       for (int c = 0; c < 3; ++c) {
         Eigen::VectorXd x(l.rows());
