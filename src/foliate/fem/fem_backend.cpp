@@ -44,6 +44,26 @@ std::vector<Vec3> normals(const std::vector<Face>& faces, const std::vector<Vec3
 /// Normalized-space edge length of a surface in inverted coordinates (the inversion is its own inverse).
 double normalized_edge_length(const SurfaceMesh& inverted) { return mean_edge_length(invert_mesh(inverted)); }
 
+/// Whether Eq. 16 with weight eps2 * mu on the Laplacian `l` moves no coordinate by more than 1e-12 of its
+/// magnitude (a picometre on a metre): the solve moves them by at most (eps2 mu lambda_max)^2 relatively. Any
+/// vector orthogonal to the constants bounds mu from above (Rayleigh quotient), and the largest absolute row
+/// sum bounds lambda_max (Gershgorin; l is symmetric, so column sums are row sums). With the paper's
+/// eps2 = 6e-7 this holds on every shape measured (docs/fem.md).
+bool eq16_negligible(const detail::SpMat& l, const std::vector<Vec3>& vertices, double eps2) {
+  if (!(eps2 > 0)) return true;
+  const double lambda_max = (l.cwiseAbs().transpose() * Eigen::VectorXd::Ones(l.rows())).maxCoeff();
+  double mu_bound = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 3; ++c) {
+    Eigen::VectorXd x(l.rows());
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = vertices[i][c];
+    x.array() -= x.mean();
+    const double xx = x.squaredNorm();
+    if (xx > 0) mu_bound = std::min(mu_bound, x.dot(l * x) / xx);
+  }
+  const double effect = eps2 * mu_bound * lambda_max;
+  return effect * effect < 1e-12;
+}
+
 void check_options(const FemOptions& o) {
   if (!(o.eps1 > 0) || !std::isfinite(o.eps1)) throw UsageError("fem: eps1 must be positive");
   if (!(o.eps2 >= 0) || !std::isfinite(o.eps2)) throw UsageError("fem: eps2 cannot be negative");
@@ -118,12 +138,11 @@ class FemBackend final : public FlowBackend {
       std::vector<SurfacePoint> samples;
       const std::vector<Vec3> grad_g0 = surface_grad_g(q, samples, stage);
       double h = remaining;
-      const double h_max = std::max(stable_step(surface_.vertices, grad_g0, q), dtau / options_.max_substeps);
+      const double h_max = std::max(stable_step(grad_g0, q), dtau / options_.max_substeps);
       if (h_max < remaining) {
         // Equal sub-steps over what is left, so that the last one is not a sliver of time.
         h = remaining / std::ceil(remaining / h_max);
       }
-      count_outward_violations(surface_.vertices, grad_g0, q);
       substep(q, h, grad_g0, samples, stage);
       remaining = remaining - h > 1e-12 * dtau ? remaining - h : 0.0;
       ++substeps;
@@ -206,8 +225,11 @@ class FemBackend final : public FlowBackend {
     regenerate(stage + " (tet meshing)");
   }
 
-  /// The largest sub-step over which no vertex moves more than max_move of its mean incident edge length.
-  double stable_step(const std::vector<Vec3>& x, const std::vector<Vec3>& grad_g, double q) const {
+  /// The largest sub-step over which no vertex of the current surface moves more than max_move of its mean
+  /// incident edge length. Also counts the vertices with u_n <= 0, where the exact flow has u_n > 0
+  /// everywhere (Section 2.2).
+  double stable_step(const std::vector<Vec3>& grad_g, double q) {
+    const std::vector<Vec3>& x = surface_.vertices;
     std::vector<double> length(x.size(), 0.0), count(x.size(), 0.0);
     for (const Face& f : surface_.faces) {
       for (int k = 0; k < 3; ++k) {
@@ -221,10 +243,14 @@ class FemBackend final : public FlowBackend {
     }
     const std::vector<Vec3> nrm = normals(surface_.faces, x);
     double h = std::numeric_limits<double>::infinity();
+    int outward_violations = 0;
     for (std::size_t i = 0; i < x.size(); ++i) {
-      const double speed = std::abs((q * grad_green(x[i]) + grad_g[i]).dot(nrm[i]));
+      const double u_n = -(q * grad_green(x[i]) + grad_g[i]).dot(nrm[i]);
+      if (!(u_n > 0)) ++outward_violations;
+      const double speed = std::abs(u_n);
       if (count[i] > 0 && speed > 0) h = std::min(h, options_.max_move * length[i] / (count[i] * speed));
     }
+    stats_.add_count("outward_violations", outward_violations);
     return h;
   }
 
@@ -252,26 +278,11 @@ class FemBackend final : public FlowBackend {
       stats_.add_count("factorizations", 1);
     }
     {
-      // mu of Eq. 16 is costly (an eigen-solve): computed once per tet mesh, and only when the term can change
-      // a position at double precision. Any vector orthogonal to the constants bounds the smallest non-zero
-      // eigenvalue from above (Rayleigh quotient), and the largest absolute row sum bounds the spectrum:
-      // the solve of Eq. 16 moves no coordinate by more than (eps2 * mu * lambda_max)^2 times the target's
-      // magnitude. Below 1e-12 (a picometre on a metre) it is skipped, marked by mu_ = 0 (with the paper's
-      // eps2 = 6e-7 this is the usual case, docs/fem.md).
+      // mu of Eq. 16 is costly (an eigen-solve): computed once per tet mesh, and only when the term is not
+      // negligible; mu_ = 0 marks it as skipped.
       ScopedTimer t(stats_, "evolution");
       const detail::SpMat l = detail::cotan_laplacian(surface_);
-      // Gershgorin; L is symmetric, so column sums are row sums.
-      const double lambda_max = (l.cwiseAbs().transpose() * Eigen::VectorXd::Ones(l.rows())).maxCoeff();
-      double mu_bound = std::numeric_limits<double>::infinity();
-      for (int c = 0; c < 3; ++c) {
-        Eigen::VectorXd x(l.rows());
-        for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = surface_.vertices[i][c];
-        x.array() -= x.mean();
-        const double xx = x.squaredNorm();
-        if (xx > 0) mu_bound = std::min(mu_bound, x.dot(l * x) / xx);
-      }
-      const double effect = options_.eps2 * mu_bound * lambda_max;
-      if (options_.eps2 > 0 && !(effect * effect < 1e-12)) {
+      if (!eq16_negligible(l, surface_.vertices, options_.eps2)) {
         mu_ = detail::smallest_nonzero_eigenvalue(l, stage + " (surface spectrum)");
       } else {
         mu_ = 0.0;
@@ -342,16 +353,6 @@ class FemBackend final : public FlowBackend {
       for (int i = 0; i < n; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
     return x;
-  }
-
-  /// For the exact flow u_n > 0 everywhere (Section 2.2): count the vertices where the discrete one is not.
-  void count_outward_violations(const std::vector<Vec3>& x, const std::vector<Vec3>& grad_g, double q) {
-    const std::vector<Vec3> nrm = normals(surface_.faces, x);
-    int bad = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      if (!(-(q * grad_green(x[i]) + grad_g[i]).dot(nrm[i]) > 0)) ++bad;
-    }
-    stats_.add_count("outward_violations", bad);
   }
 
   /// Section 2.8: the tet boundary vertices move to their projections' images on the moved surface, the
