@@ -61,7 +61,6 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--ls-max-iterations", l.solver_max_iterations, "Iteration cap of one potential solve")->capture_default_str()->group(ls);
   cmd.add_option("--ls-max-front-move", l.max_front_move, "Largest front move per velocity evaluation, in voxels; steps are split into sub-steps to keep it")->capture_default_str()->group(ls);
   cmd.add_option("--ls-theta-min", l.theta_min, "Lower bound of the interface fraction in the Dirichlet stencil")->capture_default_str()->group(ls);
-  cmd.add_option("--ls-extension-sweeps", l.extension_sweeps, "Fast-sweeping iterations of the speed extension")->capture_default_str()->group(ls);
   cmd.add_option("--ls-adaptivity", l.mesh_adaptivity, "volumeToMesh adaptivity in [0, 1]")->capture_default_str()->group(ls);
 }
 

@@ -102,6 +102,8 @@ int run(RunArgs& a) {
 
   const FlowResult& f = result.flow;
   if (!a.verbosity.quiet) {
+    for (const std::string& w : result.validation.warnings) std::cerr << "foliate: warning: " << w << "\n";
+    for (const std::string& w : result.warnings) std::cerr << "foliate: warning: " << w << "\n";
     std::cerr << "foliate: " << result.leaves.size() << " leaves in " << a.out << " (" << f.steps.back().step
               << " steps, " << (f.converged ? "converged" : "not converged: " + f.stop_reason) << ", "
               << result.metrics.nesting_violations << " nesting violations, " << total << " s)\n";

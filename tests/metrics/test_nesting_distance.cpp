@@ -13,10 +13,17 @@ TEST_CASE("concentric spheres are nested, crossing and outside ones are not", "[
   const NestingCheck crossing = check_nesting(outer, make_sphere(0.5, 3, Vec3(0.7, 0, 0)));
   REQUIRE(crossing.surfaces_intersect);
   REQUIRE_FALSE(crossing.nested());
+  // Its farthest point is 0.7 + 0.5 from the centre, 0.2 outside (up to the polygonal approximation).
+  REQUIRE(crossing.outside_samples > 0);
+  REQUIRE(crossing.outside_depth == Approx(0.2).margin(0.01));
   // Disjoint and outside: no intersection, but not inside.
   const NestingCheck outside = check_nesting(outer, make_sphere(0.2, 3, Vec3(3, 0, 0)));
   REQUIRE_FALSE(outside.surfaces_intersect);
   REQUIRE_FALSE(outside.inner_inside);
+  REQUIRE(outside.outside_depth == Approx(2.2).margin(0.01));
+  const NestingCheck inside = check_nesting(outer, make_sphere(0.8, 3, Vec3(0.1, 0, 0)));
+  REQUIRE(inside.outside_samples == 0);
+  REQUIRE(inside.outside_depth == 0.0);
   // The outer one inside the inner one: swapped order.
   REQUIRE_FALSE(is_nested(make_sphere(0.5, 3), outer));
   REQUIRE(nesting_violations({outer, make_sphere(0.8, 3), make_sphere(0.5, 3), make_sphere(0.6, 3)}) == 1);

@@ -2,6 +2,7 @@
 
 #include <openvdb/math/Operators.h>
 #include <openvdb/tools/FastSweeping.h>
+#include <openvdb/tree/LeafManager.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetAdvect.h>
 #include <openvdb/tools/LevelSetRebuild.h>
@@ -196,13 +197,6 @@ class InterfaceSpeed {
   double q_;
 };
 
-// The functor sdfToExt calls at interface points. OpenVDB 10.0.1 hands it index coordinates, not world
-// coordinates (the extension grid keeps the identity transform; upstream issue 1640).
-struct ExtensionOp {
-  const InterfaceSpeed* speed;
-  float operator()(const openvdb::Vec3R& xyz) const { return float((*speed)(Vec3(xyz[0], xyz[1], xyz[2]))); }
-};
-
 int count_nonmanifold_edges(const SurfaceMesh& m) {
   // Each undirected edge of a closed, consistently oriented manifold appears once in each direction.
   std::map<std::pair<int, int>, int> balance;
@@ -291,15 +285,29 @@ class LevelSetBackend final : public FlowBackend {
       }
       {
         ScopedTimer timer(stats_, "renormalization");
-        VdbInterrupter vdb(interrupter);
-        const float hw = float(options_.band_half_width);
-        phi_ = openvdb::tools::levelSetRebuild(*next, 0.f, hw, hw, nullptr, &vdb);
-        check_interrupt(interrupter, "levelset renormalization");
+        // Euler sub-steps keep the advection's own renormalization and are rebuilt once per driver step
+        // (below): each rebuild through a mesh loses volume where the front is convex (the chord error),
+        // and per sub-step that loss reached 5 % of a step's growth early on the default shape, against
+        // -1 % to +1.6 % per step rebuilt once (measured, docs/levelset.md).
+        phi_ = options_.time_order == 2 ? rebuild(*next, interrupter) : next;
         keep_outward(*phi_, *start, v0, dt);
       }
       left = dt < left ? left - dt : 0.0;
     }
     stats_.add_count("front_substeps", substeps);
+    if (options_.time_order == 1) {
+      ScopedTimer timer(stats_, "renormalization");
+      FloatGrid::Ptr rebuilt = rebuild(*phi_, interrupter);
+      // The rebuild may move the front inwards where it is convex (the chord error of its mesh), which
+      // undoes the outward clamp of the sub-steps: keep phi at or below the grid it was rebuilt from.
+      // On knot1.off this removed every leaf vertex found outside its predecessor after leaf 1.
+      const FloatGrid::ConstAccessor before = phi_->getConstAccessor();
+      for (auto it = rebuilt->tree().beginValueOn(); it; ++it) {
+        const float bound = before.getValue(it.getCoord());
+        if (*it > bound) it.setValue(bound);
+      }
+      phi_ = rebuilt;
+    }
     resample(interrupter);
     extract();
   }
@@ -316,7 +324,6 @@ class LevelSetBackend final : public FlowBackend {
             {"solver_tolerance", options_.solver_tolerance},
             {"solver_max_iterations", options_.solver_max_iterations},
             {"theta_min", options_.theta_min},
-            {"extension_sweeps", options_.extension_sweeps},
             {"mesh_adaptivity", options_.mesh_adaptivity},
             {"max_front_move", options_.max_front_move}};
   }
@@ -437,23 +444,43 @@ class LevelSetBackend final : public FlowBackend {
     // The front moves outward by up to shift_voxels: the velocity must be known there and a band beyond.
     const int dilation = int(std::ceil(v.shift_voxels)) + 2;
     v.wide = openvdb::tools::dilateSdf(phi, dilation);
-    const FloatGrid::Ptr ext =
-        openvdb::tools::sdfToExt(*v.wide, ExtensionOp{&speed}, 0.f, 0.f, options_.extension_sweeps);
     check_interrupt(interrupter, "levelset speed extension");
+    // Closest-point extension: every band voxel x takes the speed of its nearest interface point
+    // x - phi(x) n(x), n = grad phi / |grad phi| (phi is a signed distance), i.e. the speed is constant
+    // along the normals, which is what the fast-sweeping tools::sdfToExt computes by sweeping; evaluated
+    // directly per voxel it needs no sweeps and runs in parallel over the leaf nodes.
     v.field = Vec3SGrid::create(
-        std::make_shared<openvdb::Vec3STree>(ext->tree(), openvdb::Vec3s(0.f), openvdb::TopologyCopy()));
+        std::make_shared<openvdb::Vec3STree>(v.wide->tree(), openvdb::Vec3s(0.f), openvdb::TopologyCopy()));
     v.field->setTransform(phi.transform().copy());
-    const FloatGrid::ConstAccessor pa = v.wide->getConstAccessor();
-    const FloatGrid::ConstAccessor ea = ext->getConstAccessor();
-    for (auto it = v.field->tree().beginValueOn(); it; ++it) {
-      const Coord c = it.getCoord();
-      const openvdb::Vec3s grad(pa.getValue(c.offsetBy(1, 0, 0)) - pa.getValue(c.offsetBy(-1, 0, 0)),
-                                pa.getValue(c.offsetBy(0, 1, 0)) - pa.getValue(c.offsetBy(0, -1, 0)),
-                                pa.getValue(c.offsetBy(0, 0, 1)) - pa.getValue(c.offsetBy(0, 0, -1)));
-      const float len = grad.length();
-      it.setValue(len > 1e-12f ? grad * (std::max(0.f, ea.getValue(c)) / len) : openvdb::Vec3s(0.f));
-    }
+    const float inv_h = float(1.0 / d.h);
+    openvdb::tree::LeafManager<openvdb::Vec3STree> leaves(v.field->tree());
+    leaves.foreach([&](openvdb::Vec3STree::LeafNodeType& leaf, std::size_t) {
+      const FloatGrid::ConstAccessor pa = v.wide->getConstAccessor();
+      for (auto it = leaf.beginValueOn(); it; ++it) {
+        const Coord c = it.getCoord();
+        const openvdb::Vec3s grad(pa.getValue(c.offsetBy(1, 0, 0)) - pa.getValue(c.offsetBy(-1, 0, 0)),
+                                  pa.getValue(c.offsetBy(0, 1, 0)) - pa.getValue(c.offsetBy(0, -1, 0)),
+                                  pa.getValue(c.offsetBy(0, 0, 1)) - pa.getValue(c.offsetBy(0, 0, -1)));
+        const float len = grad.length();
+        if (!(len > 1e-12f)) {
+          it.setValue(openvdb::Vec3s(0.f));
+          continue;
+        }
+        const openvdb::Vec3s n = grad / len;
+        const openvdb::Vec3s p = c.asVec3s() - (pa.getValue(c) * inv_h) * n;
+        const double un = speed(Vec3(p[0], p[1], p[2]));
+        it.setValue(n * float(std::max(0.0, un)));
+      }
+    });
     return v;
+  }
+
+  FloatGrid::Ptr rebuild(const FloatGrid& phi, Interrupter& interrupter) {
+    VdbInterrupter vdb(interrupter);
+    const float hw = float(options_.band_half_width);
+    FloatGrid::Ptr out = openvdb::tools::levelSetRebuild(phi, 0.f, hw, hw, nullptr, &vdb);
+    check_interrupt(interrupter, "levelset renormalization");
+    return out;
   }
 
   // The exact front only moves outward (u_n >= 0), by about u_n dt over the sub-step; advection,
@@ -561,7 +588,6 @@ void check_options(const LevelSetOptions& o) {
   if (!(o.solver_tolerance > 0 && o.solver_tolerance < 1)) throw UsageError("levelset: solver_tolerance in (0, 1)");
   if (o.solver_max_iterations < 1) throw UsageError("levelset: solver_max_iterations must be positive");
   if (!(o.theta_min > 0 && o.theta_min < 0.5)) throw UsageError("levelset: theta_min must lie in (0, 0.5)");
-  if (o.extension_sweeps < 1) throw UsageError("levelset: extension_sweeps must be positive");
   if (!(o.max_front_move > 0)) throw UsageError("levelset: max_front_move must be positive");
   if (!(o.mesh_adaptivity >= 0 && o.mesh_adaptivity <= 1)) throw UsageError("levelset: mesh_adaptivity in [0, 1]");
 }

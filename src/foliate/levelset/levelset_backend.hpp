@@ -2,7 +2,7 @@
 // The narrow-band level-set backend (method notes, section 5): the inverted domain as an OpenVDB signed
 // distance grid; Phi = Q G + g with g harmonic, solved on the interior voxels (multigrid-preconditioned CG,
 // levelset/potential_solver.hpp); the normal speed u_n = -dPhi/dn at the interface, extended into the band
-// by fast sweeping; upwind advection phi_t + u_n |grad phi| = 0 with CFL sub-steps; renormalization;
+// from each voxel's closest interface point; upwind advection phi_t + u_n |grad phi| = 0 with CFL sub-steps; renormalization;
 // coarsening as the domain grows; the free surface by volumeToMesh. Topology changes need no surgery.
 // docs/levelset.md describes the discretization and the measured cost of each option.
 #include <memory>
@@ -29,9 +29,11 @@ struct LevelSetOptions {
   double coarsen_to = 0.8;
   /// Narrow-band half width in voxels, each side of the interface (>= 3 for the upwind stencils).
   double band_half_width = 3.0;
-  /// Time integration of one driver step: 1 = forward Euler with the velocity frozen over dtau (the
-  /// paper's explicit step); 2 = Heun's method (two potential solves per step, second order in dtau).
-  int time_order = 2;
+  /// Time integration of each sub-step: 1 = forward Euler with the velocity frozen over it (the paper's
+  /// explicit step); 2 = Heun's method (two potential solves and a rebuild per sub-step). With sub-steps
+  /// of at most max_front_move voxels, Euler measured the same final sphericity and nesting as Heun on
+  /// the default shape at 60 % of the cost (docs/levelset.md).
+  int time_order = 1;
   /// Spatial upwind scheme of the advection.
   AdvectionScheme scheme = AdvectionScheme::Weno5;
   /// Relative residual ||b - A g|| / ||b|| at which the potential solve stops.
@@ -41,8 +43,6 @@ struct LevelSetOptions {
   /// Lower bound of the interface fraction theta (in voxels) in the Dirichlet treatment, so that the
   /// diagonal 1/theta stays bounded when the interface passes through a voxel centre.
   double theta_min = 1e-3;
-  /// Fast-sweeping iterations (8 sweeps each) of the speed extension.
-  int extension_sweeps = 1;
   /// Largest move of the front, in voxels, per velocity evaluation: a driver step is split into equal
   /// sub-steps (each a Heun or Euler update) so that the fastest interface point moves at most this far.
   /// The explicit update amplifies grid-scale bumps when it moves the front several voxels (the bound for

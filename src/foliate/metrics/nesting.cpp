@@ -8,6 +8,9 @@
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "foliate/core/errors.hpp"
 
 namespace foliate {
@@ -38,25 +41,34 @@ NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, i
   // Surfaces only: containment is tested below with the exact side-of-mesh predicate.
   result.surfaces_intersect = PMP::do_intersect(a, b, CGAL::parameters::do_overlap_test_of_bounded_sides(false),
                                                 CGAL::parameters::do_overlap_test_of_bounded_sides(false));
-  CGAL::Side_of_triangle_mesh<Mesh, K> side(a);
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+  const Tree tree(faces(a).first, faces(a).second, a);
+  CGAL::Side_of_triangle_mesh<Mesh, K> side(tree);
   const std::size_t n = inner.vertices.size();
   const std::size_t stride = std::max<std::size_t>(1, n / std::max(1, max_samples));
   for (std::size_t i = 0; i < n; i += stride) {
-    const Vec3& p = inner.vertices[i];
-    if (side(K::Point_3(p.x(), p.y(), p.z())) != CGAL::ON_BOUNDED_SIDE) {
+    const K::Point_3 p(inner.vertices[i].x(), inner.vertices[i].y(), inner.vertices[i].z());
+    if (side(p) != CGAL::ON_BOUNDED_SIDE) {
       result.inner_inside = false;
-      break;
+      ++result.outside_samples;
+      result.outside_depth = std::max(result.outside_depth, std::sqrt(tree.squared_distance(p)));
     }
   }
   return result;
 }
 
-int nesting_violations(const std::vector<SurfaceMesh>& outer_to_inner) {
-  int violations = 0;
+std::vector<NestingCheck> check_consecutive_nesting(const std::vector<SurfaceMesh>& outer_to_inner) {
+  std::vector<NestingCheck> checks;
   for (std::size_t k = 0; k + 1 < outer_to_inner.size(); ++k) {
-    if (!is_nested(outer_to_inner[k], outer_to_inner[k + 1])) ++violations;
+    checks.push_back(check_nesting(outer_to_inner[k], outer_to_inner[k + 1]));
   }
-  return violations;
+  return checks;
+}
+
+int nesting_violations(const std::vector<SurfaceMesh>& outer_to_inner) {
+  const std::vector<NestingCheck> checks = check_consecutive_nesting(outer_to_inner);
+  return int(std::count_if(checks.begin(), checks.end(), [](const NestingCheck& c) { return !c.nested(); }));
 }
 
 }  // namespace foliate

@@ -38,7 +38,9 @@ FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Lea
     meshes.push_back(leaf.mesh);
     m.genus_sequence.push_back(leaf.genus);
   }
-  m.nesting_violations = nesting_violations(meshes);
+  m.nesting = check_consecutive_nesting(meshes);
+  m.nesting_violations =
+      int(std::count_if(m.nesting.begin(), m.nesting.end(), [](const NestingCheck& c) { return !c.nested(); }));
   return m;
 }
 
@@ -66,6 +68,17 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step);
   out.backend_options = backend->option_values();
   out.stats.merge(out.flow.stats);
+  if (!out.flow.steps.empty()) {
+    // A level set loses handles thinner than about a voxel of the inverted domain before the flow starts;
+    // the genus sequence would then fall at step 0 for a reason that is not the flow.
+    const int g_input = genus(out.input), g_first = genus(out.flow.steps.front().surface);
+    if (g_first != g_input) {
+      out.warnings.push_back("the backend's first free surface has genus " + std::to_string(g_first) +
+                             " but the input has genus " + std::to_string(g_input) +
+                             ": the discretization does not resolve the input's handles (for the level set, "
+                             "raise --ls-resolution)");
+    }
+  }
 
   {
     ScopedTimer t(out.stats, "leaf_extraction");
@@ -73,7 +86,13 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     const double edge = options.leaf_edge_length * bounding_box(out.input).diagonal();
     for (int i : chosen) {
       Leaf leaf = extract_leaf(out.flow.steps[i], out.frame);
-      if (i == 0) leaf.mesh = out.input;  // leaf 0 is the input boundary itself, bit for bit
+      if (i == 0) {
+        // Leaf 0 is the input boundary itself, bit for bit, so its measures are the input's, not those of
+        // the backend's first free surface (a level set may not resolve every handle of the input).
+        leaf.mesh = out.input;
+        leaf.volume = enclosed_volume(leaf.mesh);
+        leaf.genus = genus(leaf.mesh);
+      }
       if (edge > 0 && i != 0) {
         RemeshOptions r;
         r.target_edge_length = edge;

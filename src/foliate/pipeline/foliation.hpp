@@ -12,6 +12,7 @@
 #include "foliate/levelset/levelset_backend.hpp"
 #include "foliate/mesh/injection.hpp"
 #include "foliate/mesh/validate.hpp"
+#include "foliate/metrics/nesting.hpp"
 
 namespace foliate {
 
@@ -34,6 +35,7 @@ struct FoliationOptions {
 struct FoliationMetrics {
   double final_sphericity = 0.0;        ///< sphericity deviation of the last free surface about the source
   int nesting_violations = 0;           ///< consecutive written leaves that intersect or are not inside
+  std::vector<NestingCheck> nesting;    ///< per consecutive pair (k, k + 1) of written leaves
   double moment_drift = 0.0;            ///< max over steps of |m1(t) - m1(0)| / vol(t)^(4/3), inverted domain
   double quadratic_moment_drift = 0.0;  ///< max over steps of the traceless quadratic drift, / vol^(5/3)
   double volume_growth_error = 0.0;     ///< |(vol(T) - vol(0)) - injected| / injected, inverted domain
@@ -48,6 +50,8 @@ struct Foliation {
   FlowResult flow;
   std::vector<Leaf> leaves;  ///< the written leaves, outermost to innermost; leaf 0 is the input boundary
   FoliationMetrics metrics;
+  /// Findings about the run that do not stop it (report.json `warnings`, after the validation's).
+  std::vector<std::string> warnings;
   std::map<std::string, double> backend_options;
   Stats stats;               ///< every stage's seconds, the backend's counts
 };

@@ -10,6 +10,7 @@
 #include "foliate/core/stats.hpp"
 #include "foliate/core/version.hpp"
 #include "foliate/mesh/io.hpp"
+#include "foliate/mesh/measures.hpp"
 
 namespace foliate {
 namespace fs = std::filesystem;
@@ -60,14 +61,17 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   j["frame"] = {{"center", vec(run.frame.center)}, {"scale", run.frame.scale}};
   j["options"] = options_json(options, run.backend_options, out);
   j["repairs"] = run.validation.repairs;
-  j["warnings"] = run.validation.warnings;
+  std::vector<std::string> warnings = run.validation.warnings;
+  warnings.insert(warnings.end(), run.warnings.begin(), run.warnings.end());
+  j["warnings"] = warnings;
   j["converged"] = run.flow.converged;
   j["stop_reason"] = run.flow.stop_reason;
   if (!run.flow.error.empty()) j["error"] = run.flow.error;
   j["steps"] = run.flow.steps.empty() ? 0 : run.flow.steps.back().step;
   json leaves = json::array();
+  const double diagonal = bounding_box(run.input).diagonal();
   for (const Leaf& leaf : run.leaves) {
-    leaves.push_back({{"index", leaf.index},
+    json entry = {{"index", leaf.index},
                       {"file", leaf_file_name(leaf.index, out.format)},
                       {"step", leaf.step},
                       {"time", leaf.time},
@@ -76,7 +80,17 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
                       {"volume", leaf.volume},
                       {"genus", leaf.genus},
                       {"vertices", leaf.mesh.vertices.size()},
-                      {"faces", leaf.mesh.faces.size()}});
+                      {"faces", leaf.mesh.faces.size()}};
+    // How this leaf sits in the previous one (metrics/nesting.hpp), depth relative to the input's diagonal.
+    const std::size_t pair = std::size_t(leaf.index) - 1;
+    if (leaf.index > 0 && pair < run.metrics.nesting.size()) {
+      const NestingCheck& c = run.metrics.nesting[pair];
+      entry["nesting"] = {{"nested", c.nested()},
+                          {"surfaces_intersect", c.surfaces_intersect},
+                          {"outside_samples", c.outside_samples},
+                          {"outside_depth", diagonal > 0 ? c.outside_depth / diagonal : 0.0}};
+    }
+    leaves.push_back(entry);
   }
   j["leaves"] = leaves;
   const FoliationMetrics& m = run.metrics;
