@@ -45,6 +45,9 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--fem-corrector", f.corrector, "Heun corrector: a second FEM solve per step (1) or not (0)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-max-move", f.max_move, "Largest move of a vertex per FEM update, in its edge lengths; steps are split into sub-steps to keep it")->capture_default_str()->group(fem);
   cmd.add_option("--fem-max-substeps", f.max_substeps, "Cap on the sub-steps of one step (past it the fastest vertices move more than --fem-max-move)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-transfer-lumped", f.transfer_lumped, "Lumped Eq. 15: vertex values are convex combinations of the samples (1) or the plain least squares (0)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-thin-relax", f.thin_relax, "Relax surface parts thinner than this many edge lengths (threads, folds) after every update (0: off)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-thin-relax-iterations", f.thin_relax_iterations, "Smoothing rounds of that relaxation per update")->capture_default_str()->group(fem);
 
   LevelSetOptions& l = o.levelset;
   const char* ls = "Level-set backend (docs/levelset.md)";
@@ -61,7 +64,12 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--ls-max-iterations", l.solver_max_iterations, "Iteration cap of one potential solve")->capture_default_str()->group(ls);
   cmd.add_option("--ls-max-front-move", l.max_front_move, "Largest front move per velocity evaluation, in voxels; steps are split into sub-steps to keep it")->capture_default_str()->group(ls);
   cmd.add_option("--ls-theta-min", l.theta_min, "Lower bound of the interface fraction in the Dirichlet stencil")->capture_default_str()->group(ls);
-  cmd.add_option("--ls-adaptivity", l.mesh_adaptivity, "volumeToMesh adaptivity in [0, 1]")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-extraction", l.extraction, "Free-surface extraction: tets (marching tetrahedra: fronts ordered on one grid give leaves that do not cross) or vdb (volumeToMesh, about a third of the triangles)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, SurfaceExtraction>{
+          {"tets", SurfaceExtraction::MarchingTetrahedra}, {"vdb", SurfaceExtraction::VolumeToMesh}}))
+      ->default_str("tets")
+      ->group(ls);
+  cmd.add_option("--ls-adaptivity", l.mesh_adaptivity, "volumeToMesh adaptivity in [0, 1] (--ls-extraction vdb)")->capture_default_str()->group(ls);
 }
 
 }  // namespace foliate::cli

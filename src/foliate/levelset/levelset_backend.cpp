@@ -17,6 +17,7 @@
 
 #include "foliate/core/errors.hpp"
 #include "foliate/levelset/detail/domain.hpp"
+#include "foliate/levelset/marching_tetrahedra.hpp"
 #include "foliate/mesh/measures.hpp"
 
 namespace foliate {
@@ -325,6 +326,7 @@ class LevelSetBackend final : public FlowBackend {
             {"solver_max_iterations", options_.solver_max_iterations},
             {"theta_min", options_.theta_min},
             {"mesh_adaptivity", options_.mesh_adaptivity},
+            {"extraction", double(static_cast<int>(options_.extraction))},
             {"max_front_move", options_.max_front_move}};
   }
 
@@ -549,6 +551,19 @@ class LevelSetBackend final : public FlowBackend {
 
   void extract() {
     ScopedTimer timer(stats_, "extraction");
+    if (options_.extraction == SurfaceExtraction::MarchingTetrahedra) {
+      std::vector<std::array<int, 3>> cubes;
+      cubes.reserve(phi_->activeVoxelCount());
+      for (auto it = phi_->tree().cbeginValueOn(); it; ++it) {
+        const Coord c = it.getCoord();
+        cubes.push_back({c.x(), c.y(), c.z()});
+      }
+      const FloatGrid::ConstAccessor acc = phi_->getConstAccessor();
+      SurfaceMesh m = marching_tetrahedra(
+          cubes, [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); }, phi_->voxelSize()[0]);
+      finish_surface(std::move(m));
+      return;
+    }
     std::vector<openvdb::Vec3s> points;
     std::vector<openvdb::Vec3I> triangles;
     std::vector<openvdb::Vec4I> quads;
@@ -562,9 +577,13 @@ class LevelSetBackend final : public FlowBackend {
       m.faces.push_back({int(q[0]), int(q[1]), int(q[2])});
       m.faces.push_back({int(q[0]), int(q[2]), int(q[3])});
     }
-    if (m.empty()) throw SolverError("levelset: the free surface vanished at step " + std::to_string(step_));
     // volumeToMesh orients every polygon the same way; make that way outward.
     if (enclosed_volume(m) < 0) flip_orientation(m);
+    finish_surface(std::move(m));
+  }
+
+  void finish_surface(SurfaceMesh m) {
+    if (m.empty()) throw SolverError("levelset: the free surface vanished at step " + std::to_string(step_));
     stats_.counts["nonmanifold_edges"] = count_nonmanifold_edges(m);
     stats_.counts["band_voxels"] = double(phi_->activeVoxelCount());
     stats_.counts["voxel_size"] = phi_->voxelSize()[0];

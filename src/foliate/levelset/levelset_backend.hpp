@@ -20,6 +20,15 @@ enum class AdvectionScheme {
   Weno5 = 5,       ///< fifth-order Hamilton-Jacobi WENO (math::HJWENO5_BIAS)
 };
 
+/// How the free surface is extracted from the grid each step.
+enum class SurfaceExtraction {
+  /// The exact zero set of the grid's piecewise-linear interpolant on the Kuhn tetrahedra
+  /// (levelset/marching_tetrahedra.hpp): fronts ordered at every voxel give leaves that cannot cross.
+  MarchingTetrahedra = 0,
+  /// OpenVDB's volumeToMesh (dual: one vertex per voxel, about a third of the triangles), with mesh_adaptivity.
+  VolumeToMesh = 1,
+};
+
 struct LevelSetOptions {
   /// Voxels across the largest bounding-box extent of the inverted domain. Sets the voxel size at
   /// initialize(); when the growing domain exceeds it, the grid is coarsened (see coarsen_to). Cost grows
@@ -48,7 +57,9 @@ struct LevelSetOptions {
   /// The explicit update amplifies grid-scale bumps when it moves the front several voxels (the bound for
   /// the finest mode is 2/pi voxels; docs/levelset.md); the cost is one or two potential solves per sub-step.
   double max_front_move = 1.0;
-  /// volumeToMesh adaptivity in [0, 1]: 0 keeps one vertex per boundary voxel.
+  /// Free-surface extraction.
+  SurfaceExtraction extraction = SurfaceExtraction::MarchingTetrahedra;
+  /// volumeToMesh adaptivity in [0, 1] (extraction VolumeToMesh only): 0 keeps one vertex per boundary voxel.
   double mesh_adaptivity = 0.0;
 };
 

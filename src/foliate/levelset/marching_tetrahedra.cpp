@@ -1,0 +1,130 @@
+#include "foliate/levelset/marching_tetrahedra.hpp"
+
+#include <cstdint>
+#include <unordered_map>
+
+namespace foliate {
+namespace {
+
+using Point = std::array<long, 3>;  // lattice coordinates, doubled where midpoints are needed
+
+// The six Kuhn tetrahedra of the unit cube, as corner bit masks (bit 0 = x, 1 = y, 2 = z): the paths
+// 0 -> e_a -> e_a + e_b -> (1, 1, 1) over the permutations (a, b, c). The decomposition is the same in
+// every cube, so neighbouring cubes share their face triangulations and the surface is watertight.
+constexpr int kTets[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7}, {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
+
+std::uint64_t point_key(const Point& p) {
+  constexpr long kOffset = 1L << 20;  // lattice indices within +-2^20 (OpenVDB grids here are far smaller)
+  return (std::uint64_t(p[0] + kOffset) << 42) | (std::uint64_t(p[1] + kOffset) << 21) |
+         std::uint64_t(p[2] + kOffset);
+}
+
+struct EdgeKey {
+  std::uint64_t a, b;
+  bool operator==(const EdgeKey& o) const { return a == o.a && b == o.b; }
+};
+struct EdgeHash {
+  std::size_t operator()(const EdgeKey& k) const { return std::hash<std::uint64_t>()(k.a * 0x9E3779B97F4A7C15ULL ^ k.b); }
+};
+
+long dot(const Point& u, const Point& v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; }
+Point sub(const Point& u, const Point& v) { return {u[0] - v[0], u[1] - v[1], u[2] - v[2]}; }
+Point add(const Point& u, const Point& v) { return {u[0] + v[0], u[1] + v[1], u[2] + v[2]}; }
+Point cross(const Point& u, const Point& v) {
+  return {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+}
+
+class Extractor {
+ public:
+  Extractor(const std::function<float(int, int, int)>& value, double h) : value_(value), h_(h) {}
+
+  void cube(const std::array<int, 3>& c) {
+    Point p[8];
+    float f[8];
+    bool any_in = false, any_out = false;
+    for (int k = 0; k < 8; ++k) {
+      p[k] = {long(c[0] + (k & 1)), long(c[1] + ((k >> 1) & 1)), long(c[2] + ((k >> 2) & 1))};
+      f[k] = value_(int(p[k][0]), int(p[k][1]), int(p[k][2]));
+      (f[k] < 0.f ? any_in : any_out) = true;
+    }
+    if (!any_in || !any_out) return;
+    for (const auto& t : kTets) tet(p, f, t);
+  }
+
+  SurfaceMesh take() { return std::move(mesh_); }
+
+ private:
+  // The vertex on the lattice edge from inside point i (f < 0) to outside point o (f >= 0): the zero of
+  // the linear interpolant, shared by every tetrahedron that has this edge.
+  int vertex(const Point& i, float fi, const Point& o, float fo) {
+    const std::uint64_t ki = point_key(i), ko = point_key(o);
+    const EdgeKey key{std::min(ki, ko), std::max(ki, ko)};
+    const auto [it, inserted] = index_.try_emplace(key, int(mesh_.vertices.size()));
+    if (inserted) {
+      const double t = double(fi) / (double(fi) - double(fo));  // in (0, 1]
+      mesh_.vertices.push_back(h_ * Vec3(i[0] + t * (o[0] - i[0]), i[1] + t * (o[1] - i[1]), i[2] + t * (o[2] - i[2])));
+    }
+    return it->second;
+  }
+
+  // Appends the polygon `ring` (vertex indices, cyclic) with `mid` the doubled lattice midpoints of its
+  // edges, reversed if needed so that its normal points from the inside corners towards the outside ones.
+  // The orientation is decided on the midpoint polygon (exact integers; it never degenerates) rather
+  // than on the interpolated one, which collapses when a sample is exactly 0; both separate the same
+  // corners, so they are oriented alike.
+  void polygon(std::array<int, 4> ring, std::array<Point, 4> mid, int n, const Point& towards_outside) {
+    const Point normal = n == 3 ? cross(sub(mid[1], mid[0]), sub(mid[2], mid[0]))
+                                : cross(sub(mid[2], mid[0]), sub(mid[3], mid[1]));
+    if (dot(normal, towards_outside) < 0) std::swap(ring[1], ring[n - 1]);
+    mesh_.faces.push_back({ring[0], ring[1], ring[2]});
+    if (n == 4) mesh_.faces.push_back({ring[0], ring[2], ring[3]});
+  }
+
+  void tet(const Point* p, const float* f, const int* t) {
+    int in[4], out[4], ni = 0, no = 0;
+    for (int k = 0; k < 4; ++k) (f[t[k]] < 0.f ? in[ni++] : out[no++]) = t[k];
+    if (ni == 0 || no == 0) return;
+    Point in_sum{0, 0, 0}, out_sum{0, 0, 0};
+    for (int k = 0; k < ni; ++k) in_sum = add(in_sum, p[in[k]]);
+    for (int k = 0; k < no; ++k) out_sum = add(out_sum, p[out[k]]);
+    // ni * no * (mean outside - mean inside), in integers.
+    const Point towards_outside = sub({out_sum[0] * ni, out_sum[1] * ni, out_sum[2] * ni},
+                                      {in_sum[0] * no, in_sum[1] * no, in_sum[2] * no});
+    auto edge = [&](int a, int b) { return vertex(p[a], f[a], p[b], f[b]); };
+    auto mid = [&](int a, int b) { return add(p[a], p[b]); };
+    if (ni == 1 || no == 1) {
+      // One corner on its own side: a triangle across its three edges.
+      const int lone = ni == 1 ? in[0] : out[0];
+      const int* others = ni == 1 ? out : in;
+      std::array<int, 4> ring{};
+      std::array<Point, 4> m{};
+      for (int k = 0; k < 3; ++k) {
+        const int a = ni == 1 ? lone : others[k], b = ni == 1 ? others[k] : lone;
+        ring[k] = edge(a, b);
+        m[k] = mid(a, b);
+      }
+      polygon(ring, m, 3, towards_outside);
+    } else {
+      // Two and two: the quad across the edges in0-out0, in0-out1, in1-out1, in1-out0 (cyclic).
+      const int a = in[0], b = in[1], c = out[0], d = out[1];
+      polygon({edge(a, c), edge(a, d), edge(b, d), edge(b, c)}, {mid(a, c), mid(a, d), mid(b, d), mid(b, c)}, 4,
+              towards_outside);
+    }
+  }
+
+  const std::function<float(int, int, int)>& value_;
+  double h_;
+  SurfaceMesh mesh_;
+  std::unordered_map<EdgeKey, int, EdgeHash> index_;
+};
+
+}  // namespace
+
+SurfaceMesh marching_tetrahedra(const std::vector<std::array<int, 3>>& cubes,
+                                const std::function<float(int, int, int)>& value, double h) {
+  Extractor x(value, h);
+  for (const auto& c : cubes) x.cube(c);
+  return x.take();
+}
+
+}  // namespace foliate

@@ -1,0 +1,24 @@
+#pragma once
+// Free-surface extraction of the level-set backend: the zero set of the piecewise-linear interpolant of
+// lattice samples on the Freudenthal (Kuhn) tetrahedralization of the integer lattice. Unlike dual
+// contouring (OpenVDB's volumeToMesh places one vertex per voxel at an average of edge crossings), this
+// surface is exactly the zero set of one continuous function, so two fields ordered strictly at every
+// lattice point (psi < phi) give disjoint surfaces, the one of psi outside the one of phi: consecutive
+// leaves cannot cross through the extraction (docs/levelset.md, Extraction). No OpenVDB types.
+#include <array>
+#include <functional>
+#include <vector>
+
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate {
+
+/// The surface {f = 0} of the lattice samples `value(i, j, k)` over the unit cubes whose minimum corners are
+/// `cubes`, in world coordinates `h * (i, j, k)`; a sample counts as inside when it is negative. Every cube
+/// where f changes sign must be listed (others are skipped cheaply), or the surface has holes. Triangles
+/// are oriented with the inside (f < 0) behind them; vertices on a shared lattice edge are shared, so the
+/// surface is closed and manifold wherever the listed cubes cover its sign changes.
+SurfaceMesh marching_tetrahedra(const std::vector<std::array<int, 3>>& cubes,
+                                const std::function<float(int, int, int)>& value, double h);
+
+}  // namespace foliate

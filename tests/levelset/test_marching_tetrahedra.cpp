@@ -1,0 +1,87 @@
+// Marching tetrahedra: closed, consistently oriented surfaces of the right volume and genus, and exact
+// nesting of the surfaces of strictly ordered fields, grid-scale noise included.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <map>
+
+#include "foliate/levelset/marching_tetrahedra.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/nesting.hpp"
+
+using namespace foliate;
+
+namespace {
+
+std::vector<std::array<int, 3>> box_cubes(int lo, int hi) {
+  std::vector<std::array<int, 3>> cubes;
+  for (int z = lo; z < hi; ++z)
+    for (int y = lo; y < hi; ++y)
+      for (int x = lo; x < hi; ++x) cubes.push_back({x, y, z});
+  return cubes;
+}
+
+// Every undirected edge used exactly once in each direction: closed, manifold, consistently oriented.
+bool closed_and_oriented(const SurfaceMesh& m) {
+  std::map<std::pair<int, int>, int> directed;
+  for (const Face& f : m.faces)
+    for (int k = 0; k < 3; ++k) ++directed[{f[k], f[(k + 1) % 3]}];
+  for (const auto& [e, n] : directed) {
+    if (n != 1) return false;
+    const auto back = directed.find({e.second, e.first});
+    if (back == directed.end() || back->second != 1) return false;
+  }
+  return true;
+}
+
+// Deterministic grid-scale noise in [-1, 1].
+float noise(int i, int j, int k) {
+  unsigned h = unsigned(i) * 73856093u ^ unsigned(j) * 19349663u ^ unsigned(k) * 83492791u;
+  h ^= h >> 13;
+  h *= 0x5bd1e995u;
+  h ^= h >> 15;
+  return float(h % 20001u) / 10000.f - 1.f;
+}
+
+}  // namespace
+
+TEST_CASE("marching tetrahedra: a sphere comes out closed, oriented, of genus 0 and the right volume", "[levelset]") {
+  const double r = 9.3, h = 0.1;
+  const Vec3 c(0.21, -0.13, 0.37);
+  const auto f = [&](int i, int j, int k) { return float((Vec3(i, j, k) - c).norm() - r); };
+  const SurfaceMesh m = marching_tetrahedra(box_cubes(-12, 12), f, h);
+  REQUIRE(closed_and_oriented(m));
+  REQUIRE(connected_components(m) == 1);
+  REQUIRE(genus(m) == 0);
+  // The chords lie inside the sphere: a little less than the exact volume.
+  const double exact = 4.0 / 3.0 * M_PI * std::pow(r * h, 3);
+  REQUIRE(enclosed_volume(m) == Approx(exact).epsilon(0.01));
+  REQUIRE(enclosed_volume(m) < exact);
+}
+
+TEST_CASE("marching tetrahedra: a solid torus has genus 1", "[levelset]") {
+  const double R = 8.0, a = 3.0;
+  const auto f = [&](int i, int j, int k) {
+    const double q = std::hypot(double(i) + 0.3, double(j) - 0.2) - R;
+    return float(std::hypot(q, double(k) + 0.1) - a);
+  };
+  const SurfaceMesh m = marching_tetrahedra(box_cubes(-13, 13), f, 1.0);
+  REQUIRE(closed_and_oriented(m));
+  REQUIRE(genus(m) == 1);
+}
+
+TEST_CASE("marching tetrahedra: strictly ordered fields give nested surfaces, even with grid-scale noise",
+          "[levelset]") {
+  // A bumpy sphere whose bumps are a third of a voxel, and a copy pushed out by 1e-3 voxels at every
+  // lattice point: the zero sets of their interpolants are disjoint, so the surfaces must not meet.
+  const double r = 7.6;
+  const auto phi = [&](int i, int j, int k) { return float(Vec3(i, j, k).norm() - r) + 0.33f * noise(i, j, k); };
+  const auto psi = [&](int i, int j, int k) { return phi(i, j, k) - 1e-3f; };
+  const auto cubes = box_cubes(-10, 10);
+  const SurfaceMesh inner = marching_tetrahedra(cubes, phi, 1.0);
+  const SurfaceMesh outer = marching_tetrahedra(cubes, psi, 1.0);
+  REQUIRE(closed_and_oriented(inner));
+  REQUIRE(closed_and_oriented(outer));
+  const NestingCheck c = check_nesting(outer, inner, 1 << 30);
+  CHECK_FALSE(c.surfaces_intersect);
+  CHECK(c.inner_inside);
+}
