@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/fem/detail/surface_ops.hpp"
 #include "foliate/fem/fem_backend.hpp"
 #include "foliate/flow/driver.hpp"
 #include "foliate/inversion/inversion.hpp"
@@ -195,3 +196,62 @@ void check_real_mesh(const char* name) {
 TEST_CASE("hand.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("hand.off"); }
 TEST_CASE("dino.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("dino.off"); }
 TEST_CASE("homer.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("homer.off"); }
+
+TEST_CASE("the lumped transfer (Eq. 15) gives convex combinations of the samples", "[fem]") {
+  const SurfaceMesh sphere = make_sphere(2.0, 3);
+  // Samples a little off the surface, as tet-boundary vertices are, and fewer than the vertices so that some
+  // vertices get none (filled by the smoothing term alone).
+  std::vector<Vec3> points;
+  for (std::size_t i = 0; i < sphere.vertices.size(); i += 3) points.push_back(1.02 * sphere.vertices[i]);
+  const std::vector<detail::SurfacePoint> samples = detail::project_onto(sphere, points);
+  Eigen::MatrixXd values(points.size(), 2);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    // A field with a sharp jump (the kind that made the plain least squares overshoot) and a constant.
+    values(k, 0) = points[k].z() > 0.3 ? 5.0 : 0.01;
+    values(k, 1) = 0.7;
+  }
+  const detail::SpMat c = detail::cotan_laplacian(sphere);
+  const Eigen::MatrixXd lumped = detail::transfer_to_vertices(sphere, c, samples, values, 0.09, true, "test");
+  CHECK(lumped.col(0).minCoeff() >= 0.01 - 1e-12);
+  CHECK(lumped.col(0).maxCoeff() <= 5.0 + 1e-12);
+  CHECK((lumped.col(1).array() - 0.7).abs().maxCoeff() < 1e-12);
+  // Not vacuous: both sides of the jump survive the smoothing.
+  CHECK(lumped.col(0).minCoeff() < 0.1);
+  CHECK(lumped.col(0).maxCoeff() > 4.9);
+}
+
+TEST_CASE("thin parts of the free surface are relaxed, smooth parts are left alone", "[fem]") {
+  SurfaceMesh sphere = make_sphere(1.0, 3);
+  const SurfaceMesh before = sphere;
+  CHECK(detail::relax_thin_parts(sphere, 1.0, 5) == 0);
+  CHECK(sphere.vertices == before.vertices);
+
+  // A needle of the complement into the domain, as a finger's thread is in the inverted domain: a vertex pulled
+  // to 40% of the radius, its neighbours to 60% and 0.03 from the axis, so the needle's sides are far closer to
+  // each other than their edges are long.
+  SurfaceMesh needle = before;
+  const Vec3 axis = needle.vertices[0].normalized();
+  needle.vertices[0] = 0.4 * axis;
+  for (const Face& f : needle.faces) {
+    if (f[0] != 0 && f[1] != 0 && f[2] != 0) continue;
+    for (int v : f) {
+      if (v == 0 || needle.vertices[v].norm() < 0.99) continue;
+      const Vec3 lateral = (needle.vertices[v] - needle.vertices[v].dot(axis) * axis).normalized();
+      needle.vertices[v] = 0.6 * axis + 0.03 * lateral;
+    }
+  }
+  double volume = enclosed_volume(needle);
+  int thin_first = 0;
+  for (int round = 0; round < 20; ++round) {
+    const int thin = detail::relax_thin_parts(needle, 1.0, 5);
+    if (round == 0) thin_first = thin;
+    const double v = enclosed_volume(needle);
+    CHECK(v >= volume - 1e-12);  // never against the outward normal: the domain does not shrink
+    volume = v;
+  }
+  INFO("tip radius after relaxing: " << needle.vertices[0].norm());
+  CHECK(thin_first > 0);
+  CHECK(needle.vertices[0].norm() > 0.8);  // the needle retracted (from 0.4; measured 0.88)
+  const RadialExtent r = radial_extent(needle, Vec3::Zero());
+  CHECK(r.max <= 1.0 + 1e-9);
+}

@@ -82,6 +82,8 @@ void check_options(const FemOptions& o) {
   if (!(o.max_move > 0) || !std::isfinite(o.max_move)) throw UsageError("fem: max_move must be positive");
   if (o.tet_max_vertices < 1000) throw UsageError("fem: tet_max_vertices must be at least 1000");
   if (o.max_substeps < 1) throw UsageError("fem: max_substeps must be at least 1");
+  if (!(o.thin_relax >= 0) || !std::isfinite(o.thin_relax)) throw UsageError("fem: thin_relax cannot be negative");
+  if (o.thin_relax_iterations < 1) throw UsageError("fem: thin_relax_iterations must be at least 1");
 }
 
 class FemBackend final : public FlowBackend {
@@ -180,7 +182,10 @@ class FemBackend final : public FlowBackend {
             {"evolution_substeps", o.evolution_substeps},
             {"corrector", o.corrector ? 1.0 : 0.0},
             {"max_move", o.max_move},
-            {"max_substeps", o.max_substeps}};
+            {"max_substeps", o.max_substeps},
+            {"transfer_lumped", o.transfer_lumped ? 1.0 : 0.0},
+            {"thin_relax", o.thin_relax},
+            {"thin_relax_iterations", o.thin_relax_iterations}};
   }
 
  private:
@@ -209,6 +214,15 @@ class FemBackend final : public FlowBackend {
     // The exact flow only grows the domain (u_n > 0): a volume that does not grow means the surface folded.
     const double volume_before = enclosed_volume(surface_);
     surface_.vertices = x1;
+    if (options_.thin_relax > 0) {
+      // Parts thinner than the surface's edges (a finger's thread after its sides met, a fold) are not resolved
+      // by the tets and only drift; relaxing them lets them retract as the exact flow retracts them
+      // (docs/fem.md, "Thin parts").
+      ScopedTimer t(stats_, "evolution");
+      stats_.add_count("thin_vertices",
+                       detail::relax_thin_parts(surface_, options_.thin_relax, options_.thin_relax_iterations));
+      x1 = surface_.vertices;
+    }
     if (!(enclosed_volume(surface_) > volume_before)) {
       throw SolverError(stage + ": the free surface folded (its enclosed volume did not grow)");
     }
@@ -314,7 +328,7 @@ class FemBackend final : public FlowBackend {
     Eigen::MatrixXd values(grads.size(), 3);
     for (std::size_t k = 0; k < grads.size(); ++k) values.row(k) = grads[k].transpose();
     const Eigen::MatrixXd x = detail::transfer_to_vertices(surface_, detail::cotan_laplacian(surface_), samples, values, options_.eps1,
-                                                           stage + " (transfer)");
+                                                           options_.transfer_lumped, stage + " (transfer)");
     std::vector<Vec3> out(x.rows());
     for (Eigen::Index i = 0; i < x.rows(); ++i) out[i] = x.row(i).transpose();
     return out;

@@ -14,6 +14,10 @@ struct FemOptions {
   /// Eq. 15 / Section 3.3.1: weight of the smoothness term in the transfer of grad g from the tet boundary to
   /// the surface mesh. The term is the area-weighted Dirichlet energy (dimensionless, see docs/fem.md).
   double eps1 = 0.09;
+  /// Eq. 15 with the sample mass lumped (diag(B^T 1) for B^T B, negative cotangent weights dropped): every
+  /// vertex value is then a convex combination of the tet-boundary samples, so the transfer cannot overshoot
+  /// (hand.off: 43 of 1197 vertices got u_n < 0 from 4 negative samples without it, 4 with it; docs/fem.md).
+  bool transfer_lumped = true;
   /// Eq. 16 / Section 3.3.2: weight of the Laplacian term of the position update, times mu, the smallest
   /// non-zero eigenvalue of the surface's cotangent Laplacian.
   double eps2 = 6e-7;
@@ -65,6 +69,12 @@ struct FemOptions {
   /// Cap on the sub-steps of one driver step: a single vertex with a tiny edge must not stall the run; past
   /// the cap, the fastest vertices move more than max_move.
   int max_substeps = 16;
+  /// Thin parts: after every update, vertices whose normal segment, this many of their mean edge lengths to each
+  /// side, meets a non-incident face of the surface (threads left by collapsed fingers, folds) are
+  /// relaxed with their 1-ring towards their neighbours' mean, never against the outward normal. 0 turns it off.
+  double thin_relax = 1.0;
+  /// Jacobi rounds of that relaxation per update.
+  int thin_relax_iterations = 5;
 };
 
 /// The FEM backend. Throws UsageError for invalid options.

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/mesh/measures.hpp"
 
 namespace foliate::detail {
 namespace {
@@ -65,7 +66,7 @@ double smallest_nonzero_eigenvalue(const SpMat& laplacian, const std::string& st
 
 Eigen::MatrixXd transfer_to_vertices(const SurfaceMesh& mesh, const SpMat& laplacian,
                                      const std::vector<SurfacePoint>& samples, const Eigen::MatrixXd& values,
-                                     double eps1, const std::string& stage) {
+                                     double eps1, bool lumped, const std::string& stage) {
   const int n = int(mesh.vertices.size());
   std::vector<Triplet> t;
   t.reserve(samples.size() * 3);
@@ -75,7 +76,26 @@ Eigen::MatrixXd transfer_to_vertices(const SurfaceMesh& mesh, const SpMat& lapla
   SpMat b(samples.size(), n);
   b.setFromTriplets(t.begin(), t.end());
   const SpMat bt = b.transpose();
-  const SpMat normal = bt * b + (eps1 * eps1) * laplacian;
+  SpMat normal;
+  if (lumped) {
+    // diag(B^T 1) + eps1^2 C+, C+ the Laplacian of the non-negative cotangent weights: an M-matrix (see header).
+    Eigen::VectorXd diagonal = bt * Eigen::VectorXd::Ones(b.rows());
+    std::vector<Triplet> m;
+    m.reserve(laplacian.nonZeros() + n);
+    for (int k = 0; k < laplacian.outerSize(); ++k) {
+      for (SpMat::InnerIterator it(laplacian, k); it; ++it) {
+        if (it.row() == it.col()) continue;
+        const double w = (eps1 * eps1) * std::max(-it.value(), 0.0);
+        m.emplace_back(int(it.row()), int(it.col()), -w);
+        diagonal[it.row()] += w;
+      }
+    }
+    for (int i = 0; i < n; ++i) m.emplace_back(i, i, diagonal[i]);
+    normal.resize(n, n);
+    normal.setFromTriplets(m.begin(), m.end());
+  } else {
+    normal = bt * b + (eps1 * eps1) * laplacian;
+  }
   check_finite(normal, stage);
   if (!values.allFinite()) throw SolverError(stage + ": non-finite values to transfer");
   Eigen::SimplicialLDLT<SpMat> solver(normal);
@@ -104,6 +124,50 @@ std::vector<Vec3> regularized_positions(const SpMat& laplacian, const std::vecto
   std::vector<Vec3> out(n);
   for (int i = 0; i < n; ++i) out[i] = x.row(i).transpose();
   return out;
+}
+
+int relax_thin_parts(SurfaceMesh& mesh, double delta, int iterations) {
+  const int n = int(mesh.vertices.size());
+  std::vector<std::vector<int>> ring(n);
+  for (const Face& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      ring[f[k]].push_back(f[(k + 1) % 3]);
+      ring[f[k]].push_back(f[(k + 2) % 3]);
+    }
+  }
+  for (auto& r : ring) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
+  std::vector<double> reach(n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    for (int j : ring[i]) reach[i] += (mesh.vertices[j] - mesh.vertices[i]).norm();
+    if (!ring[i].empty()) reach[i] *= delta / double(ring[i].size());
+  }
+  std::vector<char> moves = thin_vertices(mesh, vertex_normals(mesh), reach);
+  const int thin = int(std::count(moves.begin(), moves.end(), 1));
+  if (thin == 0) return 0;
+  std::vector<char> thin_flag = moves;
+  for (int i = 0; i < n; ++i) {
+    if (thin_flag[i]) {
+      for (int j : ring[i]) moves[j] = 1;
+    }
+  }
+  for (int it = 0; it < iterations; ++it) {
+    const std::vector<Vec3> normal = vertex_normals(mesh);
+    std::vector<Vec3> next = mesh.vertices;
+    for (int i = 0; i < n; ++i) {
+      if (!moves[i]) continue;
+      Vec3 mean = Vec3::Zero();
+      for (int j : ring[i]) mean += mesh.vertices[j];
+      Vec3 d = mean / double(ring[i].size()) - mesh.vertices[i];
+      const double inward = d.dot(normal[i]);
+      if (inward < 0) d -= inward * normal[i];
+      next[i] += d;
+    }
+    mesh.vertices.swap(next);
+  }
+  return thin;
 }
 
 Vec3 evaluate(const SurfaceMesh& mesh, const std::vector<Vec3>& positions, const SurfacePoint& p) {

@@ -34,13 +34,29 @@ std::vector<SurfacePoint> project_onto(const SurfaceMesh& mesh, const std::vecto
 /// C = cotan_laplacian(M). X^T C X is the area-weighted Dirichlet energy sum_f A_f |grad_M X|^2, i.e. the paper's
 /// |eps1 G_M X|^2 with G_M's rows weighted by sqrt(face area): dimensionless, so eps1 does not depend on the
 /// size of the inverted domain. Columns are transferred independently; rows of X are M's vertices.
+/// With `lumped`, the normal matrix B^T B is replaced by its row sums diag(B^T 1) and negative cotangent weights
+/// are dropped from C: the system matrix is then an M-matrix whose inverse maps constants to themselves, so every
+/// vertex value is a convex combination of the sample values (no overshoot; positive samples stay positive).
 Eigen::MatrixXd transfer_to_vertices(const SurfaceMesh& mesh, const SpMat& laplacian,
                                      const std::vector<SurfacePoint>& samples, const Eigen::MatrixXd& values,
-                                     double eps1, const std::string& stage);
+                                     double eps1, bool lumped, const std::string& stage);
 
 /// Eq. 16: positions X minimizing |X - target|^2 + (eps2 mu)^2 |C X|^2 (one solve per coordinate).
 std::vector<Vec3> regularized_positions(const SpMat& laplacian, const std::vector<Vec3>& target, double weight,
                                         const std::string& stage);
+
+/// Per vertex i of M: whether the segment from `x_i - reach[i] directions[i]` to `x_i + reach[i] directions[i]`
+/// meets a face of M not incident to the vertex (CGAL AABB tree). With unit normals as directions: whether the
+/// domain or its complement is thinner than `reach` there.
+std::vector<char> thin_vertices(const SurfaceMesh& mesh, const std::vector<Vec3>& directions,
+                                const std::vector<double>& reach);
+
+/// Relaxes the parts of M that are thinner than its resolution: a vertex is *thin* when the segment through it
+/// along its normal, `delta` of its mean edge length to each side, meets a face of M not incident to it (a
+/// collapsed thread, a fold, two sheets about to touch; thin_vertices). Thin vertices and their 1-ring are moved
+/// `iterations` times to the mean of their neighbours (Jacobi), without the component of the move against the
+/// outward normal, so the relaxation never shrinks the domain locally. Returns the number of thin vertices.
+int relax_thin_parts(SurfaceMesh& mesh, double delta, int iterations);
 
 /// Evaluates a point of M given by `p` on vertex positions `positions` (M's connectivity).
 Vec3 evaluate(const SurfaceMesh& mesh, const std::vector<Vec3>& positions, const SurfacePoint& p);
