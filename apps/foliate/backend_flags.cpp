@@ -64,6 +64,7 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--ls-max-iterations", l.solver_max_iterations, "Iteration cap of one potential solve")->capture_default_str()->group(ls);
   cmd.add_option("--ls-max-front-move", l.max_front_move, "Largest front move per velocity evaluation, in voxels; steps are split into sub-steps to keep it")->capture_default_str()->group(ls);
   cmd.add_option("--ls-theta-min", l.theta_min, "Lower bound of the interface fraction in the Dirichlet stencil")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-min-front-move", l.min_front_move, "Smallest front move per sub-step, in voxels (keeps consecutive fronts strictly ordered)")->capture_default_str()->group(ls);
   cmd.add_option("--ls-extraction", l.extraction, "Free-surface extraction: tets (marching tetrahedra: fronts ordered on one grid give leaves that do not cross) or vdb (volumeToMesh, about a third of the triangles)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, SurfaceExtraction>{
           {"tets", SurfaceExtraction::MarchingTetrahedra}, {"vdb", SurfaceExtraction::VolumeToMesh}}))

@@ -327,6 +327,7 @@ class LevelSetBackend final : public FlowBackend {
             {"theta_min", options_.theta_min},
             {"mesh_adaptivity", options_.mesh_adaptivity},
             {"extraction", double(static_cast<int>(options_.extraction))},
+            {"min_front_move", options_.min_front_move},
             {"max_front_move", options_.max_front_move}};
   }
 
@@ -485,24 +486,26 @@ class LevelSetBackend final : public FlowBackend {
     return out;
   }
 
-  // The exact front only moves outward (u_n >= 0), by about u_n dt over the sub-step; advection,
+  // The exact front only moves outward (u_n > 0), by about u_n dt over the sub-step; advection,
   // averaging and rebuilding each move it by a small fraction of a voxel either way. Where the front is
-  // slow (the far side of a handle, late leaves around a region the front has passed) that noise exceeds
-  // the true move and consecutive fronts cross, so the leaves are not nested. Clamping
-  // phi <= phi_start - u_n dt / 2 (both distances on the same grid) makes every point of the new front
-  // lie at least half its own predicted move outside the old one, and changes nothing where the
-  // scheme already moved it that far. It cannot separate the triangulated fronts where the true move is
-  // below their chord error (a few hundredths of a voxel, early on the far side of a torus).
+  // slow (the far side of a handle, pockets, late leaves around a region the front has passed) that
+  // noise exceeds the true move and consecutive fronts cross, so the leaves are not nested. Clamping
+  // phi <= phi_start - max(u_n dt / 2, min_front_move h) (both distances on the same grid) makes every
+  // point of the new front lie at least half its own predicted move outside the old one, and changes
+  // nothing where the scheme already moved it that far. The floor makes the order strict at every voxel
+  // even where u_n dt rounds to nothing, so the marching-tetrahedra fronts of one grid cannot meet
+  // (extract()); at 1e-3 voxels per sub-step it adds far less than the volume law's own error.
   // `start` is the grid the previous front was extracted from (not its dilated copy, whose fast sweeping
   // moves the zero crossing slightly).
   void keep_outward(FloatGrid& phi, const FloatGrid& start, const Velocity& v, double dt) {
     const FloatGrid::ConstAccessor old = start.getConstAccessor();
     const Vec3SGrid::ConstAccessor vel = v.field->getConstAccessor();
     const float half_dt = float(0.5 * dt);
+    const float floor = float(options_.min_front_move * start.voxelSize()[0]);
     double clamped = 0;
     for (auto it = phi.tree().beginValueOn(); it; ++it) {
       const Coord c = it.getCoord();
-      const float bound = old.getValue(c) - half_dt * vel.getValue(c).length();
+      const float bound = old.getValue(c) - std::max(floor, half_dt * vel.getValue(c).length());
       if (*it > bound) {
         it.setValue(bound);
         ++clamped;
@@ -608,6 +611,7 @@ void check_options(const LevelSetOptions& o) {
   if (o.solver_max_iterations < 1) throw UsageError("levelset: solver_max_iterations must be positive");
   if (!(o.theta_min > 0 && o.theta_min < 0.5)) throw UsageError("levelset: theta_min must lie in (0, 0.5)");
   if (!(o.max_front_move > 0)) throw UsageError("levelset: max_front_move must be positive");
+  if (!(o.min_front_move >= 0 && o.min_front_move < 0.1)) throw UsageError("levelset: min_front_move in [0, 0.1)");
   if (!(o.mesh_adaptivity >= 0 && o.mesh_adaptivity <= 1)) throw UsageError("levelset: mesh_adaptivity in [0, 1]");
 }
 

@@ -57,6 +57,10 @@ struct LevelSetOptions {
   /// The explicit update amplifies grid-scale bumps when it moves the front several voxels (the bound for
   /// the finest mode is 2/pi voxels; docs/levelset.md); the cost is one or two potential solves per sub-step.
   double max_front_move = 1.0;
+  /// Smallest outward move of the front per sub-step, in voxels, enforced by the outward clamp so that
+  /// consecutive fronts are strictly ordered at every voxel (the exact flow has u_n > 0 everywhere), in
+  /// [0, 0.1).
+  double min_front_move = 1e-3;
   /// Free-surface extraction.
   SurfaceExtraction extraction = SurfaceExtraction::MarchingTetrahedra;
   /// volumeToMesh adaptivity in [0, 1] (extraction VolumeToMesh only): 0 keeps one vertex per boundary voxel.

@@ -2,14 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/moments.hpp"
 #include "foliate/metrics/nesting.hpp"
 #include "foliate/remesh/remesh.hpp"
 
 namespace foliate {
+namespace {
+
+/// initial_surface_error above which the run warns (1 % of the diagonal).
+constexpr double kInitialErrorWarning = 0.01;
+
+}  // namespace
 
 std::unique_ptr<FlowBackend> make_backend(const std::string& name, const FoliationOptions& options) {
   if (name == "fem") return make_fem_backend(options.fem);
@@ -68,7 +76,21 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step);
   out.backend_options = backend->option_values();
   out.stats.merge(out.flow.stats);
+  std::optional<SurfaceDistance> initial_error;
   if (!out.flow.steps.empty()) {
+    // A uniform grid of the inverted domain is coarsest, in original coordinates, far from the source:
+    // features there smaller than a voxel (gaps between fingers, thin handles) are lost before the flow
+    // starts, and leaf 1 then sticks out of leaf 0 (the exact input) where gaps were filled.
+    ScopedTimer t(out.stats, "metrics");
+    initial_error = surface_distance(extract_leaf(out.flow.steps.front(), out.frame).mesh, out.input);
+    const double relative = initial_error->hausdorff / bounding_box(out.input).diagonal();
+    if (relative > kInitialErrorWarning) {
+      out.warnings.push_back("the backend's first free surface departs from the input by up to " +
+                             std::to_string(relative) +
+                             " of the bounding-box diagonal (Hausdorff): input features smaller than the "
+                             "discretization are lost, and leaf 1 may cross the input there (for the level "
+                             "set, raise --ls-resolution)");
+    }
     // A level set loses handles thinner than about a voxel of the inverted domain before the flow starts;
     // the genus sequence would then fall at step 0 for a reason that is not the flow.
     const int g_input = genus(out.input), g_first = genus(out.flow.steps.front().surface);
@@ -107,6 +129,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   {
     ScopedTimer t(out.stats, "metrics");
     out.metrics = measure_foliation(out.flow, out.leaves);
+    if (initial_error) out.metrics.initial_surface_error = initial_error->hausdorff / bounding_box(out.input).diagonal();
   }
   return out;
 }

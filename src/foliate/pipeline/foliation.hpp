@@ -40,6 +40,9 @@ struct FoliationMetrics {
   double quadratic_moment_drift = 0.0;  ///< max over steps of the traceless quadratic drift, / vol^(5/3)
   double volume_growth_error = 0.0;     ///< |(vol(T) - vol(0)) - injected| / injected, inverted domain
   std::vector<int> genus_sequence;      ///< genus of each written leaf
+  /// How faithfully the backend's first free surface represents the input: their symmetric Hausdorff
+  /// distance in original coordinates, relative to the input's bounding-box diagonal.
+  double initial_surface_error = 0.0;
 };
 
 struct Foliation {

@@ -99,7 +99,8 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
                   {"moment_drift", m.moment_drift},
                   {"quadratic_moment_drift", m.quadratic_moment_drift},
                   {"volume_growth_error", m.volume_growth_error},
-                  {"genus_sequence", m.genus_sequence}};
+                  {"genus_sequence", m.genus_sequence},
+                  {"initial_surface_error", m.initial_surface_error}};
   json steps = json::array();
   for (const FlowStep& s : run.flow.steps) {
     steps.push_back({{"step", s.step},
