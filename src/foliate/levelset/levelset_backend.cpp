@@ -2,13 +2,13 @@
 
 #include <openvdb/math/Operators.h>
 #include <openvdb/tools/FastSweeping.h>
-#include <openvdb/tree/LeafManager.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetAdvect.h>
 #include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/VelocityFields.h>
 #include <openvdb/tools/VolumeToMesh.h>
+#include <openvdb/tree/LeafManager.h>
 
 #include <algorithm>
 #include <cmath>
