@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/measures.hpp"
@@ -76,17 +75,17 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step);
   out.backend_options = backend->option_values();
   out.stats.merge(out.flow.stats);
-  std::optional<SurfaceDistance> initial_error;
+  double initial_error = 0.0;  // metrics.initial_surface_error
   if (!out.flow.steps.empty()) {
     // A uniform grid of the inverted domain is coarsest, in original coordinates, far from the source:
     // features there smaller than a voxel (gaps between fingers, thin handles) are lost before the flow
     // starts, and leaf 1 then sticks out of leaf 0 (the exact input) where gaps were filled.
     ScopedTimer t(out.stats, "metrics");
-    initial_error = surface_distance(extract_leaf(out.flow.steps.front(), out.frame).mesh, out.input);
-    const double relative = initial_error->hausdorff / bounding_box(out.input).diagonal();
-    if (relative > kInitialErrorWarning) {
+    initial_error = surface_distance(extract_leaf(out.flow.steps.front(), out.frame).mesh, out.input).hausdorff /
+                    bounding_box(out.input).diagonal();
+    if (initial_error > kInitialErrorWarning) {
       out.warnings.push_back("the backend's first free surface departs from the input by up to " +
-                             std::to_string(relative) +
+                             std::to_string(initial_error) +
                              " of the bounding-box diagonal (Hausdorff): input features smaller than the "
                              "discretization are lost, and leaf 1 may cross the input there (for the level "
                              "set, raise --ls-resolution)");
@@ -129,7 +128,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   {
     ScopedTimer t(out.stats, "metrics");
     out.metrics = measure_foliation(out.flow, out.leaves);
-    if (initial_error) out.metrics.initial_surface_error = initial_error->hausdorff / bounding_box(out.input).diagonal();
+    out.metrics.initial_surface_error = initial_error;
   }
   return out;
 }
