@@ -128,17 +128,7 @@ std::vector<Vec3> regularized_positions(const SpMat& laplacian, const std::vecto
 
 int relax_thin_parts(SurfaceMesh& mesh, double delta, int iterations) {
   const int n = int(mesh.vertices.size());
-  std::vector<std::vector<int>> ring(n);
-  for (const Face& f : mesh.faces) {
-    for (int k = 0; k < 3; ++k) {
-      ring[f[k]].push_back(f[(k + 1) % 3]);
-      ring[f[k]].push_back(f[(k + 2) % 3]);
-    }
-  }
-  for (auto& r : ring) {
-    std::sort(r.begin(), r.end());
-    r.erase(std::unique(r.begin(), r.end()), r.end());
-  }
+  const std::vector<std::vector<int>> ring = vertex_neighbours(mesh);
   std::vector<double> reach(n, 0.0);
   for (int i = 0; i < n; ++i) {
     for (int j : ring[i]) reach[i] += (mesh.vertices[j] - mesh.vertices[i]).norm();

@@ -14,21 +14,6 @@ namespace {
 
 using detail::TriangleBvh;
 
-std::vector<std::vector<int>> vertex_neighbours(const SurfaceMesh& mesh) {
-  std::vector<std::vector<int>> nb(mesh.vertices.size());
-  for (const Face& f : mesh.faces) {
-    for (int i = 0; i < 3; ++i) {
-      nb[f[i]].push_back(f[(i + 1) % 3]);
-      nb[f[i]].push_back(f[(i + 2) % 3]);
-    }
-  }
-  for (auto& n : nb) {
-    std::sort(n.begin(), n.end());
-    n.erase(std::unique(n.begin(), n.end()), n.end());
-  }
-  return nb;
-}
-
 struct FaceCheck {
   std::vector<char> bad;  ///< flipped or degenerate
   int flipped = 0;

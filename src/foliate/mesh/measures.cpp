@@ -92,6 +92,21 @@ int genus(const SurfaceMesh& mesh) {
   return (2 * connected_components(mesh) - euler_characteristic(mesh)) / 2;
 }
 
+std::vector<std::vector<int>> vertex_neighbours(const SurfaceMesh& mesh) {
+  std::vector<std::vector<int>> nb(mesh.vertices.size());
+  for (const Face& f : mesh.faces) {
+    for (int i = 0; i < 3; ++i) {
+      nb[f[i]].push_back(f[(i + 1) % 3]);
+      nb[f[i]].push_back(f[(i + 2) % 3]);
+    }
+  }
+  for (auto& n : nb) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+  return nb;
+}
+
 std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh) {
   std::vector<Vec3> n(mesh.vertices.size(), Vec3::Zero());
   for (const Face& f : mesh.faces) {

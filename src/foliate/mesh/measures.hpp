@@ -34,6 +34,9 @@ int euler_characteristic(const SurfaceMesh& mesh);
 /// Total genus of a closed orientable mesh: (2 * components - chi) / 2.
 int genus(const SurfaceMesh& mesh);
 
+/// The one-ring of every vertex: the vertices it shares a face with, sorted, without repeats.
+std::vector<std::vector<int>> vertex_neighbours(const SurfaceMesh& mesh);
+
 /// Area-weighted unit normal per vertex (zero for isolated vertices).
 std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh);
 

@@ -66,8 +66,7 @@ std::vector<NestingCheck> check_consecutive_nesting(const std::vector<SurfaceMes
   return checks;
 }
 
-int nesting_violations(const std::vector<SurfaceMesh>& outer_to_inner) {
-  const std::vector<NestingCheck> checks = check_consecutive_nesting(outer_to_inner);
+int nesting_violations(const std::vector<NestingCheck>& checks) {
   return int(std::count_if(checks.begin(), checks.end(), [](const NestingCheck& c) { return !c.nested(); }));
 }
 

@@ -27,7 +27,12 @@ inline bool is_nested(const SurfaceMesh& outer, const SurfaceMesh& inner) {
 /// check_nesting of every consecutive pair (k, k+1) of `outer_to_inner`, in order.
 std::vector<NestingCheck> check_consecutive_nesting(const std::vector<SurfaceMesh>& outer_to_inner);
 
+/// Number of checks that are not nested.
+int nesting_violations(const std::vector<NestingCheck>& checks);
+
 /// Number of consecutive pairs (k, k+1) of `outer_to_inner` that are not nested.
-int nesting_violations(const std::vector<SurfaceMesh>& outer_to_inner);
+inline int nesting_violations(const std::vector<SurfaceMesh>& outer_to_inner) {
+  return nesting_violations(check_consecutive_nesting(outer_to_inner));
+}
 
 }  // namespace foliate

@@ -46,8 +46,7 @@ FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Lea
     m.genus_sequence.push_back(leaf.genus);
   }
   m.nesting = check_consecutive_nesting(meshes);
-  m.nesting_violations =
-      int(std::count_if(m.nesting.begin(), m.nesting.end(), [](const NestingCheck& c) { return !c.nested(); }));
+  m.nesting_violations = nesting_violations(m.nesting);
   return m;
 }
 
@@ -81,7 +80,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     // features there smaller than a voxel (gaps between fingers, thin handles) are lost before the flow
     // starts, and leaf 1 then sticks out of leaf 0 (the exact input) where gaps were filled.
     ScopedTimer t(out.stats, "metrics");
-    initial_error = surface_distance(extract_leaf(out.flow.steps.front(), out.frame).mesh, out.input).hausdorff /
+    initial_error = surface_distance(from_inverted(out.flow.steps.front().surface, out.frame), out.input).hausdorff /
                     bounding_box(out.input).diagonal();
     if (initial_error > kInitialErrorWarning) {
       out.warnings.push_back("the backend's first free surface departs from the input by up to " +
