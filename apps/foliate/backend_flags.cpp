@@ -48,6 +48,18 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--fem-transfer-lumped", f.transfer_lumped, "Lumped Eq. 15: vertex values are convex combinations of the samples (1) or the plain least squares (0)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-thin-relax", f.thin_relax, "Relax surface parts thinner than this many edge lengths (threads, folds) after every update (0: off)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-thin-relax-iterations", f.thin_relax_iterations, "Smoothing rounds of that relaxation per update")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-surgery", f.surgery.criterion, "Surgery past flow singularities while the genus is above 0 (Section 2.9): degenerate faces by sdf (shape diameter), area, or off")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, SurgeryCriterion>{
+          {"off", SurgeryCriterion::Off}, {"area", SurgeryCriterion::Area}, {"sdf", SurgeryCriterion::Sdf}}))
+      ->default_str(to_string(f.surgery.criterion))
+      ->group(fem);
+  cmd.add_option("--fem-surgery-theta", f.surgery.theta, "Area criterion: degenerate below this fraction of the leaf's total area (paper: 1e-7 to 1e-5)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-surgery-mu", f.surgery.mu, "SDF criterion: degenerate below this fraction of the leaf's bounding-box diagonal (paper: 5e-3 to 2e-2)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-surgery-t1", f.surgery.t1, "Surgery acts only on more than t1 degenerate faces (the least removed at once)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-surgery-t2", f.surgery.t2, "More than t2 degenerate faces are removed at once (the most left unhandled)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-surgery-patience", f.surgery.patience, "End the run with a solver error after this many steps in a row with more than t2 degenerate faces whose removal would not lower the genus")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-surgery-sdf-rays", f.surgery.sdf_rays, "Rays per face of the shape diameter function")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-surgery-sdf-cone", f.surgery.sdf_cone_angle, "Opening angle of the SDF's ray cone, radians")->capture_default_str()->group(fem);
 
   LevelSetOptions& l = o.levelset;
   const char* ls = "Level-set backend (docs/levelset.md)";
@@ -65,6 +77,7 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--ls-max-front-move", l.max_front_move, "Largest front move per velocity evaluation, in voxels; steps are split into sub-steps to keep it")->capture_default_str()->group(ls);
   cmd.add_option("--ls-theta-min", l.theta_min, "Lower bound of the interface fraction in the Dirichlet stencil")->capture_default_str()->group(ls);
   cmd.add_option("--ls-min-front-move", l.min_front_move, "Smallest front move per sub-step, in voxels (keeps consecutive fronts strictly ordered)")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-leaf-separation", l.leaf_separation, "Smallest gap between consecutive fronts per step, in units of h^2/R (keeps vertex-wise inverted leaves from crossing; 0 turns it off)")->capture_default_str()->group(ls);
   cmd.add_option("--ls-extraction", l.extraction, "Free-surface extraction: tets (marching tetrahedra: fronts ordered on one grid give leaves that do not cross) or vdb (volumeToMesh, about a third of the triangles)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, SurfaceExtraction>{
           {"tets", SurfaceExtraction::MarchingTetrahedra}, {"vdb", SurfaceExtraction::VolumeToMesh}}))

@@ -79,7 +79,15 @@ StepCallback make_progress(const Verbosity& v, const FlowOptions& flow, const st
       std::snprintf(line, sizeof line, "%s step %d time %.3g injected %.4g volume %.4g sphericity %.4g  %.1fs\n",
                     label.c_str(), s.step, s.time, s.injected_volume, s.inverted_volume, s.sphericity, elapsed);
     }
-    std::cerr << line << std::flush;
+    std::cerr << line;
+    for (const SurgeryEvent& e : s.surgeries) {
+      // Its own line, also under the bar: a topology change is worth keeping on screen (paper, Section 2.9).
+      std::snprintf(line, sizeof line, "%s%s step %d: surgery (%s), %d degenerate faces, %d removed, %d holes filled, genus %d -> %d\n",
+                    bar ? "\n" : "", label.c_str(), e.step, e.criterion.c_str(), e.degenerate_faces, e.faces_removed, e.holes,
+                    e.genus_before, e.genus_after);
+      std::cerr << line;
+    }
+    std::cerr << std::flush;
   };
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "foliate/core/errors.hpp"
@@ -84,16 +85,24 @@ void check_options(const FemOptions& o) {
   if (o.max_substeps < 1) throw UsageError("fem: max_substeps must be at least 1");
   if (!(o.thin_relax >= 0) || !std::isfinite(o.thin_relax)) throw UsageError("fem: thin_relax cannot be negative");
   if (o.thin_relax_iterations < 1) throw UsageError("fem: thin_relax_iterations must be at least 1");
+  const SurgeryOptions& s = o.surgery;
+  if (!(s.theta > 0 && s.theta < 1)) throw UsageError("fem: the surgery area threshold theta must lie in (0, 1)");
+  if (!(s.mu > 0 && s.mu < 1)) throw UsageError("fem: the surgery SDF threshold mu must lie in (0, 1)");
+  if (s.t1 < 0 || s.t2 <= s.t1) throw UsageError("fem: the surgery thresholds need 0 <= t1 < t2");
+  if (s.sdf_rays < 1) throw UsageError("fem: sdf_rays must be at least 1");
+  if (s.patience < 1) throw UsageError("fem: the surgery patience must be at least 1");
+  if (!(s.sdf_cone_angle > 0 && s.sdf_cone_angle < M_PI)) {
+    throw UsageError("fem: sdf_cone_angle must lie in (0, pi) radians");
+  }
 }
 
 class FemBackend final : public FlowBackend {
  public:
   explicit FemBackend(const FemOptions& options)
-      : options_(options),
+      : options_((check_options(options), options)),
         potential_(options.use_cholmod ? detail::LinearSolver::kCholmodSupernodal
-                                       : detail::LinearSolver::kEigenLdlt) {
-    check_options(options_);
-  }
+                                       : detail::LinearSolver::kEigenLdlt),
+        rule_(options.surgery.t1, options.surgery.t2) {}
 
   std::string name() const override { return "fem"; }
 
@@ -108,6 +117,10 @@ class FemBackend final : public FlowBackend {
     interrupter_ = &interrupter;
     surface_ = inverted_boundary;
     step_ = 0;
+    surgeries_.clear();
+    warnings_.clear();
+    rule_.reset();
+    refused_over_t2_ = 0;
     target_faces_ = options_.surface_faces > 0 ? options_.surface_faces : int(surface_.faces.size());
     edge_scale_ = normalized_edge_length(surface_);
     check_interrupt(interrupter, "fem initialize");
@@ -156,12 +169,19 @@ class FemBackend final : public FlowBackend {
       check_interrupt(interrupter, stage.c_str());
       remesh_surface(stage);
     }
+    if (options_.surgery.criterion != SurgeryCriterion::Off) {
+      check_interrupt(interrupter, stage.c_str());
+      surgery(stage);
+    }
     stats_.add_count("steps", 1);
     record_sizes();
   }
 
   SurfaceMesh free_surface() const override { return surface_; }
   const Stats& stats() const override { return stats_; }
+
+  std::vector<SurgeryEvent> surgeries() const override { return surgeries_; }
+  std::vector<std::string> warnings() const override { return warnings_; }
 
   std::map<std::string, double> option_values() const override {
     const FemOptions& o = options_;
@@ -185,7 +205,16 @@ class FemBackend final : public FlowBackend {
             {"max_substeps", o.max_substeps},
             {"transfer_lumped", o.transfer_lumped ? 1.0 : 0.0},
             {"thin_relax", o.thin_relax},
-            {"thin_relax_iterations", o.thin_relax_iterations}};
+            {"thin_relax_iterations", o.thin_relax_iterations},
+            // 0 off, 1 area, 2 sdf (the report's options are numbers; docs/report.md)
+            {"surgery_criterion", double(int(o.surgery.criterion))},
+            {"surgery_theta", o.surgery.theta},
+            {"surgery_mu", o.surgery.mu},
+            {"surgery_t1", o.surgery.t1},
+            {"surgery_t2", o.surgery.t2},
+            {"surgery_patience", o.surgery.patience},
+            {"surgery_sdf_rays", o.surgery.sdf_rays},
+            {"surgery_sdf_cone_angle", o.surgery.sdf_cone_angle}};
   }
 
  private:
@@ -409,6 +438,68 @@ class FemBackend final : public FlowBackend {
     stats_.add_count("remeshings", 1);
   }
 
+  /// Section 2.9, once per evolution iteration (driver step): count the degenerate faces d, let the t1/t2 rule
+  /// decide, and remove them only when the genus drops; then fill the openings, remesh and regenerate the tets.
+  /// Only while the genus is above 0: a genus-0 surface has no handle to cut, so genus-0 runs are unchanged
+  /// (and pay nothing). A count above t2, "the maximal number of degenerate triangles allowed to exist
+  /// unhandled", whose removal would not lower the genus is a singularity the heuristic cannot resolve (the
+  /// paper's spring, Fig. 9): SolverError, the leaves so far are kept.
+  void surgery(const std::string& stage) {
+    const int g = genus(surface_);
+    if (g == 0) return;
+    std::optional<ScopedTimer> t(std::in_place, stats_, "surgery");  // detection and removal, not the remeshing
+    const DegenerateFaces found = find_degenerate_faces(surface_, options_.surgery);
+    if (!found.warning.empty()) {
+      stats_.add_count("sdf_fallbacks", 1);
+      if (std::find(warnings_.begin(), warnings_.end(), found.warning) == warnings_.end()) {
+        warnings_.push_back(found.warning);
+      }
+    }
+    const int d = int(found.faces.size());
+    stats_.counts["degenerate_faces_max"] = std::max(stats_.counts["degenerate_faces_max"], double(d));
+    if (d <= options_.surgery.t2) refused_over_t2_ = 0;
+    if (!rule_.remove(d)) return;
+    SurgeryResult r;
+    try {
+      r = remove_and_fill(surface_, found.faces);
+    } catch (const SolverError& e) {
+      throw SolverError(stage + " (surgery): " + e.what());
+    }
+    if (!r.applied) {
+      stats_.add_count("surgeries_refused", 1);
+      // Over t2 on `patience` iterations in a row, each refused: the degenerate region is not a handle the flow
+      // is about to cut, and it does not go away (the paper's spring, Fig. 9).
+      if (d > options_.surgery.t2) ++refused_over_t2_;
+      if (refused_over_t2_ >= options_.surgery.patience) {
+        throw SolverError(stage + " (surgery): " + std::to_string(d) + " degenerate faces (" +
+                          to_string(found.criterion) + "), more than t2 = " + std::to_string(options_.surgery.t2) +
+                          " for " + std::to_string(options_.surgery.patience) +
+                          " steps, and removing them would not lower the genus " + std::to_string(g) +
+                          ": a flow singularity the surgery heuristic cannot resolve");
+      }
+      return;
+    }
+    refused_over_t2_ = 0;
+    surface_ = std::move(r.surface);
+    SurgeryEvent e;
+    e.step = step_;
+    e.degenerate_faces = d;
+    e.faces_removed = r.faces_removed;
+    e.holes = r.holes;
+    e.genus_before = r.genus_before;
+    e.genus_after = r.genus_after;
+    e.criterion = to_string(found.criterion);
+    surgeries_.push_back(e);
+    stats_.add_count("surgeries", 1);
+    rule_.reset();  // a new surface: its counts do not continue the old sequence
+    t.reset();
+    // The filled patches have the density of their rims and fairing leaves them smooth but uneven: the
+    // remesher restores the leaf's uniform resolution, and the tets must be rebuilt on the new topology.
+    remesh_surface(stage + " (after surgery)");
+    stats_.add_count("regenerations", 1);
+    regenerate(stage + " (tet meshing after surgery)");
+  }
+
   void record_sizes() {
     stats_.counts["tets"] = double(potential_.mesh().tets.size());
     stats_.counts["tet_vertices"] = double(potential_.mesh().vertices.size());
@@ -428,6 +519,10 @@ class FemBackend final : public FlowBackend {
   int step_ = 0;
   int tet_age_ = 0;
   Interrupter* interrupter_ = nullptr;  ///< the caller's, for the long Mesh_3 calls of the current step
+  SurgeryRule rule_;
+  int refused_over_t2_ = 0;  ///< consecutive refused removals with d > t2
+  std::vector<SurgeryEvent> surgeries_;
+  std::vector<std::string> warnings_;
 };
 
 }  // namespace

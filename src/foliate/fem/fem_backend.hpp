@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <memory>
 
+#include "foliate/fem/surgery.hpp"
 #include "foliate/flow/backend.hpp"
 
 namespace foliate {
@@ -75,6 +76,10 @@ struct FemOptions {
   double thin_relax = 1.0;
   /// Jacobi rounds of that relaxation per update.
   int thin_relax_iterations = 5;
+
+  /// Section 2.9: surgery past flow singularities while the free surface has genus > 0 (degenerate faces by
+  /// area or SDF, the t1/t2 rule, removal when the genus drops, hole filling); fem/surgery.hpp, docs/fem.md.
+  SurgeryOptions surgery;
 };
 
 /// The FEM backend. Throws UsageError for invalid options.

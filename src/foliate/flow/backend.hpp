@@ -3,12 +3,25 @@
 // (flow/driver.hpp) owns the time loop, the injection rate, the stopping test and leaf emission.
 #include <map>
 #include <string>
+#include <vector>
 
 #include "foliate/core/progress.hpp"
 #include "foliate/core/stats.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate {
+
+/// A change of the free surface's topology made by a backend to continue past a flow singularity (the FEM
+/// surgery of the paper's Section 2.9), for the report and the progress output.
+struct SurgeryEvent {
+  int step = 0;              ///< the driver step at whose end it happened
+  int degenerate_faces = 0;  ///< the count d that triggered it
+  int faces_removed = 0;     ///< d plus the faces removed to keep the rest one manifold piece
+  int holes = 0;             ///< openings filled
+  int genus_before = 0;
+  int genus_after = 0;
+  std::string criterion;     ///< "area" or "sdf": the one actually used at that step
+};
 
 class FlowBackend {
  public:
@@ -34,6 +47,12 @@ class FlowBackend {
 
   /// The backend's options with their values, for the report (booleans as 0/1).
   virtual std::map<std::string, double> option_values() const = 0;
+
+  /// Topology changes since initialize(), in order.
+  virtual std::vector<SurgeryEvent> surgeries() const { return {}; }
+
+  /// Findings that do not stop the run (a fallback taken), each message once, since initialize().
+  virtual std::vector<std::string> warnings() const { return {}; }
 };
 
 }  // namespace foliate

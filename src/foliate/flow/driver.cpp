@@ -72,9 +72,12 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
       }
       check_interrupt(interrupter, "the flow");
       const double q = -gain * sphere_injection_rate(last.rho, options.alpha, options.dtau);
+      const std::size_t surgeries_before = backend.surgeries().size();
       backend.advance(q, options.dtau, interrupter);
       FlowStep next = measure(last.step + 1, last.time + options.dtau, q,
                               last.injected_volume + std::abs(q) * options.dtau, backend.free_surface());
+      const std::vector<SurgeryEvent> all = backend.surgeries();
+      next.surgeries.assign(all.begin() + std::ptrdiff_t(std::min(surgeries_before, all.size())), all.end());
       if (!std::isfinite(next.inverted_volume) || next.surface.empty()) {
         throw SolverError("flow: the free surface became empty or non-finite at step " + std::to_string(next.step));
       }
@@ -98,6 +101,8 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
     throw SolverError(result.error);
   }
   result.stats = backend.stats();
+  result.surgeries = backend.surgeries();
+  result.warnings = backend.warnings();
   result.stats.add_seconds("flow_total", elapsed());
   return result;
 }

@@ -35,6 +35,7 @@ struct FlowStep {
   double rho = 0.0;               ///< distance from the source to the closest vertex of `surface`
   double sphericity = 0.0;        ///< (r_max - r_min) / r_mean of the vertices about the source
   SurfaceMesh surface;            ///< the free surface, inverted coordinates
+  std::vector<SurgeryEvent> surgeries;  ///< topology changes made during the step that produced this state
 };
 
 struct FlowResult {
@@ -45,6 +46,8 @@ struct FlowResult {
   /// The message of the error that ended the run early ("interrupted", "solver_error"), else empty.
   std::string error;
   Stats stats;  ///< the backend's stage timings plus the driver's own
+  std::vector<SurgeryEvent> surgeries;  ///< every topology change of the run (FlowBackend::surgeries)
+  std::vector<std::string> warnings;    ///< the backend's (FlowBackend::warnings)
 };
 
 using StepCallback = std::function<void(const FlowStep&)>;

@@ -47,6 +47,13 @@ FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Lea
   }
   m.nesting = check_consecutive_nesting(meshes);
   m.nesting_violations = nesting_violations(m.nesting);
+  for (std::size_t k = 0; k < m.nesting.size(); ++k) {
+    const bool across = std::any_of(flow.surgeries.begin(), flow.surgeries.end(), [&](const SurgeryEvent& e) {
+      return e.step > leaves[k].step && e.step <= leaves[k + 1].step;
+    });
+    m.across_surgery.push_back(across);
+    if (across && !m.nesting[k].nested()) ++m.nesting_violations_across_surgery;
+  }
   return m;
 }
 
@@ -74,6 +81,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step);
   out.backend_options = backend->option_values();
   out.stats.merge(out.flow.stats);
+  out.warnings.insert(out.warnings.end(), out.flow.warnings.begin(), out.flow.warnings.end());
   double initial_error = 0.0;  // metrics.initial_surface_error
   if (!out.flow.steps.empty()) {
     // A uniform grid of the inverted domain is coarsest, in original coordinates, far from the source:

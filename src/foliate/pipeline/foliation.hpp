@@ -36,6 +36,10 @@ struct FoliationMetrics {
   double final_sphericity = 0.0;        ///< sphericity deviation of the last free surface about the source
   int nesting_violations = 0;           ///< consecutive written leaves that intersect or are not inside
   std::vector<NestingCheck> nesting;    ///< per consecutive pair (k, k + 1) of written leaves
+  /// Per consecutive pair: whether a surgery (FlowResult::surgeries, paper Section 2.9) happened between the two
+  /// leaves' steps, where the leaves need not nest; and how many of the nesting violations are such pairs.
+  std::vector<char> across_surgery;
+  int nesting_violations_across_surgery = 0;
   double moment_drift = 0.0;            ///< max over steps of |m1(t) - m1(0)| / vol(t)^(4/3), inverted domain
   double quadratic_moment_drift = 0.0;  ///< max over steps of the traceless quadratic drift, / vol^(5/3)
   double volume_growth_error = 0.0;     ///< |(vol(T) - vol(0)) - injected| / injected, inverted domain

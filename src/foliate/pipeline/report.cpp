@@ -88,7 +88,9 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
       entry["nesting"] = {{"nested", c.nested()},
                           {"surfaces_intersect", c.surfaces_intersect},
                           {"outside_samples", c.outside_samples},
-                          {"outside_depth", diagonal > 0 ? c.outside_depth / diagonal : 0.0}};
+                          {"outside_depth", diagonal > 0 ? c.outside_depth / diagonal : 0.0},
+                          {"across_surgery", pair < run.metrics.across_surgery.size() &&
+                                                 run.metrics.across_surgery[pair] != 0}};
     }
     leaves.push_back(entry);
   }
@@ -96,6 +98,7 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   const FoliationMetrics& m = run.metrics;
   j["metrics"] = {{"final_sphericity", m.final_sphericity},
                   {"nesting_violations", m.nesting_violations},
+                  {"nesting_violations_across_surgery", m.nesting_violations_across_surgery},
                   {"moment_drift", m.moment_drift},
                   {"quadratic_moment_drift", m.quadratic_moment_drift},
                   {"volume_growth_error", m.volume_growth_error},
@@ -112,6 +115,17 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
                      {"sphericity", s.sphericity}});
   }
   j["flow_steps"] = steps;
+  json surgeries = json::array();
+  for (const SurgeryEvent& e : run.flow.surgeries) {
+    surgeries.push_back({{"step", e.step},
+                         {"criterion", e.criterion},
+                         {"degenerate_faces", e.degenerate_faces},
+                         {"faces_removed", e.faces_removed},
+                         {"holes", e.holes},
+                         {"genus_before", e.genus_before},
+                         {"genus_after", e.genus_after}});
+  }
+  j["surgeries"] = surgeries;
   j["timing"] = {{"total_s", total_seconds}, {"stages", run.stats.seconds}};
   j["counts"] = run.stats.counts;
   j["peak_rss_mb"] = peak_rss_mb();

@@ -1,0 +1,243 @@
+// Section 2.9: the t1/t2 decision rule, the degenerate-face criteria and the removal with hole filling.
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/fem/surgery.hpp"
+#include "foliate/inversion/inversion.hpp"
+#include "foliate/mesh/io.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/shapes.hpp"
+#include "foliate/pipeline/foliation.hpp"
+#include "test_support.hpp"
+
+using namespace foliate;
+
+namespace {
+
+std::vector<bool> feed(SurgeryRule& rule, const std::vector<int>& counts) {
+  std::vector<bool> out;
+  for (int d : counts) out.push_back(rule.remove(d));
+  return out;
+}
+
+/// Faces of `mesh` whose centroid satisfies `keep`.
+template <class Pred>
+std::vector<int> faces_where(const SurfaceMesh& mesh, Pred keep) {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < mesh.faces.size(); ++i) {
+    const Face& f = mesh.faces[i];
+    const Vec3 c = (mesh.vertices[f[0]] + mesh.vertices[f[1]] + mesh.vertices[f[2]]) / 3.0;
+    if (keep(c)) out.push_back(int(i));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("the t1/t2 rule waits while the count grows below t2 and removes once it stalls", "[fem][surgery]") {
+  SurgeryRule rule(5, 100);
+  // Grow, then stall above t1: removal at the first repeat.
+  CHECK(feed(rule, {3, 8, 20, 40, 40}) == std::vector<bool>{false, false, false, false, true});
+  rule.reset();
+  // A jump above t2 removes at once, growing or not.
+  CHECK(feed(rule, {2, 150}) == std::vector<bool>{false, true});
+  CHECK(feed(rule, {120, 101}) == std::vector<bool>{true, true});
+  rule.reset();
+  // At or below t1 nothing is removed, even when the count stalls.
+  CHECK(feed(rule, {5, 5, 5, 0, 0, 4, 4}) == std::vector<bool>(7, false));
+  rule.reset();
+  // A count that falls is a wait (the paper's rule does not fire), a repeat after it fires.
+  CHECK(feed(rule, {50, 30, 30}) == std::vector<bool>{false, false, true});
+  rule.reset();
+  // The first count has no predecessor to repeat; exactly t2 after an increase is a wait.
+  CHECK(feed(rule, {40, 100, 100}) == std::vector<bool>{false, false, true});
+  CHECK_THROWS_AS(SurgeryRule(10, 10), UsageError);
+  CHECK_THROWS_AS(SurgeryRule(-1, 10), UsageError);
+}
+
+TEST_CASE("removing a band around a torus's tube and filling lowers the genus; a patch is refused", "[fem][surgery]") {
+  const SurfaceMesh torus = make_torus(1.0, 0.3, 48, 16);
+  REQUIRE(genus(torus) == 1);
+  // A band across the tube (|angle about z| small): removing it leaves a cylinder with two openings.
+  const std::vector<int> band = faces_where(torus, [](const Vec3& c) { return std::abs(std::atan2(c.y(), c.x())) < 0.1; });
+  REQUIRE(!band.empty());
+  const SurgeryResult cut = remove_and_fill(torus, band);
+  CHECK(cut.applied);
+  CHECK(cut.genus_before == 1);
+  CHECK(cut.genus_after == 0);
+  CHECK(cut.holes == 2);
+  CHECK(cut.faces_removed >= int(band.size()));
+  CHECK(genus(cut.surface) == 0);
+  CHECK(connected_components(cut.surface) == 1);
+  // Closed and still outward: the enclosed volume is positive, a little below the torus's (a slice is gone).
+  const double v0 = enclosed_volume(torus), v1 = enclosed_volume(cut.surface);
+  CHECK(v1 > 0.9 * v0);
+  CHECK(v1 < v0);
+
+  // A patch on the outer equator: one opening, the genus would stay 1, so nothing is applied.
+  const std::vector<int> patch =
+      faces_where(torus, [](const Vec3& c) { return (c - Vec3(1.3, 0.0, 0.0)).norm() < 0.15; });
+  REQUIRE(!patch.empty());
+  const SurgeryResult refused = remove_and_fill(torus, patch);
+  CHECK_FALSE(refused.applied);
+  CHECK(refused.genus_after == 1);
+  CHECK(refused.holes == 1);
+  CHECK(refused.surface.empty());
+}
+
+TEST_CASE("the SDF criterion finds thin solids and not thick ones, and falls back on invalid input", "[fem][surgery]") {
+  // find_degenerate_faces takes the free surface in inverted coordinates and measures the leaf, its inversion.
+  SurgeryOptions o;
+  o.criterion = SurgeryCriterion::Sdf;
+  o.mu = 1e-2;
+  const SurfaceMesh thick = make_torus(0.6, 0.2, 48, 16, Vec3(0.0, 0.0, 0.1));
+  const SurfaceMesh thin = make_torus(0.6, 0.004, 48, 16, Vec3(0.0, 0.0, 0.1));  // tube diameter 0.5% of the size
+  const DegenerateFaces none = find_degenerate_faces(invert_mesh(thick), o);
+  CHECK(none.warning.empty());
+  CHECK(none.criterion == SurgeryCriterion::Sdf);
+  CHECK(none.faces.empty());
+  const DegenerateFaces all = find_degenerate_faces(invert_mesh(thin), o);
+  CHECK(all.warning.empty());
+  CHECK(all.criterion == SurgeryCriterion::Sdf);
+  CHECK(all.faces.size() > 0.9 * thin.faces.size());
+
+  // A zero-area face (a vertex moved onto a neighbour) breaks the SDF's normals: area criterion, with a warning.
+  SurfaceMesh broken = thick;
+  const Face f = broken.faces[0];
+  broken.vertices[f[1]] = broken.vertices[f[0]];
+  const DegenerateFaces fallback = find_degenerate_faces(invert_mesh(broken), o);
+  CHECK(fallback.criterion == SurgeryCriterion::Area);
+  CHECK_THAT(fallback.warning, Catch::Contains("zero-area"));
+  CHECK(!fallback.faces.empty());  // the collapsed faces are degenerate by area
+}
+
+TEST_CASE("the area criterion finds faces far below the leaf's mean, relative to its total area", "[fem][surgery]") {
+  SurgeryOptions o;
+  o.criterion = SurgeryCriterion::Area;
+  o.theta = 1e-6;
+  const SurfaceMesh sphere = make_sphere(0.5, 3, Vec3(0.05, 0.0, 0.0));  // 1280 faces, each ~ 8e-4 of the area
+  CHECK(find_degenerate_faces(invert_mesh(sphere), o).faces.empty());
+  // Pull one vertex almost onto a neighbour: the faces on that short edge become slivers.
+  SurfaceMesh pinched = sphere;
+  const Face f = pinched.faces[0];
+  pinched.vertices[f[1]] = pinched.vertices[f[0]] + 1e-5 * (pinched.vertices[f[1]] - pinched.vertices[f[0]]);
+  const DegenerateFaces d = find_degenerate_faces(invert_mesh(pinched), o);
+  CHECK(d.criterion == SurgeryCriterion::Area);
+  CHECK(d.faces.size() >= 2);  // the two faces on the collapsed edge
+  CHECK(d.faces.size() <= 12);  // and nothing far from it
+  CHECK(std::find(d.faces.begin(), d.faces.end(), 0) != d.faces.end());
+}
+
+namespace {
+
+struct SurgeryRun {
+  Foliation run;
+  int input_genus = 0;
+};
+
+/// The whole pipeline with the FEM backend and surgery by `criterion`.
+SurgeryRun run_with_surgery(const SurfaceMesh& input, SurgeryCriterion criterion, double theta = 1e-5) {
+  FoliationOptions o;
+  o.backend = "fem";
+  o.fem.surgery.criterion = criterion;
+  o.fem.surgery.theta = theta;
+  Interrupter none;
+  SurgeryRun r;
+  r.input_genus = genus(input);
+  r.run = foliate_mesh(input, o, none);
+  return r;
+}
+
+/// What every high-genus run must show: convergence to a genus-0 sphere-like final leaf, reached by surgeries
+/// that each lower the genus by at least one, with the criterion asked for.
+void check_surgeries(const SurgeryRun& r, SurgeryCriterion criterion, const char* name) {
+  const Foliation& f = r.run;
+  std::string events;
+  for (const SurgeryEvent& e : f.flow.surgeries) {
+    events += " [step " + std::to_string(e.step) + " " + e.criterion + " d=" + std::to_string(e.degenerate_faces) +
+              " genus " + std::to_string(e.genus_before) + "->" + std::to_string(e.genus_after) + "]";
+  }
+  INFO(name << ": " << f.flow.steps.size() - 1 << " steps, stop: " << f.flow.stop_reason << " " << f.flow.error
+            << ", surgeries:" << events << ", nesting violations " << f.metrics.nesting_violations << " ("
+            << f.metrics.nesting_violations_across_surgery << " across a surgery)");
+  REQUIRE(f.flow.converged);
+  CHECK(f.metrics.final_sphericity <= FlowOptions{}.sphericity_tolerance);
+  CHECK(genus(f.flow.steps.back().surface) == 0);
+  CHECK(f.leaves.back().genus == 0);
+  REQUIRE(!f.flow.surgeries.empty());
+  int genus = r.input_genus;
+  for (const SurgeryEvent& e : f.flow.surgeries) {
+    CHECK(e.genus_before == genus);
+    CHECK(e.genus_after <= e.genus_before - 1);
+    CHECK(e.criterion == to_string(criterion));
+    CHECK(e.faces_removed >= e.degenerate_faces);
+    genus = e.genus_after;
+  }
+  CHECK(genus == 0);
+  // The genus of the written leaves never grows.
+  for (std::size_t k = 1; k < f.metrics.genus_sequence.size(); ++k) {
+    CHECK(f.metrics.genus_sequence[k] <= f.metrics.genus_sequence[k - 1]);
+  }
+  CHECK(f.metrics.volume_growth_error < 0.02);
+}
+
+/// Leaves nest except across a surgery (Section 2.9 removes part of the unflooded solid there).
+void check_nesting_except_surgery(const SurgeryRun& r) {
+  CHECK(r.run.metrics.nesting_violations == r.run.metrics.nesting_violations_across_surgery);
+}
+
+SurfaceMesh test_torus() { return make_torus(1.0, 0.35, 48, 16); }
+
+}  // namespace
+
+TEST_CASE("a solid torus converges to a sphere through one SDF surgery", "[fem][surgery]") {
+  // 1536 faces: about 5 s. Measured: the surgery at step 12 (8 degenerate faces, count stalled), 28 steps.
+  const SurgeryRun r = run_with_surgery(test_torus(), SurgeryCriterion::Sdf);
+  check_surgeries(r, SurgeryCriterion::Sdf, "torus, sdf");
+  // Nesting is checked by the [slow] case below: the genus-1 leaves before the surgery cross each other.
+}
+
+TEST_CASE("a singularity the surgery cannot resolve ends the run with a solver error, the leaves kept", "[fem][surgery]") {
+  // theta = 0.5 calls every face degenerate; removing them all leaves nothing to fill, so the removal never lowers
+  // the genus while d > t2: after `patience` such steps the run stops.
+  FoliationOptions o;
+  o.backend = "fem";
+  o.fem.surgery.criterion = SurgeryCriterion::Area;
+  o.fem.surgery.theta = 0.5;
+  o.fem.surgery.t1 = 0;
+  o.fem.surgery.t2 = 1;
+  o.fem.surgery.patience = 3;
+  Interrupter none;
+  const Foliation f = foliate_mesh(test_torus(), o, none);
+  CHECK(f.flow.stop_reason == "solver_error");
+  CHECK_THAT(f.flow.error, Catch::Contains("fem step 3 (surgery)") && Catch::Contains("cannot resolve"));
+  CHECK(f.flow.steps.size() == 3);  // steps 0 to 2
+  CHECK(f.leaves.size() >= 2);
+  CHECK(f.flow.surgeries.empty());
+}
+
+TEST_CASE("a solid torus converges through an area surgery", "[fem][surgery][slow]") {
+  // The area criterion fires late on this shape (measured: step 168 of 175 at theta = 1e-5; never at 1e-6).
+  check_surgeries(run_with_surgery(test_torus(), SurgeryCriterion::Area, 1e-5), SurgeryCriterion::Area, "torus, area");
+}
+
+TEST_CASE("high-genus real meshes converge to a sphere through SDF surgeries", "[fem][surgery][slow]") {
+  for (const char* name : {"knot1.off", "eight.off", "elephant.off"}) {
+    const SurfaceMesh input = read_mesh(test::real_mesh(name));
+    check_surgeries(run_with_surgery(input, SurgeryCriterion::Sdf), SurgeryCriterion::Sdf, name);
+  }
+}
+
+TEST_CASE("high-genus leaves nest except across a surgery", "[fem][surgery][slow]") {
+  // Fails today (docs/fem.md, "High genus"): consecutive genus-g leaves cross where the collapsing part has
+  // become a thread (torus: 7 of its 8 violations are not across the surgery).
+  check_nesting_except_surgery(run_with_surgery(test_torus(), SurgeryCriterion::Sdf));
+  for (const char* name : {"knot1.off", "eight.off", "elephant.off"}) {
+    INFO(name);
+    check_nesting_except_surgery(run_with_surgery(read_mesh(test::real_mesh(name)), SurgeryCriterion::Sdf));
+  }
+}
