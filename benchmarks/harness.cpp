@@ -43,7 +43,7 @@ struct Settings {
   fs::path results = FOLIATE_BENCH_DIR "/results";
   fs::path work = FOLIATE_BENCH_WORK;
   std::string name;
-  std::string only;
+  std::vector<std::string> only;  ///< case-name substrings; empty runs every case
   std::string note;
   bool quick = false;
   bool check = false;
@@ -309,7 +309,11 @@ std::vector<Job> make_jobs(const json& manifest, const Settings& s) {
   // The quick section lists its own cases (small generated inputs), in the same form as the manifest's.
   for (const json& c : s.quick ? quick.at("cases") : manifest.at("cases")) {
     const std::string name = c.at("name");
-    if (!s.only.empty() && name.find(s.only) == std::string::npos) continue;
+    if (!s.only.empty() && std::none_of(s.only.begin(), s.only.end(), [&](const std::string& part) {
+          return name.find(part) != std::string::npos;
+        })) {
+      continue;
+    }
     std::string input = c.at("input");
     if (input.rfind("shape:", 0) == 0) {
       input = generate_shape(input, s.work / "inputs").string();
@@ -377,6 +381,25 @@ std::string top_stage(const json& report) {
   return best.empty() ? "-" : best + " " + fmt(100.0 * best_s / std::max(total, 1e-9), 0) + "%";
 }
 
+/// The FEM surgeries of a report (docs/report.md `surgeries`): "step:genus->genus" each, "-" for none or
+/// for reports written before the field existed.
+std::string surgeries_text(const json& report) {
+  std::string out;
+  for (const json& e : report.value("surgeries", json::array())) {
+    if (!out.empty()) out += ", ";
+    out += std::to_string(e["step"].get<int>()) + ":" + std::to_string(e["genus_before"].get<int>()) + "->" +
+           std::to_string(e["genus_after"].get<int>());
+  }
+  return out.empty() ? "-" : out;
+}
+
+/// Nesting violations, with those across a surgery (where leaves need not nest) in parentheses.
+std::string nesting_text(const json& metrics) {
+  std::string out = std::to_string(metrics["nesting_violations"].get<int>());
+  const int across = metrics.value("nesting_violations_across_surgery", 0);
+  return across > 0 ? out + " (" + std::to_string(across) + " at surgery)" : out;
+}
+
 std::string escape_cell(std::string s) {
   for (char& c : s) {
     if (c == '|') c = '/';
@@ -404,8 +427,8 @@ std::string markdown(const json& results) {
         "(r_max - r_min) / r_mean of the last free surface; drift and volume error are dimensionless "
         "(docs/report.md).\n\n";
   md << "| case | backend | preset | status | time | peak MiB | steps | converged | sphericity | nesting viol. | "
-        "moment drift | vol. error | genus | top stage |\n";
-  md << "| --- | --- | --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | --- | --- |\n";
+        "moment drift | vol. error | genus | surgeries | top stage |\n";
+  md << "| --- | --- | --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | --- | --- | --- |\n";
   for (const json& r : results["runs"]) {
     md << "| " << r["case"].get<std::string>() << " | " << r["backend"].get<std::string>() << " | "
        << r["preset"].get<std::string>() << " | ";
@@ -421,11 +444,58 @@ std::string markdown(const json& results) {
       const json& mt = rep["metrics"];
       md << rep["steps"] << " | "
          << (rep["converged"].get<bool>() ? std::string("yes") : "no (" + rep["stop_reason"].get<std::string>() + ")")
-         << " | " << sci(mt["final_sphericity"].get<double>()) << " | " << mt["nesting_violations"] << " | "
+         << " | " << sci(mt["final_sphericity"].get<double>()) << " | " << nesting_text(mt) << " | "
          << sci(mt["moment_drift"].get<double>()) << " | " << sci(mt["volume_growth_error"].get<double>()) << " | "
-         << genus_text(mt["genus_sequence"]) << " | " << top_stage(rep) << " |\n";
+         << genus_text(mt["genus_sequence"]) << " | " << surgeries_text(rep) << " | " << top_stage(rep) << " |\n";
     } else {
-      md << "- | - | - | - | - | - | - | - |\n";
+      md << "- | - | - | - | - | - | - | - | - |\n";
+    }
+  }
+  // High-genus inputs, FEM (with surgery, paper Section 2.9) and level set (topology changes for free) side by
+  // side: one row per case and preset whose input has genus > 0.
+  std::vector<std::pair<std::string, std::string>> high_genus;  // (case, preset), in manifest order
+  for (const json& r : results["runs"]) {
+    if (!r.contains("report")) continue;
+    const json& g = r["report"]["metrics"]["genus_sequence"];
+    const std::pair<std::string, std::string> key{r["case"].get<std::string>(), r["preset"].get<std::string>()};
+    if (!g.empty() && g[0].get<int>() > 0 &&
+        std::find(high_genus.begin(), high_genus.end(), key) == high_genus.end()) {
+      high_genus.push_back(key);
+    }
+  }
+  if (!high_genus.empty()) {
+    md << "\n## High genus: FEM and level set side by side\n\nPer backend: time (s), converged, genus of the "
+          "written leaves, nesting violations (those across a FEM surgery in parentheses), moment drift, and the "
+          "FEM surgeries as step:genus before->after.\n\n";
+    md << "| case | preset | FEM time | LS time | FEM conv. | LS conv. | FEM genus | LS genus | FEM nesting | "
+          "LS nesting | FEM drift | LS drift | FEM surgeries |\n";
+    md << "| --- | --- | ---: | ---: | --- | --- | --- | --- | ---: | ---: | ---: | ---: | --- |\n";
+    for (const auto& [name, preset] : high_genus) {
+      const json* by[2] = {nullptr, nullptr};
+      for (const json& r : results["runs"]) {
+        if (r["case"] != name || r["preset"] != preset) continue;
+        if (r["backend"] == "fem") by[0] = &r;
+        if (r["backend"] == "levelset") by[1] = &r;
+      }
+      using F = std::string (*)(const json&);
+      auto cell = [&](int b, F f) -> std::string {
+        if (!by[b]) return "-";
+        if (!by[b]->contains("report")) return "failed";
+        return f(*by[b]);
+      };
+      const F time = [](const json& r) { return fmt(r["wall_s"].get<double>(), 1); };
+      const F conv = [](const json& r) {
+        const json& rep = r["report"];
+        return rep["converged"].get<bool>() ? std::string("yes") : "no (" + rep["stop_reason"].get<std::string>() + ")";
+      };
+      const F gen = [](const json& r) { return genus_text(r["report"]["metrics"]["genus_sequence"]); };
+      const F nest = [](const json& r) { return nesting_text(r["report"]["metrics"]); };
+      const F drift = [](const json& r) { return sci(r["report"]["metrics"]["moment_drift"].get<double>()); };
+      const F surg = [](const json& r) { return surgeries_text(r["report"]); };
+      md << "| " << name << " | " << preset << " | " << cell(0, time) << " | " << cell(1, time) << " | "
+         << cell(0, conv) << " | " << cell(1, conv) << " | " << cell(0, gen) << " | " << cell(1, gen) << " | "
+         << cell(0, nest) << " | " << cell(1, nest) << " | " << cell(0, drift) << " | " << cell(1, drift) << " | "
+         << cell(0, surg) << " |\n";
     }
   }
   // Where each backend spends its time: stage seconds summed over its runs that wrote a report.
@@ -534,7 +604,7 @@ int main(int argc, char** argv) {
   app.add_option("--results", s.results, "Folder for <name>.json and <name>.md")->capture_default_str();
   app.add_option("--work", s.work, "Scratch folder for the run folders and logs")->capture_default_str();
   app.add_option("--name", s.name, "Name of the results files (default: reference, or quick with --quick)");
-  app.add_option("--only", s.only, "Run only the cases whose name contains this");
+  app.add_option("--only", s.only, "Run only the cases whose name contains this (repeat it, or list several, for more)");
   app.add_option("--note", s.note, "Free text recorded with the results (for example what else ran)");
   app.add_flag("--quick", s.quick, "Only the manifest's quick cases and presets (two small cases per backend)");
   app.add_flag("--check", s.check,
