@@ -253,8 +253,8 @@ SurgeryResult remove_and_fill(const SurfaceMesh& surface, const std::vector<int>
   }
   r.faces_removed = int(nf - rest.size());
   if (rest.empty()) {
-    r.genus_after = 0;
-    return r;  // nothing left to fill: not a surgery
+    r.genus_after = r.genus_before;  // nothing left to fill: no surface, not a surgery
+    return r;
   }
   Mesh mesh;
   if (!build(surface, rest, mesh)) throw SolverError("surgery: the faces left after removal are not a manifold");
