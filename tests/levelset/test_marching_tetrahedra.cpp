@@ -85,3 +85,24 @@ TEST_CASE("marching tetrahedra: strictly ordered fields give nested surfaces, ev
   CHECK_FALSE(c.surfaces_intersect);
   CHECK(c.inner_inside);
 }
+
+TEST_CASE("marching tetrahedra: kuhn_interpolate is the interpolant whose zero set is extracted", "[levelset]") {
+  const auto phi = [&](int i, int j, int k) { return float(Vec3(i, j, k).norm() - 4.3) + 0.33f * noise(i, j, k); };
+  // The samples at lattice points, and linear functions reproduced exactly anywhere.
+  CHECK(kuhn_interpolate(phi, Vec3(2, -1, 3)) == Approx(phi(2, -1, 3)).margin(1e-6));
+  const auto linear = [](int i, int j, int k) { return float(0.5 * i - 2.0 * j + 0.25 * k + 1.0); };
+  for (const Vec3& x : {Vec3(0.3, 0.9, 0.1), Vec3(-2.7, 1.05, 3.5), Vec3(0.99, 0.5, 0.01)}) {
+    CHECK(kuhn_interpolate(linear, x) == Approx(0.5 * x.x() - 2.0 * x.y() + 0.25 * x.z() + 1.0).margin(1e-5));
+  }
+  // Zero at every vertex of the extracted surface and at its face centroids (the zero set is planar in
+  // each tetrahedron), so the surface is exactly its zero set.
+  const SurfaceMesh m = marching_tetrahedra(box_cubes(-7, 7), phi, 1.0);
+  REQUIRE(!m.faces.empty());
+  double worst = 0;
+  for (const Vec3& v : m.vertices) worst = std::max(worst, std::abs(kuhn_interpolate(phi, v)));
+  for (const Face& f : m.faces) {
+    const Vec3 c = (m.vertices[f[0]] + m.vertices[f[1]] + m.vertices[f[2]]) / 3.0;
+    worst = std::max(worst, std::abs(kuhn_interpolate(phi, c)));
+  }
+  CHECK(worst < 1e-5);
+}

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <unordered_map>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/levelset/detail/domain.hpp"
@@ -258,6 +259,7 @@ class LevelSetBackend final : public FlowBackend {
     // amplifies the finest bumps unless dR < 2 h / pi (Heun: about the same); the advection's dissipation
     // damps those, and 1 voxel measured as good as 0.5. Measured on hand.off: with the whole driver step
     // (4 voxels late in the run) in one update, a dent of 0.6 voxels kept the sphericity at 1.4 to 2.3 %.
+    const FloatGrid::Ptr step_start = phi_;
     double left = dtau;
     int substeps = 0;
     while (left > 0) {
@@ -310,6 +312,7 @@ class LevelSetBackend final : public FlowBackend {
       phi_ = rebuilt;
     }
     resample(interrupter);
+    keep_separated(*phi_, *step_start, surface_);
     extract();
   }
 
@@ -328,6 +331,7 @@ class LevelSetBackend final : public FlowBackend {
             {"mesh_adaptivity", options_.mesh_adaptivity},
             {"extraction", double(static_cast<int>(options_.extraction))},
             {"min_front_move", options_.min_front_move},
+            {"leaf_separation", options_.leaf_separation},
             {"max_front_move", options_.max_front_move}};
   }
 
@@ -514,6 +518,111 @@ class LevelSetBackend final : public FlowBackend {
     stats_.add_count("outward_clamped_voxels", clamped);
   }
 
+  // Leaves are inverted vertex by vertex (leaves/leaf.cpp), so each flat triangle of a front becomes a
+  // flat triangle in original coordinates, while the exact image of the triangle is a patch of a sphere
+  // through the source. For a triangle of longest edge e at distance R from the source (inverted
+  // coordinates) the patch bows away from the flat triangle by at most about e^2 / (3 R^3) in original
+  // coordinates, and a gap s between two fronts there becomes s / R^2. Two fronts that are disjoint in the
+  // inverted domain can therefore cross as leaves where they are closer than e^2 / (3 R): on the slow far
+  // side of the domain, and late around the region the front has passed, where the true move per step is
+  // tiny (measured: 6 of 24 consecutive pairs on the solid torus). Marching-tetrahedra edges are at most
+  // sqrt(3) h, so a gap of leaf_separation * h^2 / R with leaf_separation > 1 keeps the bow below the gap.
+  // The clamp enforces it per driver step on the lattice of the new grid against the interpolant the
+  // previous front was extracted from (kuhn_interpolate), where all eight corners of the old cube are in
+  // its band (elsewhere the front moved much farther). On one grid that orders the two interpolants
+  // everywhere. After a resample it does not: the coarse interpolant can bulge past a finer front between
+  // its lattice points (eight.off: 7 vertices of the old front outside the new one by 0.07 voxels, at a
+  // corner of the slow far side), so then every vertex and face centroid of the previous front `before`
+  // is checked and the eight corners of its cube lowered until it lies the gap inside the new front.
+  void keep_separated(FloatGrid& phi, const FloatGrid& start, const SurfaceMesh& before) {
+    if (options_.leaf_separation <= 0) return;
+    ScopedTimer timer(stats_, "renormalization");
+    const openvdb::math::Transform& from = start.transform();
+    const openvdb::math::Transform& to = phi.transform();
+    const double h = phi.voxelSize()[0];
+    const double c = options_.leaf_separation * h * h;
+    const auto gap = [&](const openvdb::Vec3d& world) { return c / std::max(world.length(), h); };
+    double clamped = 0;
+    {
+      const FloatGrid::ConstAccessor old = start.getConstAccessor();
+      for (auto it = phi.tree().beginValueOn(); it; ++it) {
+        const openvdb::Vec3d world = to.indexToWorld(it.getCoord());
+        const openvdb::Vec3d x = from.worldToIndex(world);
+        bool banded = true;
+        const auto sample = [&](int i, int j, int k) {
+          float v = 0.f;
+          banded = old.probeValue(Coord(i, j, k), v) && banded;
+          return v;
+        };
+        const double was = kuhn_interpolate(sample, Vec3(x[0], x[1], x[2]));
+        if (!banded) continue;
+        const float bound = float(was - gap(world));
+        if (*it > bound) {
+          it.setValue(bound);
+          ++clamped;
+        }
+      }
+    }
+    if (to != from) contain(phi, before);
+    stats_.add_count("separation_clamped_voxels", clamped);
+  }
+
+  // Activates the voxels whose cubes (extract() visits the cube of each active voxel, as its minimum
+  // corner) contain `changed`, so that every cube whose sign a clamp changed is extracted.
+  static void activate_cubes(FloatGrid& phi, const std::vector<Coord>& changed) {
+    FloatGrid::Accessor acc = phi.getAccessor();
+    for (const Coord& ijk : changed) {
+      for (int k = 1; k < 8; ++k) {
+        const Coord n = ijk.offsetBy(-(k & 1), -((k >> 1) & 1), -((k >> 2) & 1));
+        if (!acc.isValueOn(n)) acc.setValueOn(n, acc.getValue(n));
+      }
+    }
+  }
+
+  // Lowers phi so that its interpolant (the front extract() returns) is at most -leaf_separation h^2 / R
+  // at sample points of `surface` spaced at most h / 2 apart on each face: the front then encloses the
+  // surface with the gap of keep_separated(), to within the sampling (whose error is second order in the
+  // spacing). Lowering all eight corners of a
+  // point's cube by d lowers the interpolant there by exactly d, so one pass with the largest demand per
+  // corner suffices. Lowered voxels and the cubes around them are activated so that extract() visits
+  // every cube whose sign changed.
+  void contain(FloatGrid& phi, const SurfaceMesh& surface) {
+    const openvdb::math::Transform& xf = phi.transform();
+    const double h = phi.voxelSize()[0];
+    const double c = options_.leaf_separation * h * h;
+    std::unordered_map<Coord, float> lower;
+    const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
+    const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
+    const auto demand = [&](const Vec3& p) {
+      const openvdb::Vec3d x = xf.worldToIndex(openvdb::Vec3d(p.x(), p.y(), p.z()));
+      const double excess = kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + c / std::max(p.norm(), h);
+      if (excess <= 0) return;
+      const Coord base = Coord::floor(x);
+      for (int k = 0; k < 8; ++k) {
+        float& d = lower[base.offsetBy(k & 1, (k >> 1) & 1, (k >> 2) & 1)];
+        d = std::max(d, float(excess));
+      }
+    };
+    for (const Face& f : surface.faces) {
+      const Vec3 &a = surface.vertices[f[0]], &b = surface.vertices[f[1]], &e = surface.vertices[f[2]];
+      const double longest = std::max({(b - a).norm(), (e - b).norm(), (a - e).norm()});
+      const int n = std::max(1, int(std::ceil(longest / (0.5 * h))));
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) demand(a + (double(i) / n) * (b - a) + (double(j) / n) * (e - a));
+    }
+    std::vector<Coord> changed;
+    changed.reserve(lower.size());
+    {
+      FloatGrid::Accessor out = phi.getAccessor();
+      for (const auto& [ijk, d] : lower) {
+        out.setValueOn(ijk, out.getValue(ijk) - d);
+        changed.push_back(ijk);
+      }
+    }
+    activate_cubes(phi, changed);
+    stats_.add_count("contained_voxels", double(changed.size()));
+  }
+
   void advect(FloatGrid& phi, const Vec3SGrid& velocity, double dtau, Interrupter& interrupter) {
     ScopedTimer timer(stats_, "advection");
     VdbInterrupter vdb(interrupter);
@@ -612,6 +721,7 @@ void check_options(const LevelSetOptions& o) {
   if (!(o.theta_min > 0 && o.theta_min < 0.5)) throw UsageError("levelset: theta_min must lie in (0, 0.5)");
   if (!(o.max_front_move > 0)) throw UsageError("levelset: max_front_move must be positive");
   if (!(o.min_front_move >= 0 && o.min_front_move < 0.1)) throw UsageError("levelset: min_front_move in [0, 0.1)");
+  if (!(o.leaf_separation >= 0 && o.leaf_separation <= 10)) throw UsageError("levelset: leaf_separation in [0, 10]");
   if (!(o.mesh_adaptivity >= 0 && o.mesh_adaptivity <= 1)) throw UsageError("levelset: mesh_adaptivity in [0, 1]");
 }
 

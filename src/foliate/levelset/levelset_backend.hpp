@@ -63,6 +63,10 @@ struct LevelSetOptions {
   /// consecutive fronts are strictly ordered at every voxel (the exact flow has u_n > 0 everywhere), in
   /// [0, 0.1).
   double min_front_move = 1e-3;
+  /// Smallest gap between consecutive fronts per driver step, in units of h^2 / R (h the voxel size, R
+  /// the distance from the source in inverted coordinates), in [0, 10]: above 1 the flat triangles of
+  /// vertex-wise inverted leaves cannot make disjoint fronts cross (keep_separated()); 0 turns it off.
+  double leaf_separation = 2.0;
   /// Free-surface extraction.
   SurfaceExtraction extraction = SurfaceExtraction::MarchingTetrahedra;
   /// volumeToMesh adaptivity in [0, 1] (extraction VolumeToMesh only): 0 keeps one vertex per boundary voxel.

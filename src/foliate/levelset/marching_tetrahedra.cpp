@@ -1,5 +1,7 @@
 #include "foliate/levelset/marching_tetrahedra.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <unordered_map>
 
@@ -119,6 +121,23 @@ class Extractor {
 };
 
 }  // namespace
+
+double kuhn_interpolate(const std::function<float(int, int, int)>& value, const Vec3& x) {
+  const int i = int(std::floor(x.x())), j = int(std::floor(x.y())), k = int(std::floor(x.z()));
+  const double t[3] = {x.x() - i, x.y() - j, x.z() - k};
+  // The tetrahedron 0 -> e_a -> e_a + e_b -> (1, 1, 1) with t_a >= t_b >= t_c contains x; its barycentric
+  // coordinates are 1 - t_a, t_a - t_b, t_b - t_c, t_c.
+  int order[3] = {0, 1, 2};
+  std::sort(order, order + 3, [&](int a, int b) { return t[a] > t[b]; });
+  int corner[3] = {i, j, k};
+  double f = (1.0 - t[order[0]]) * value(corner[0], corner[1], corner[2]);
+  for (int m = 0; m < 3; ++m) {
+    ++corner[order[m]];
+    const double w = t[order[m]] - (m < 2 ? t[order[m + 1]] : 0.0);
+    f += w * value(corner[0], corner[1], corner[2]);
+  }
+  return f;
+}
 
 SurfaceMesh marching_tetrahedra(const std::vector<std::array<int, 3>>& cubes,
                                 const std::function<float(int, int, int)>& value, double h) {

@@ -21,4 +21,9 @@ namespace foliate {
 SurfaceMesh marching_tetrahedra(const std::vector<std::array<int, 3>>& cubes,
                                 const std::function<float(int, int, int)>& value, double h);
 
+/// The piecewise-linear interpolant whose zero set marching_tetrahedra() extracts, at `x` in lattice
+/// coordinates: linear on each Kuhn tetrahedron, equal to the samples at lattice points. The level-set
+/// backend compares a front with its predecessor on another grid through it.
+double kuhn_interpolate(const std::function<float(int, int, int)>& value, const Vec3& x);
+
 }  // namespace foliate
