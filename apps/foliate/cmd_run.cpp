@@ -91,9 +91,12 @@ int run(RunArgs& a) {
     if (!a.no_pictures) write_pictures(staging, pictures);
     if (a.field_voxel > 0) {
       std::vector<SurfaceMesh> leaves;
-      for (const Leaf& leaf : result.leaves) leaves.push_back(leaf.mesh);
       LeafFieldGridOptions g;
       g.voxel_size = a.field_voxel;
+      for (const Leaf& leaf : result.leaves) {
+        leaves.push_back(leaf.mesh);
+        g.leaf_times.push_back(leaf.time);
+      }
       write_leaf_field_vdb(staging / "field.vdb", LeafField(std::move(leaves), result.injection_point), g);
     }
   };
@@ -141,8 +144,8 @@ void add_run(CLI::App& app, int& exit_code) {
                 "Give every leaf the input's connectivity by projecting its vertices leaf by leaf (Section 2.7); with an "
                 "OBJ input that has texture coordinates and --format obj, every leaf carries the input's UVs and material");
   cmd->add_option("--field", a->field_voxel,
-                  "Also write field.vdb: the leaf parameter (k on leaf k, between leaves in between) of every interior point, "
-                  "an OpenVDB grid with this voxel size relative to the bounding-box diagonal");
+                  "Also write field.vdb: the leaf parameter (k on leaf k, between leaves in between) and the front's arrival "
+                  "time at every interior point, OpenVDB grids with this voxel size relative to the bounding-box diagonal");
   cmd->add_flag("--no-pictures", a->no_pictures, "Skip sections.png, viewer.html and paraview/ in the output folder");
   add_flow_flags(*cmd, a->options);
   add_backend_flags(*cmd, a->options);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "foliate/core/errors.hpp"
 #include "foliate/mapping/leaf_field.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "mapping_fixtures.hpp"
@@ -73,4 +74,56 @@ TEST_CASE("the foliation field is written as an OpenVDB grid that reads back", "
     ++checked;
   }
   REQUIRE(checked > 1000);
+}
+
+TEST_CASE("arrival time: the leaf times on the leaves, linear between, undefined inside the last leaf", "[mapping]") {
+  const std::vector<double> times{0.0, 0.1, 0.3, 0.6};
+  CHECK(arrival_time(0.0, times) == 0.0);
+  CHECK(arrival_time(1.0, times) == Approx(0.1));
+  CHECK(arrival_time(1.5, times) == Approx(0.2));
+  CHECK(arrival_time(3.0, times) == Approx(0.6));
+  CHECK(std::isnan(arrival_time(3.2, times)));  // inside the last leaf: not reached during the run
+  CHECK(std::isnan(arrival_time(std::nan(""), times)));
+  double prev = -1;
+  for (int i = 0; i <= 30; ++i) {
+    const double t = arrival_time(0.1 * i, times);
+    CHECK(t > prev);
+    prev = t;
+  }
+}
+
+TEST_CASE("the field file holds the arrival time of the front beside the leaf parameter", "[mapping]") {
+  const SurfaceMesh input = make_default_shape(3);
+  const LeafField field(test::star_leaves(input, 5, 0.15, 3), Vec3::Zero());
+  const auto file = test::scratch_dir("mapping_arrival") / "field.vdb";
+  LeafFieldGridOptions o;
+  o.voxel_size = 0.04;
+  o.leaf_times = {0.0, 0.1, 0.25, 0.45, 0.7};
+  const Stats stats = write_leaf_field_vdb(file, field, o);
+  openvdb::initialize();
+  openvdb::io::File in(file.string());
+  in.open();
+  openvdb::FloatGrid::Ptr param = openvdb::gridPtrCast<openvdb::FloatGrid>(in.readGrid("leaf_parameter"));
+  openvdb::FloatGrid::Ptr arrival = openvdb::gridPtrCast<openvdb::FloatGrid>(in.readGrid("arrival_time"));
+  in.close();
+  REQUIRE(param);
+  REQUIRE(arrival);
+  REQUIRE(double(arrival->activeVoxelCount()) == stats.counts.at("arrival_active_voxels"));
+  // Active exactly where the leaf parameter is at most that of the last leaf, with the mapped value.
+  long expected = 0;
+  const auto acc = arrival->getConstAccessor();
+  for (auto it = param->cbeginValueOn(); it; ++it) {
+    const double t = arrival_time(*it, o.leaf_times);
+    REQUIRE(acc.isValueOn(it.getCoord()) == !std::isnan(t));
+    if (std::isnan(t)) continue;
+    ++expected;
+    REQUIRE(acc.getValue(it.getCoord()) == Approx(t).margin(1e-6));
+  }
+  REQUIRE(expected == long(arrival->activeVoxelCount()));
+  REQUIRE(expected > 1000);
+  REQUIRE(expected < long(param->activeVoxelCount()));  // the inside of the last leaf is left out
+  o.leaf_times = {0.0, 0.2, 0.1, 0.3, 0.4};
+  REQUIRE_THROWS_AS(write_leaf_field_vdb(file, field, o), UsageError);
+  o.leaf_times = {0.0, 0.1};
+  REQUIRE_THROWS_AS(write_leaf_field_vdb(file, field, o), UsageError);
 }

@@ -1,5 +1,6 @@
 #include "foliate/mapping/leaf_field.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -61,6 +62,14 @@ double LeafField::leaf_parameter(const Vec3& p) const {
   if (hit.face >= 0) return n - 1.0 / hit.t;
   const double d = trees.back().closest(p).distance;
   return n - 1 + d / (d + dir.norm());
+}
+
+double arrival_time(double t, const std::vector<double>& leaf_times) {
+  const int n = int(leaf_times.size());
+  if (!(t >= 0) || !(t <= n - 1)) return std::numeric_limits<double>::quiet_NaN();
+  const int k = std::min(int(t), n - 2);
+  if (k < 0) return leaf_times.front();  // a single leaf: only its own points
+  return leaf_times[k] + (t - k) * (leaf_times[k + 1] - leaf_times[k]);
 }
 
 }  // namespace foliate

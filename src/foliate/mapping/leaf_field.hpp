@@ -36,17 +36,28 @@ class LeafField {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The flow time at which the front passed a point of leaf parameter `t` (LeafField::leaf_parameter), from
+/// the time of each leaf (`leaf_times[k]` of leaf k, non-decreasing): exact on the leaves, linear in the leaf
+/// parameter between them. NaN outside leaf 0 and inside the last leaf, which the front had not yet passed
+/// when the run ended (it reaches the injection point only as the time goes to infinity).
+double arrival_time(double t, const std::vector<double>& leaf_times);
+
 struct LeafFieldGridOptions {
   /// Voxel edge, relative to the bounding-box diagonal of leaf 0.
   double voxel_size = 0.01;
   /// Refuse grids with more voxels than this in the bounding box (UsageError): 0.01 gives about 3e5.
   double max_voxels = 5e7;
+  /// The flow time of each leaf (Leaf::time, the sum of dtau; one per leaf, non-decreasing): when given, a second
+  /// grid "arrival_time" holds arrival_time() at the same voxels (those inside the last leaf inactive).
+  std::vector<double> leaf_times;
 };
 
 /// Samples the field at the voxel centres of a grid covering leaf 0 and writes it as an OpenVDB FloatGrid named
 /// "leaf_parameter" (world coordinates = the input's; active voxels inside leaf 0, background -1). The grid's
-/// metadata hold the leaf count and the injection point. Throws OutputError when the file cannot be written.
-/// Returns the active voxel count in `stats.counts["field_active_voxels"]`.
+/// metadata hold the leaf count and the injection point. With `options.leaf_times` the file also holds the
+/// grid "arrival_time" (background -1). UsageError when leaf_times has the wrong size or decreases; OutputError
+/// when the file cannot be written. Returns the active voxel counts in `stats.counts["field_active_voxels"]`
+/// and `stats.counts["arrival_active_voxels"]`.
 Stats write_leaf_field_vdb(const std::filesystem::path& vdb, const LeafField& field,
                            const LeafFieldGridOptions& options = {});
 

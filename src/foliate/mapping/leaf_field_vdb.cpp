@@ -28,6 +28,16 @@ Stats write_leaf_field_vdb(const std::filesystem::path& vdb, const LeafField& fi
     throw UsageError("leaf field grid: " + std::to_string(dim.x()) + "x" + std::to_string(dim.y()) + "x" +
                      std::to_string(dim.z()) + " voxels exceed the limit; use a larger voxel size");
   }
+  const std::vector<double>& times = options.leaf_times;
+  if (!times.empty()) {
+    if (int(times.size()) != field.leaf_count()) {
+      throw UsageError("leaf field grid: " + std::to_string(times.size()) + " leaf times for " +
+                       std::to_string(field.leaf_count()) + " leaves");
+    }
+    for (std::size_t k = 1; k < times.size(); ++k) {
+      if (!(times[k] >= times[k - 1])) throw UsageError("leaf field grid: the leaf times decrease");
+    }
+  }
   openvdb::initialize();
   openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(-1.0f);
   grid->setName("leaf_parameter");
@@ -35,7 +45,12 @@ Stats write_leaf_field_vdb(const std::filesystem::path& vdb, const LeafField& fi
   grid->insertMeta("leaf_count", openvdb::Int32Metadata(field.leaf_count()));
   const Vec3& c = field.injection_point();
   grid->insertMeta("injection_point", openvdb::Vec3DMetadata(openvdb::Vec3d(c.x(), c.y(), c.z())));
+  openvdb::FloatGrid::Ptr arrival = openvdb::FloatGrid::create(-1.0f);
+  arrival->setName("arrival_time");
+  arrival->setTransform(grid->transformPtr());
   auto acc = grid->getAccessor();
+  auto arrival_acc = arrival->getAccessor();
+  long arrived = 0;
   std::vector<float> slice(size_t(dim.x()) * dim.y());
   long active = 0;
   for (int k = lo.z(); k <= hi.z(); ++k) {
@@ -52,13 +67,23 @@ Stats write_leaf_field_vdb(const std::filesystem::path& vdb, const LeafField& fi
       for (int i = 0; i < dim.x(); ++i) {
         const float v = slice[size_t(j) * dim.x() + i];
         if (std::isnan(v)) continue;
-        acc.setValue(openvdb::Coord(lo.x() + i, lo.y() + j, k), v);
+        const openvdb::Coord ijk(lo.x() + i, lo.y() + j, k);
+        acc.setValue(ijk, v);
         ++active;
+        if (times.empty()) continue;
+        const double t = arrival_time(v, times);
+        if (std::isnan(t)) continue;
+        arrival_acc.setValue(ijk, float(t));
+        ++arrived;
       }
     }
   }
   stats.add_count("field_active_voxels", double(active));
   openvdb::GridPtrVec grids{grid};
+  if (!times.empty()) {
+    stats.add_count("arrival_active_voxels", double(arrived));
+    grids.push_back(arrival);
+  }
   write_file_atomically(vdb, [&](std::ostream& out) { openvdb::io::Stream(out).write(grids); });
   return stats;
 }
