@@ -567,25 +567,12 @@ class LevelSetBackend final : public FlowBackend {
     stats_.add_count("separation_clamped_voxels", clamped);
   }
 
-  // Activates the voxels whose cubes (extract() visits the cube of each active voxel, as its minimum
-  // corner) contain `changed`, so that every cube whose sign a clamp changed is extracted.
-  static void activate_cubes(FloatGrid& phi, const std::vector<Coord>& changed) {
-    FloatGrid::Accessor acc = phi.getAccessor();
-    for (const Coord& ijk : changed) {
-      for (int k = 1; k < 8; ++k) {
-        const Coord n = ijk.offsetBy(-(k & 1), -((k >> 1) & 1), -((k >> 2) & 1));
-        if (!acc.isValueOn(n)) acc.setValueOn(n, acc.getValue(n));
-      }
-    }
-  }
-
   // Lowers phi so that its interpolant (the front extract() returns) is at most -leaf_separation h^2 / R
   // at sample points of `surface` spaced at most h / 2 apart on each face: the front then encloses the
   // surface with the gap of keep_separated(), to within the sampling (whose error is second order in the
-  // spacing). Lowering all eight corners of a
-  // point's cube by d lowers the interpolant there by exactly d, so one pass with the largest demand per
-  // corner suffices. Lowered voxels and the cubes around them are activated so that extract() visits
-  // every cube whose sign changed.
+  // spacing). Lowering all eight corners of a point's cube by d lowers the interpolant there by exactly d,
+  // so one pass with the largest demand per corner suffices. extract() visits the cube of each active
+  // voxel (as its minimum corner), so the voxels of every cube around a lowered one are activated.
   void contain(FloatGrid& phi, const SurfaceMesh& surface) {
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
@@ -610,17 +597,15 @@ class LevelSetBackend final : public FlowBackend {
       for (int i = 0; i <= n; ++i)
         for (int j = 0; i + j <= n; ++j) demand(a + (double(i) / n) * (b - a) + (double(j) / n) * (e - a));
     }
-    std::vector<Coord> changed;
-    changed.reserve(lower.size());
-    {
-      FloatGrid::Accessor out = phi.getAccessor();
-      for (const auto& [ijk, d] : lower) {
-        out.setValueOn(ijk, out.getValue(ijk) - d);
-        changed.push_back(ijk);
+    FloatGrid::Accessor out = phi.getAccessor();
+    for (const auto& [ijk, d] : lower) {
+      out.setValueOn(ijk, out.getValue(ijk) - d);
+      for (int k = 1; k < 8; ++k) {
+        const Coord n = ijk.offsetBy(-(k & 1), -((k >> 1) & 1), -((k >> 2) & 1));
+        if (!out.isValueOn(n)) out.setValueOn(n, out.getValue(n));
       }
     }
-    activate_cubes(phi, changed);
-    stats_.add_count("contained_voxels", double(changed.size()));
+    stats_.add_count("contained_voxels", double(lower.size()));
   }
 
   void advect(FloatGrid& phi, const Vec3SGrid& velocity, double dtau, Interrupter& interrupter) {
