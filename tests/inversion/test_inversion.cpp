@@ -2,6 +2,7 @@
 #include <cmath>
 #include <random>
 
+#include "foliate/core/errors.hpp"
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
@@ -105,4 +106,49 @@ TEST_CASE("frames reject meshes without extent and bad margins", "[inversion]") 
   point.faces = {{0, 1, 2}};
   REQUIRE_THROWS(make_frame(point, Vec3::Zero()));
   REQUIRE_THROWS(make_frame(make_sphere(1, 1), Vec3::Zero(), FrameOptions{0.9}));
+}
+
+TEST_CASE("refining an inverted mesh brings its flat triangles to the exact image", "[inversion]") {
+  // A box around the origin, 0.2 from it on the -x side. The image of its face plane n.x = d is the
+  // sphere through the origin with centre n / (2 d) and radius 1 / (2 |d|); the plain inversion's flat
+  // triangles cut deep into those spheres near the origin.
+  const Vec3 lo(-0.2, -0.4, -0.4), hi(0.5, 0.4, 0.4);
+  SurfaceMesh box;
+  for (int i = 0; i < 8; ++i) box.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
+  box.faces = {{0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}, {0, 1, 5}, {0, 5, 4},
+               {2, 6, 7}, {2, 7, 3}, {0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}};
+  REQUIRE(enclosed_volume(box) == Approx(0.7 * 0.8 * 0.8));
+  // The face plane shared by a triangle's preimage (every refined triangle lies in one face of the box).
+  const auto deviation = [&](const SurfaceMesh& m, const Face& f) {
+    const Vec3 a = invert(m.vertices[f[0]]), b = invert(m.vertices[f[1]]), c = invert(m.vertices[f[2]]);
+    for (int axis = 0; axis < 3; ++axis) {
+      for (double d : {lo[axis], hi[axis]}) {
+        if (std::abs(a[axis] - d) > 1e-9 || std::abs(b[axis] - d) > 1e-9 || std::abs(c[axis] - d) > 1e-9) continue;
+        const Vec3 centre = Vec3::Unit(axis) / (2 * d);
+        const Vec3 centroid = (m.vertices[f[0]] + m.vertices[f[1]] + m.vertices[f[2]]) / 3.0;
+        return std::abs((centroid - centre).norm() - 1 / (2 * std::abs(d)));
+      }
+    }
+    return -1.0;  // not in one face of the box
+  };
+  const auto worst = [&](const SurfaceMesh& m) {
+    double w = 0;
+    for (const Face& f : m.faces) {
+      const double d = deviation(m, f);
+      REQUIRE(d >= 0);
+      w = std::max(w, d);
+    }
+    return w;
+  };
+  const SurfaceMesh plain = invert_mesh(box);
+  const double tolerance = 0.01;
+  REQUIRE(worst(plain) > 20 * tolerance);
+  const SurfaceMesh refined = refine_inverted(plain, tolerance);
+  // An edge whose midpoint is within the tolerance bounds its triangles' sag by about the same.
+  CHECK(worst(refined) < 2 * tolerance);
+  CHECK(genus(refined) == 0);
+  CHECK(connected_components(refined) == 1);
+  CHECK(enclosed_volume(refined) > enclosed_volume(plain));  // the flat triangles cut into the image
+  CHECK(refined.faces.size() > 10 * plain.faces.size());
+  REQUIRE_THROWS_AS(refine_inverted(plain, 0.0), UsageError);
 }

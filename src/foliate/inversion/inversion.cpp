@@ -1,6 +1,8 @@
 #include "foliate/inversion/inversion.hpp"
 
+#include <array>
 #include <cmath>
+#include <map>
 
 #include "foliate/core/errors.hpp"
 
@@ -28,6 +30,61 @@ SurfaceMesh invert_mesh(const SurfaceMesh& mesh) {
   }
   out.faces = mesh.faces;
   return out;
+}
+
+SurfaceMesh refine_inverted(const SurfaceMesh& inverted, double tolerance, int max_rounds) {
+  if (!(tolerance > 0)) throw UsageError("refine_inverted: the tolerance must be positive");
+  SurfaceMesh m = inverted;
+  for (int round = 0; round < max_rounds; ++round) {
+    // The edge (a, b), a < b, to its midpoint vertex, for the edges that depart too far.
+    std::map<std::pair<int, int>, int> mid;
+    for (const Face& f : m.faces) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = std::min(f[k], f[(k + 1) % 3]), b = std::max(f[k], f[(k + 1) % 3]);
+        if (mid.count({a, b})) continue;
+        const Vec3 exact = invert(0.5 * (invert(m.vertices[a]) + invert(m.vertices[b])));
+        if ((exact - 0.5 * (m.vertices[a] + m.vertices[b])).norm() <= tolerance) continue;
+        mid[{a, b}] = int(m.vertices.size());
+        m.vertices.push_back(exact);
+      }
+    }
+    if (mid.empty()) break;
+    std::vector<Face> faces;
+    faces.reserve(m.faces.size() * 2);
+    for (const Face& f : m.faces) {
+      std::array<int, 3> e{};  // midpoint of edge (f[k], f[k+1]) or -1
+      int splits = 0;
+      for (int k = 0; k < 3; ++k) {
+        const auto it = mid.find({std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])});
+        e[k] = it == mid.end() ? -1 : it->second;
+        splits += e[k] >= 0;
+      }
+      if (splits == 0) {
+        faces.push_back(f);
+      } else if (splits == 3) {
+        faces.push_back({f[0], e[0], e[2]});
+        faces.push_back({f[1], e[1], e[0]});
+        faces.push_back({f[2], e[2], e[1]});
+        faces.push_back({e[0], e[1], e[2]});
+      } else {
+        // Rotate so that edge 0 (f[r], f[r+1]) is split and, with two splits, edge 1 too.
+        int r = 0;
+        while (!(e[r] >= 0 && (splits == 1 || e[(r + 1) % 3] >= 0))) ++r;
+        const int v0 = f[r], v1 = f[(r + 1) % 3], v2 = f[(r + 2) % 3], m01 = e[r];
+        if (splits == 1) {
+          faces.push_back({v0, m01, v2});
+          faces.push_back({m01, v1, v2});
+        } else {
+          const int m12 = e[(r + 1) % 3];
+          faces.push_back({v0, m01, m12});
+          faces.push_back({m01, v1, m12});
+          faces.push_back({v0, m12, v2});
+        }
+      }
+    }
+    m.faces = std::move(faces);
+  }
+  return m;
 }
 
 SurfaceMesh to_inverted(const SurfaceMesh& original, const Frame& frame) {

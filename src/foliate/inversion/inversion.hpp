@@ -44,6 +44,15 @@ SurfaceMesh to_inverted(const SurfaceMesh& original, const Frame& frame);
 /// The inverse: invert, then un-normalize.
 SurfaceMesh from_inverted(const SurfaceMesh& inverted, const Frame& frame);
 
+/// The image under I of a flat triangle is a patch of a sphere, so the flat triangles of invert_mesh()
+/// depart from the exact image of the surface by up to about e^2 / (3 r^3) for an edge e at distance r from
+/// the origin: near the injection point that is many times the edge's own image. Splits the edges of the
+/// inverted surface `inverted` at the image of their midpoint in the other space (I is its own inverse)
+/// until no edge's midpoint lies farther than `tolerance` from the image of its preimage's midpoint, at
+/// most `max_rounds` rounds (each halves every offending edge, so the departure shrinks fourfold). Faces
+/// with split edges are replaced by the standard 2-, 3- and 4-triangle templates: closed and oriented stay so.
+SurfaceMesh refine_inverted(const SurfaceMesh& inverted, double tolerance, int max_rounds = 8);
+
 /// A sphere (centre, radius) in normalized coordinates not through the origin maps under I to the sphere
 /// with centre c / (|c|^2 - r^2) and radius r / ||c|^2 - r^2|.
 struct Sphere {

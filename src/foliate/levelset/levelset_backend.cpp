@@ -17,6 +17,7 @@
 #include <unordered_map>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/inversion/inversion.hpp"
 #include "foliate/levelset/detail/domain.hpp"
 #include "foliate/levelset/marching_tetrahedra.hpp"
 #include "foliate/mesh/measures.hpp"
@@ -237,7 +238,13 @@ class LevelSetBackend final : public FlowBackend {
     {
       ScopedTimer timer(stats_, "grid_build");
       VdbInterrupter vdb(interrupter);
-      phi_ = detail::mesh_to_sdf(boundary, extent / options_.resolution, options_.band_half_width, vdb);
+      // The inverted boundary's flat triangles depart from the exact image of the input by up to two
+      // voxels near the source (knot1.off: there leaf 1 lay outside the input over most of its area),
+      // so the grid is built from it refined to a tenth of a voxel.
+      const double h = extent / options_.resolution;
+      const SurfaceMesh refined = refine_inverted(boundary, 0.1 * h);
+      stats_.counts["boundary_faces"] = double(refined.faces.size());
+      phi_ = detail::mesh_to_sdf(refined, h, options_.band_half_width, vdb);
       check_interrupt(interrupter, "levelset grid build");
       if (!(phi_->getConstAccessor().getValue(Coord(0)) < 0.f)) {
         throw SolverError("levelset: the source (origin) is not inside the level set of the inverted boundary");

@@ -215,7 +215,11 @@ PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<doub
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(p.diagonal[i]) || !std::isfinite(p.rhs[i]) || !std::isfinite(x[i])) {
-      throw SolverError("levelset potential: non-finite coefficient, right-hand side or initial guess");
+      throw SolverError("levelset potential: non-finite " +
+                        std::string(!std::isfinite(p.diagonal[i]) ? "coefficient" : !std::isfinite(p.rhs[i]) ? "right-hand side" : "initial guess") +
+                        " at box cell " + std::to_string(i % p.dims[0]) + "," + std::to_string(i / p.dims[0] % p.dims[1]) + "," +
+                        std::to_string(i / p.dims[0] / p.dims[1]) + " of " + std::to_string(p.dims[0]) + "x" +
+                        std::to_string(p.dims[1]) + "x" + std::to_string(p.dims[2]));
     }
     if (!(p.diagonal[i] > 0)) x[i] = 0.0;
   }
