@@ -12,6 +12,19 @@
 
 using namespace foliate;
 
+namespace {
+
+openvdb::FloatGrid::Ptr read_float_grid(const std::filesystem::path& file, const std::string& name) {
+  openvdb::initialize();
+  openvdb::io::File in(file.string());
+  in.open();
+  openvdb::FloatGrid::Ptr grid = openvdb::gridPtrCast<openvdb::FloatGrid>(in.readGrid(name));
+  in.close();
+  return grid;
+}
+
+}  // namespace
+
 TEST_CASE("the leaf parameter is k on leaf k and monotone along rays from the injection point", "[mapping]") {
   const SurfaceMesh input = make_default_shape(3);
   const int n = 7;
@@ -54,11 +67,7 @@ TEST_CASE("the foliation field is written as an OpenVDB grid that reads back", "
   LeafFieldGridOptions o;
   o.voxel_size = 0.04;
   const Stats stats = write_leaf_field_vdb(file, field, o);
-  openvdb::initialize();
-  openvdb::io::File in(file.string());
-  in.open();
-  openvdb::FloatGrid::Ptr grid = openvdb::gridPtrCast<openvdb::FloatGrid>(in.readGrid("leaf_parameter"));
-  in.close();
+  const openvdb::FloatGrid::Ptr grid = read_float_grid(file, "leaf_parameter");
   REQUIRE(grid);
   REQUIRE(grid->metaValue<int>("leaf_count") == 5);
   REQUIRE(double(grid->activeVoxelCount()) == stats.counts.at("field_active_voxels"));
@@ -100,12 +109,8 @@ TEST_CASE("the field file holds the arrival time of the front beside the leaf pa
   o.voxel_size = 0.04;
   o.leaf_times = {0.0, 0.1, 0.25, 0.45, 0.7};
   const Stats stats = write_leaf_field_vdb(file, field, o);
-  openvdb::initialize();
-  openvdb::io::File in(file.string());
-  in.open();
-  openvdb::FloatGrid::Ptr param = openvdb::gridPtrCast<openvdb::FloatGrid>(in.readGrid("leaf_parameter"));
-  openvdb::FloatGrid::Ptr arrival = openvdb::gridPtrCast<openvdb::FloatGrid>(in.readGrid("arrival_time"));
-  in.close();
+  const openvdb::FloatGrid::Ptr param = read_float_grid(file, "leaf_parameter");
+  const openvdb::FloatGrid::Ptr arrival = read_float_grid(file, "arrival_time");
   REQUIRE(param);
   REQUIRE(arrival);
   REQUIRE(double(arrival->activeVoxelCount()) == stats.counts.at("arrival_active_voxels"));

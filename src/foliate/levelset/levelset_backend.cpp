@@ -541,14 +541,17 @@ class LevelSetBackend final : public FlowBackend {
   // its lattice points (eight.off: 7 vertices of the old front outside the new one by 0.07 voxels, at a
   // corner of the slow far side), so then every vertex and face centroid of the previous front `before`
   // is checked and the eight corners of its cube lowered until it lies the gap inside the new front.
+  // The gap keep_separated() enforces at `world` on a grid of voxel size h: leaf_separation * h^2 / R.
+  double separation_gap(const Vec3& world, double h) const {
+    return options_.leaf_separation * h * h / std::max(world.norm(), h);
+  }
+
   void keep_separated(FloatGrid& phi, const FloatGrid& start, const SurfaceMesh& before) {
     if (options_.leaf_separation <= 0) return;
     ScopedTimer timer(stats_, "renormalization");
     const openvdb::math::Transform& from = start.transform();
     const openvdb::math::Transform& to = phi.transform();
     const double h = phi.voxelSize()[0];
-    const double c = options_.leaf_separation * h * h;
-    const auto gap = [&](const openvdb::Vec3d& world) { return c / std::max(world.length(), h); };
     double clamped = 0;
     {
       const FloatGrid::ConstAccessor old = start.getConstAccessor();
@@ -563,7 +566,7 @@ class LevelSetBackend final : public FlowBackend {
         };
         const double was = kuhn_interpolate(sample, Vec3(x[0], x[1], x[2]));
         if (!banded) continue;
-        const float bound = float(was - gap(world));
+        const float bound = float(was - separation_gap(Vec3(world[0], world[1], world[2]), h));
         if (*it > bound) {
           it.setValue(bound);
           ++clamped;
@@ -583,13 +586,12 @@ class LevelSetBackend final : public FlowBackend {
   void contain(FloatGrid& phi, const SurfaceMesh& surface) {
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
-    const double c = options_.leaf_separation * h * h;
     std::unordered_map<Coord, float> lower;
     const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
     const auto demand = [&](const Vec3& p) {
       const openvdb::Vec3d x = xf.worldToIndex(openvdb::Vec3d(p.x(), p.y(), p.z()));
-      const double excess = kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + c / std::max(p.norm(), h);
+      const double excess = kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + separation_gap(p, h);
       if (excess <= 0) return;
       const Coord base = Coord::floor(x);
       for (int k = 0; k < 8; ++k) {
