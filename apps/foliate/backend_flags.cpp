@@ -78,6 +78,7 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--ls-theta-min", l.theta_min, "Lower bound of the interface fraction in the Dirichlet stencil")->capture_default_str()->group(ls);
   cmd.add_option("--ls-min-front-move", l.min_front_move, "Smallest front move per sub-step, in voxels (keeps consecutive fronts strictly ordered)")->capture_default_str()->group(ls);
   cmd.add_option("--ls-leaf-separation", l.leaf_separation, "Smallest gap between consecutive fronts per step, in units of h^2/R (keeps vertex-wise inverted leaves from crossing; 0 turns it off)")->capture_default_str()->group(ls);
+  cmd.add_option("--ls-input-containment", l.input_containment, "After the first step the front encloses the input's image, except where the input lies farther outside it than this many voxels (a feature the grid lost); 0 turns it off")->capture_default_str()->group(ls);
   cmd.add_option("--ls-extraction", l.extraction, "Free-surface extraction: tets (marching tetrahedra: fronts ordered on one grid give leaves that do not cross) or vdb (volumeToMesh, about a third of the triangles)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, SurfaceExtraction>{
           {"tets", SurfaceExtraction::MarchingTetrahedra}, {"vdb", SurfaceExtraction::VolumeToMesh}}))

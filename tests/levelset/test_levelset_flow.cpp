@@ -41,10 +41,11 @@ double sphere_law_error(const FlowResult& r) {
   return worst;
 }
 
-// Leaves in original (here: normalized) coordinates, outermost first.
-std::vector<SurfaceMesh> leaves(const FlowResult& r) {
-  std::vector<SurfaceMesh> out;
-  for (const FlowStep& s : r.steps) out.push_back(from_inverted(s.surface, Frame{}));
+// The leaves as the pipeline writes them, in original coordinates, outermost first: the input itself,
+// then the fronts of steps 1, 2, ... (step 0's front is the grid's copy of the input, not a leaf).
+std::vector<SurfaceMesh> leaves(const SurfaceMesh& input, const FlowResult& r, const Frame& frame = {}) {
+  std::vector<SurfaceMesh> out{input};
+  for (std::size_t k = 1; k < r.steps.size(); ++k) out.push_back(from_inverted(r.steps[k].surface, frame));
   return out;
 }
 
@@ -137,8 +138,29 @@ void check_invariants(const SurfaceMesh& shape, int resolution, double volume_to
   INFO("volume error " << sphere_law_error(r) << " first drift " << first << " quadratic drift " << quadratic);
   CHECK(first < moment_tol);
   CHECK(quadratic < moment_tol);
-  CHECK(nesting_violations(leaves(r)) == 0);
+  CHECK(nesting_violations(leaves(shape, r)) == 0);
   for (const FlowStep& s : r.steps) CHECK(genus(s.surface) == 0);
+}
+
+TEST_CASE("levelset: leaf 1 lies inside the input although the grid's first front does not", "[levelset]") {
+  // A bumpy sphere far off the source at a coarse grid: the grid's copy of the input misses some of it,
+  // and on the far side the first step barely moves the front. The input containment after step 1 must
+  // still put the first leaf strictly inside the input; without it the leaf crosses the input.
+  SurfaceMesh shape = make_harmonic_sphere(0.55, 5, 0.12, 4);  // radius 0.48 to 0.62
+  for (Vec3& v : shape.vertices) v.x() += 0.3;                 // within the unit ball, source inside
+  FlowOptions fo;
+  fo.max_steps = 1;
+  LevelSetOptions lo;
+  lo.resolution = 32;
+  const FlowResult with = run(shape, lo, fo);
+  REQUIRE(with.steps.size() == 2);
+  CHECK(with.stats.counts.at("input_samples_outside") > 0);  // the grid's first front did not contain it
+  CHECK(with.stats.counts.at("input_samples_lost") == 0);
+  CHECK(check_nesting(shape, from_inverted(with.steps[1].surface, Frame{})).nested());
+  lo.input_containment = 0;
+  const FlowResult without = run(shape, lo, fo);
+  REQUIRE(without.steps.size() == 2);
+  CHECK_FALSE(check_nesting(shape, from_inverted(without.steps[1].surface, Frame{})).nested());
 }
 
 TEST_CASE("levelset: an off-centre sphere keeps its volume law and moments, converges round", "[levelset]") {
@@ -162,7 +184,7 @@ TEST_CASE("levelset: a solid torus around the source loses its handle and conver
   CHECK(genus(r.steps.front().surface) == 1);
   CHECK(genus(r.steps.back().surface) == 0);
   for (std::size_t k = 1; k < r.steps.size(); ++k) CHECK(genus(r.steps[k].surface) <= genus(r.steps[k - 1].surface));
-  CHECK(nesting_violations(leaves(r)) == 0);
+  CHECK(nesting_violations(leaves(torus, r)) == 0);
 }
 
 TEST_CASE("levelset: real meshes of genus 1 to 3 converge to genus 0 with nested leaves", "[levelset][slow]") {
@@ -176,9 +198,7 @@ TEST_CASE("levelset: real meshes of genus 1 to 3 converge to genus 0 with nested
     CHECK(r.converged);
     CHECK(genus(r.steps.back().surface) == 0);
     for (std::size_t k = 1; k < r.steps.size(); ++k) CHECK(genus(r.steps[k].surface) <= genus(r.steps[k - 1].surface));
-    std::vector<SurfaceMesh> leaves;
-    for (const FlowStep& s : r.steps) leaves.push_back(from_inverted(s.surface, frame));
-    CHECK(nesting_violations(leaves) == 0);
+    CHECK(nesting_violations(leaves(mesh, r, frame)) == 0);
   }
 }
 

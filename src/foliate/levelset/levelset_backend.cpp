@@ -242,9 +242,9 @@ class LevelSetBackend final : public FlowBackend {
       // voxels near the source (knot1.off: there leaf 1 lay outside the input over most of its area),
       // so the grid is built from it refined to a tenth of a voxel.
       const double h = extent / options_.resolution;
-      const SurfaceMesh refined = refine_inverted(boundary, 0.1 * h);
-      stats_.counts["boundary_faces"] = double(refined.faces.size());
-      phi_ = detail::mesh_to_sdf(refined, h, options_.band_half_width, vdb);
+      input_ = refine_inverted(boundary, 0.1 * h);
+      stats_.counts["boundary_faces"] = double(input_.faces.size());
+      phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, vdb);
       check_interrupt(interrupter, "levelset grid build");
       if (!(phi_->getConstAccessor().getValue(Coord(0)) < 0.f)) {
         throw SolverError("levelset: the source (origin) is not inside the level set of the inverted boundary");
@@ -320,6 +320,7 @@ class LevelSetBackend final : public FlowBackend {
     }
     resample(interrupter);
     keep_separated(*phi_, *step_start, surface_);
+    if (step_ == 1) contain_input(*phi_);
     extract();
   }
 
@@ -339,6 +340,7 @@ class LevelSetBackend final : public FlowBackend {
             {"extraction", double(static_cast<int>(options_.extraction))},
             {"min_front_move", options_.min_front_move},
             {"leaf_separation", options_.leaf_separation},
+            {"input_containment", options_.input_containment},
             {"max_front_move", options_.max_front_move}};
   }
 
@@ -583,7 +585,17 @@ class LevelSetBackend final : public FlowBackend {
   // spacing). Lowering all eight corners of a point's cube by d lowers the interpolant there by exactly d,
   // so one pass with the largest demand per corner suffices. extract() visits the cube of each active
   // voxel (as its minimum corner), so the voxels of every cube around a lowered one are activated.
-  void contain(FloatGrid& phi, const SurfaceMesh& surface) {
+  struct ContainmentStats {
+    std::size_t outside = 0;      ///< samples outside the front or within the gap of it
+    std::size_t skipped = 0;      ///< of those, farther out than the cap: left as they are
+    double largest_excess = 0.0;  ///< voxels
+  };
+
+  // With `exact_spacing` > 0 the samples are the exact images of the preimages of `surface`'s faces
+  // (which must be refine_inverted() output) at that spacing in voxels, and samples farther outside than
+  // `max_excess` voxels are skipped; otherwise `surface`'s flat faces are sampled at h / 2.
+  void contain(FloatGrid& phi, const SurfaceMesh& surface, double exact_spacing = 0.0,
+               ContainmentStats* cs = nullptr, double max_excess = 0.0) {
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
     std::unordered_map<Coord, float> lower;
@@ -593,6 +605,14 @@ class LevelSetBackend final : public FlowBackend {
       const openvdb::Vec3d x = xf.worldToIndex(openvdb::Vec3d(p.x(), p.y(), p.z()));
       const double excess = kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + separation_gap(p, h);
       if (excess <= 0) return;
+      if (cs) {
+        ++cs->outside;
+        cs->largest_excess = std::max(cs->largest_excess, excess / h);
+        if (excess > max_excess * h) {
+          ++cs->skipped;
+          return;
+        }
+      }
       const Coord base = Coord::floor(x);
       for (int k = 0; k < 8; ++k) {
         float& d = lower[base.offsetBy(k & 1, (k >> 1) & 1, (k >> 2) & 1)];
@@ -602,19 +622,51 @@ class LevelSetBackend final : public FlowBackend {
     for (const Face& f : surface.faces) {
       const Vec3 &a = surface.vertices[f[0]], &b = surface.vertices[f[1]], &e = surface.vertices[f[2]];
       const double longest = std::max({(b - a).norm(), (e - b).norm(), (a - e).norm()});
-      const int n = std::max(1, int(std::ceil(longest / (0.5 * h))));
+      const double spacing = (exact_spacing > 0 ? exact_spacing : 0.5) * h;
+      const int n = std::max(1, int(std::ceil(longest / spacing)));
+      const Vec3 A = invert(a), B = invert(b), E = invert(e);
       for (int i = 0; i <= n; ++i)
-        for (int j = 0; i + j <= n; ++j) demand(a + (double(i) / n) * (b - a) + (double(j) / n) * (e - a));
+        for (int j = 0; i + j <= n; ++j) {
+          const double u = double(i) / n, v = double(j) / n;
+          demand(exact_spacing > 0 ? invert(A + u * (B - A) + v * (E - A)) : a + u * (b - a) + v * (e - a));
+        }
     }
     FloatGrid::Accessor out = phi.getAccessor();
     for (const auto& [ijk, d] : lower) {
       out.setValueOn(ijk, out.getValue(ijk) - d);
       for (int k = 1; k < 8; ++k) {
         const Coord n = ijk.offsetBy(-(k & 1), -((k >> 1) & 1), -((k >> 2) & 1));
-        if (!out.isValueOn(n)) out.setValueOn(n, out.getValue(n));
+        // getValue() returns a reference into the tree; for a voxel of a tile, setValueOn() replaces the
+        // tile with a leaf and that reference with the child pointer, so the value must be copied first.
+        // Passing the reference activated voxels with garbage (about -1e-33), which made the front a
+        // speck far from the input or, in the next advection, NaN (knot1.off, 4 of 8 runs).
+        const float value = out.getValue(n);
+        if (!out.isValueOn(n)) out.setValueOn(n, value);
       }
     }
     stats_.add_count("contained_voxels", double(lower.size()));
+  }
+
+  // Every later front must enclose the input's image (the exact flow only moves outward), but the grid's
+  // first front is the input only to within the grid's error: where the first step barely moves it (the
+  // slow far side), leaf 1 came out outside the input at up to 300 of 2000 sampled vertices (elephant.off,
+  // armadillo.off; depth up to 7e-4 of the size). So after the first step the front is made to enclose
+  // the exact image of the input with the gap of keep_separated(), as contain() does for the previous
+  // front after a resample. Samples come from the input's own faces inverted point by point (the refined
+  // boundary's vertices are exact images, so an affine point of a refined face's preimage lies on an
+  // input face) and are spaced h / 8: near a sharp ridge of the input the interpolant between samples
+  // can rise by half the spacing, and at h / 2 armadillo.off's leaf 1 still cut the input at one ridge.
+  // A sample farther outside than input_containment voxels is a feature the grid lost (a gap between
+  // fingers narrower than a voxel): lowering phi there would open a wet spot in it that splits the front,
+  // so such samples are left and counted.
+  void contain_input(FloatGrid& phi) {
+    if (options_.input_containment <= 0) return;
+    ScopedTimer timer(stats_, "renormalization");
+    ContainmentStats c;
+    contain(phi, input_, 0.125, &c, options_.input_containment);
+    stats_.counts["input_samples_outside"] = double(c.outside);
+    stats_.counts["input_samples_lost"] = double(c.skipped);
+    stats_.counts["input_largest_excess"] = c.largest_excess;
   }
 
   void advect(FloatGrid& phi, const Vec3SGrid& velocity, double dtau, Interrupter& interrupter) {
@@ -698,6 +750,7 @@ class LevelSetBackend final : public FlowBackend {
 
   LevelSetOptions options_;
   FloatGrid::Ptr phi_;
+  SurfaceMesh input_;
   SurfaceMesh surface_;
   Stats stats_;
   Previous previous_;
@@ -716,6 +769,7 @@ void check_options(const LevelSetOptions& o) {
   if (!(o.max_front_move > 0)) throw UsageError("levelset: max_front_move must be positive");
   if (!(o.min_front_move >= 0 && o.min_front_move < 0.1)) throw UsageError("levelset: min_front_move in [0, 0.1)");
   if (!(o.leaf_separation >= 0 && o.leaf_separation <= 10)) throw UsageError("levelset: leaf_separation in [0, 10]");
+  if (!(o.input_containment >= 0 && o.input_containment <= 2)) throw UsageError("levelset: input_containment in [0, 2]");
   if (!(o.mesh_adaptivity >= 0 && o.mesh_adaptivity <= 1)) throw UsageError("levelset: mesh_adaptivity in [0, 1]");
 }
 
