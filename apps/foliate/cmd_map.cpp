@@ -81,7 +81,8 @@ json fit_json(const SameTriangulation& st) {
   for (const LeafFit& f : st.fit) {
     steps.push_back({{"max_distance", f.max_distance}, {"mean_distance", f.mean_distance}, {"flipped", f.flipped},
                      {"degenerate", f.degenerate}, {"ray_fallbacks", f.ray_fallbacks},
-                     {"untangled_vertices", f.untangled_vertices}});
+                     {"untangled_vertices", f.untangled_vertices}, {"contained_vertices", f.contained_vertices},
+                     {"containment_move", f.containment_move}});
     worst_max = std::max(worst_max, f.max_distance);
     worst_mean = std::max(worst_mean, f.mean_distance);
     flipped = std::max(flipped, f.flipped);

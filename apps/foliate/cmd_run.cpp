@@ -70,7 +70,9 @@ int run(RunArgs& a) {
                      {"max_distance", st.fit[k].max_distance},
                      {"mean_distance", st.fit[k].mean_distance},
                      {"flipped", st.fit[k].flipped},
-                     {"degenerate", st.fit[k].degenerate}});
+                     {"degenerate", st.fit[k].degenerate},
+                     {"contained_vertices", st.fit[k].contained_vertices},
+                     {"containment_move", st.fit[k].containment_move}});
     }
     nlohmann::ordered_json extra;
     extra["same_triangulation"] = {{"nesting_violations", st.nesting_violations},

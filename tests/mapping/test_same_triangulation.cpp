@@ -33,6 +33,39 @@ TEST_CASE("same-triangulation leaves keep the input's faces, fit their leaves an
   for (const Vec3& v : st.leaves.back().vertices) REQUIRE(v.norm() == Approx(0.15).epsilon(2e-3));
 }
 
+TEST_CASE("close leaves: the coarse projected meshes cross unless contained, and contained they nest", "[mapping]") {
+  // Many leaves close together and a coarse input: the projected triangles are chords of fine leaves, and
+  // where two leaves are closer than a chord's sag the raw projections cross although the leaves nest.
+  // (Radial projection between star-shaped leaves keeps every vertex on its ray, which nests the chords
+  // too; the normal rays used on real leaves slide vertices along the leaf.)
+  const SurfaceMesh input = make_default_shape(2);
+  const std::vector<SurfaceMesh> leaves = test::star_leaves(input, 20, 0.15, 5);
+  REQUIRE(nesting_violations(leaves) == 0);
+  SameTriangulationOptions raw;
+  raw.projection = Projection::normal_ray;
+  raw.containment_rounds = 0;
+  raw.fit_samples = 0;
+  const SameTriangulation crossing = project_same_triangulation(input, leaves, Vec3::Zero(), raw);
+  INFO("raw projection: " << crossing.nesting_violations << " crossing pairs");
+  REQUIRE(crossing.nesting_violations > 0);
+  SameTriangulationOptions contained_options;
+  contained_options.projection = Projection::normal_ray;
+  const SameTriangulation st = project_same_triangulation(input, leaves, Vec3::Zero(), contained_options);
+  REQUIRE(st.nesting_violations == 0);
+  REQUIRE(nesting_violations(st.leaves) == 0);
+  double moved = 0;
+  int contained = 0;
+  for (const LeafFit& f : st.fit) {
+    moved = std::max(moved, f.containment_move);
+    contained += f.contained_vertices;
+  }
+  INFO("contained " << contained << " vertices, largest move " << moved);
+  REQUIRE(contained > 0);
+  // The moves are of the order of the chord sag, far below the fit of the coarse mesh itself.
+  REQUIRE(moved < 0.01);
+  for (size_t k = 1; k < st.fit.size(); ++k) REQUIRE(st.fit[k].max_distance < 0.02);
+}
+
 TEST_CASE("radial projection between star-shaped leaves never folds; closest points do", "[mapping]") {
   // Shrinking in one jump from the bumpy input to a small sphere: the closest points of the concave regions
   // bunch up, while rays from the injection point are a bijection between star-shaped leaves.
@@ -111,3 +144,4 @@ TEST_CASE("textured same-triangulation leaves carry the input's UVs and material
     REQUIRE(fs::equivalent(out / back.material_library, dir / "input" / "shape.mtl"));
   }
 }
+

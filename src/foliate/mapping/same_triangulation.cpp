@@ -121,6 +121,48 @@ int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vec
   return int(std::count(moved.begin(), moved.end(), 1));
 }
 
+// The projected leaf's triangles are chords of the leaf it was projected on, and so are the previous
+// projected leaf's: where two leaves are closer than a chord's sag (many leaves, slow regions) the coarse
+// meshes cross although the leaves nest. Their vertices are moved just inside the previous projected mesh,
+// deeper each round they are still involved, until nothing crosses. Where the previous mesh is folded
+// (flipped triangles: fingers on hand.off) its inside is not defined and pushing makes it worse (measured:
+// 9 of 9 hand.off pairs crossing instead of 6, moves up to 8 % of the diagonal), so a containment that
+// has not removed every crossing after its rounds is undone. Returns whether it was kept.
+bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const SameTriangulationOptions& o, double diag,
+             LeafFit& fit) {
+  const TriangleBvh bvh(outer);
+  const SurfaceMesh raw = inner;
+  std::vector<double> depth(inner.vertices.size(), 0.0);
+  std::vector<char> moved(inner.vertices.size(), 0);
+  double largest = 0.0;
+  for (int round = 0;; ++round) {
+    const NestingDefects d = nesting_defects(outer, inner);
+    if (d.empty()) break;
+    if (round == o.containment_rounds) {
+      inner = raw;
+      return false;
+    }
+    std::vector<char> involved(inner.vertices.size(), 0);
+    for (int v : d.outside_vertices) involved[v] = 1;
+    for (int f : d.crossing_faces)
+      for (int v : inner.faces[f]) involved[v] = 1;
+    for (size_t v = 0; v < inner.vertices.size(); ++v) {
+      if (!involved[v]) continue;
+      depth[v] = depth[v] > 0 ? 2 * depth[v] : o.containment_depth * diag;
+      const TriangleBvh::Closest q = bvh.closest(inner.vertices[v]);
+      const double now = bvh.inside(inner.vertices[v]) ? q.distance : -q.distance;
+      if (now >= depth[v]) continue;
+      const Vec3 target = q.point - depth[v] * bvh.face_normal(q.face);
+      largest = std::max(largest, (target - raw.vertices[v]).norm() / diag);
+      inner.vertices[v] = target;
+      moved[v] = 1;
+    }
+  }
+  fit.contained_vertices = int(std::count(moved.begin(), moved.end(), 1));
+  fit.containment_move = largest;
+  return true;
+}
+
 SurfaceMesh blend(const SurfaceMesh& a, const SurfaceMesh& b, double s) {
   SurfaceMesh m;
   m.faces = a.faces;
@@ -137,7 +179,7 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
   if (input.empty()) throw InvalidInput("same triangulation: the input mesh has no faces");
   if (leaves_outer_to_inner.empty()) throw InvalidInput("same triangulation: no leaves");
   if (o.max_ray_factor <= 0 || o.untangle_rounds < 0 || o.untangle_step <= 0 || o.untangle_step > 1 ||
-      o.degenerate_area < 0 || o.fit_samples < 0) {
+      o.degenerate_area < 0 || o.fit_samples < 0 || o.containment_rounds < 0 || !(o.containment_depth > 0)) {
     throw UsageError("same triangulation: invalid options");
   }
   SameTriangulation out;
@@ -167,6 +209,9 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
     }
     FaceCheck check = check_faces(next, leaf, min_area);
     if (o.untangle_rounds > 0) fit.untangled_vertices = untangle(next, leaf, nb, o, min_area, check);
+    if (o.containment_rounds > 0 && contain(next, prev, o, diag, fit) && fit.contained_vertices > 0) {
+      check = check_faces(next, leaf, min_area);
+    }
     fit.flipped = check.flipped;
     fit.degenerate = check.degenerate;
     out.leaves.push_back(std::move(next));

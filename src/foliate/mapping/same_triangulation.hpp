@@ -39,6 +39,13 @@ struct SameTriangulationOptions {
   double degenerate_area = 1e-6;
   /// Samples per surface for the fit distances (metrics/distance.hpp); 0 skips the fit measurement.
   int fit_samples = 20000;
+  /// Containment of each projected leaf in the previous one: vertices outside it, or of triangles that meet
+  /// it, are moved to `containment_depth` times the input's bounding-box diagonal inside the previous
+  /// projected leaf (along its normal at their closest point), the depth doubling for a vertex each round it
+  /// is still involved. If crossings remain after `containment_rounds` rounds (a folded previous leaf) the
+  /// raw projection is kept. 0 rounds keeps the raw projection always.
+  int containment_rounds = 6;
+  double containment_depth = 1e-4;
   /// Check geometric nesting of consecutive projected leaves (metrics/nesting.hpp).
   bool check_nesting = true;
 };
@@ -52,6 +59,8 @@ struct LeafFit {
   int degenerate = 0;   ///< projected triangles with (near) zero area
   int ray_fallbacks = 0;  ///< normal_ray/radial: vertices that fell back to the closest point
   int untangled_vertices = 0;  ///< vertices moved by the untangling rounds
+  int contained_vertices = 0;  ///< vertices moved inside the previous projected leaf (0 when undone)
+  double containment_move = 0.0;  ///< the largest of those moves, relative to the diagonal
 };
 
 struct SameTriangulation {

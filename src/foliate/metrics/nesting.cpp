@@ -58,6 +58,27 @@ NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, i
   return result;
 }
 
+NestingDefects nesting_defects(const SurfaceMesh& outer, const SurfaceMesh& inner) {
+  const Mesh a = to_cgal(outer);
+  using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+  const Tree tree(faces(a).first, faces(a).second, a);
+  CGAL::Side_of_triangle_mesh<Mesh, K> side(tree);
+  const auto point = [&](int v) {
+    const Vec3& p = inner.vertices[v];
+    return K::Point_3(p.x(), p.y(), p.z());
+  };
+  NestingDefects d;
+  for (int v = 0; v < int(inner.vertices.size()); ++v) {
+    if (side(point(v)) != CGAL::ON_BOUNDED_SIDE) d.outside_vertices.push_back(v);
+  }
+  for (int f = 0; f < int(inner.faces.size()); ++f) {
+    const Face& t = inner.faces[f];
+    if (tree.do_intersect(K::Triangle_3(point(t[0]), point(t[1]), point(t[2])))) d.crossing_faces.push_back(f);
+  }
+  return d;
+}
+
 std::vector<NestingCheck> check_consecutive_nesting(const std::vector<SurfaceMesh>& outer_to_inner) {
   std::vector<NestingCheck> checks;
   for (std::size_t k = 0; k + 1 < outer_to_inner.size(); ++k) {

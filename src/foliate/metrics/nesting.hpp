@@ -24,6 +24,15 @@ inline bool is_nested(const SurfaceMesh& outer, const SurfaceMesh& inner) {
   return check_nesting(outer, inner).nested();
 }
 
+/// Everything of `inner` that keeps it from lying strictly inside `outer`, checked on every vertex and
+/// face (no sampling): vertices on or outside `outer`, and faces that meet a face of `outer`.
+struct NestingDefects {
+  std::vector<int> outside_vertices;
+  std::vector<int> crossing_faces;
+  bool empty() const { return outside_vertices.empty() && crossing_faces.empty(); }
+};
+NestingDefects nesting_defects(const SurfaceMesh& outer, const SurfaceMesh& inner);
+
 /// check_nesting of every consecutive pair (k, k+1) of `outer_to_inner`, in order.
 std::vector<NestingCheck> check_consecutive_nesting(const std::vector<SurfaceMesh>& outer_to_inner);
 
