@@ -44,6 +44,7 @@ struct Settings {
   fs::path work = FOLIATE_BENCH_WORK;
   std::string name;
   std::vector<std::string> only;  ///< case-name substrings; empty runs every case
+  std::vector<std::string> backends;  ///< backends to run; empty runs the manifest's
   std::string note;
   bool quick = false;
   bool check = false;
@@ -323,6 +324,7 @@ std::vector<Job> make_jobs(const json& manifest, const Settings& s) {
     const std::vector<std::string> case_presets =
         s.quick ? strings(quick.at("presets")) : strings(c.value("presets", manifest.at("default_presets")));
     for (const std::string& backend : backends) {
+      if (!s.backends.empty() && std::find(s.backends.begin(), s.backends.end(), backend) == s.backends.end()) continue;
       for (const std::string& preset : case_presets) {
         if (!presets.contains(preset)) throw std::runtime_error("case " + name + ": unknown preset " + preset);
         const json& p = presets.at(preset);
@@ -604,6 +606,7 @@ int main(int argc, char** argv) {
   app.add_option("--results", s.results, "Folder for <name>.json and <name>.md")->capture_default_str();
   app.add_option("--work", s.work, "Scratch folder for the run folders and logs")->capture_default_str();
   app.add_option("--name", s.name, "Name of the results files (default: reference, or quick with --quick)");
+  app.add_option("--backend", s.backends, "Run only this backend (repeat it for more; default: the manifest's)");
   app.add_option("--only", s.only, "Run only the cases whose name contains this (repeat it, or list several, for more)");
   app.add_option("--note", s.note, "Free text recorded with the results (for example what else ran)");
   app.add_flag("--quick", s.quick, "Only the manifest's quick cases and presets (two small cases per backend)");
