@@ -183,7 +183,12 @@ class InterfaceSpeed {
     }
     const double len = n.norm();
     if (!(len > 1e-12)) return 0.0;
-    n /= len;
+    return along(p, n / len);
+  }
+
+  /// The same with the unit normal `n` given (index coordinates).
+  double along(const Vec3& p, const Vec3& n) const {
+    const Vec3 q(p.x() - d_->origin.x(), p.y() - d_->origin.y(), p.z() - d_->origin.z());
     const Vec3 x = d_->world(q);
     const double g0 = detail::unit_boundary_value(x);
     const double g1 = trilinear(*d_, g_->g, &g_->defined, q - kStep * n);
@@ -484,7 +489,10 @@ class LevelSetBackend final : public FlowBackend {
         }
         const openvdb::Vec3s n = grad / len;
         const openvdb::Vec3s p = c.asVec3s() - (pa.getValue(c) * inv_h) * n;
-        const double un = speed(Vec3(p[0], p[1], p[2]));
+        // A signed distance has the same gradient all along a normal line, so the voxel's own normal is
+        // the interface normal at its closest point: reusing it saves the six interpolations of phi that
+        // operator() spends on the normal, most of the extension's work.
+        const double un = speed.along(Vec3(p[0], p[1], p[2]), Vec3(n[0], n[1], n[2]));
         it.setValue(n * float(std::max(0.0, un)));
       }
     });
