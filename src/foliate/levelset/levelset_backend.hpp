@@ -70,7 +70,7 @@ struct LevelSetOptions {
   /// After the first step the front is made to enclose the exact image of the input with that gap, so
   /// leaf 1 lies inside the input; input points farther outside the front than this many voxels, in
   /// [0, 2], are features the grid lost and are left (counted as `input_samples_lost`); 0 turns it off.
-  double input_containment = 0.5;
+  double input_containment = 1.0;
   /// Free-surface extraction.
   SurfaceExtraction extraction = SurfaceExtraction::MarchingTetrahedra;
   /// volumeToMesh adaptivity in [0, 1] (extraction VolumeToMesh only): 0 keeps one vertex per boundary voxel.
