@@ -632,11 +632,13 @@ class LevelSetBackend final : public FlowBackend {
       const double longest = std::max({(b - a).norm(), (e - b).norm(), (a - e).norm()});
       const double spacing = (exact_spacing > 0 ? exact_spacing : 0.5) * h;
       const int n = std::max(1, int(std::ceil(longest / spacing)));
-      const Vec3 A = invert(a), B = invert(b), E = invert(e);
+      // Exact samples are affine points of the face's preimage, inverted back.
+      const bool exact = exact_spacing > 0;
+      const Vec3 A = exact ? invert(a) : a, B = exact ? invert(b) : b, E = exact ? invert(e) : e;
       for (int i = 0; i <= n; ++i)
         for (int j = 0; i + j <= n; ++j) {
-          const double u = double(i) / n, v = double(j) / n;
-          demand(exact_spacing > 0 ? invert(A + u * (B - A) + v * (E - A)) : a + u * (b - a) + v * (e - a));
+          const Vec3 x = A + (double(i) / n) * (B - A) + (double(j) / n) * (E - A);
+          demand(exact ? invert(x) : x);
         }
     }
     FloatGrid::Accessor out = phi.getAccessor();
