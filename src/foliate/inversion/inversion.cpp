@@ -1,5 +1,6 @@
 #include "foliate/inversion/inversion.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -35,12 +36,15 @@ SurfaceMesh invert_mesh(const SurfaceMesh& mesh) {
 SurfaceMesh refine_inverted(const SurfaceMesh& inverted, double tolerance, int max_rounds) {
   if (!(tolerance > 0)) throw UsageError("refine_inverted: the tolerance must be positive");
   SurfaceMesh m = inverted;
+  const auto edge = [](const Face& f, int k) {
+    return std::make_pair(std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3]));
+  };
   for (int round = 0; round < max_rounds; ++round) {
     // The edge (a, b), a < b, to its midpoint vertex, for the edges that depart too far.
     std::map<std::pair<int, int>, int> mid;
     for (const Face& f : m.faces) {
       for (int k = 0; k < 3; ++k) {
-        const int a = std::min(f[k], f[(k + 1) % 3]), b = std::max(f[k], f[(k + 1) % 3]);
+        const auto [a, b] = edge(f, k);
         if (mid.count({a, b})) continue;
         const Vec3 exact = invert(0.5 * (invert(m.vertices[a]) + invert(m.vertices[b])));
         if ((exact - 0.5 * (m.vertices[a] + m.vertices[b])).norm() <= tolerance) continue;
@@ -55,7 +59,7 @@ SurfaceMesh refine_inverted(const SurfaceMesh& inverted, double tolerance, int m
       std::array<int, 3> e{};  // midpoint of edge (f[k], f[k+1]) or -1
       int splits = 0;
       for (int k = 0; k < 3; ++k) {
-        const auto it = mid.find({std::min(f[k], f[(k + 1) % 3]), std::max(f[k], f[(k + 1) % 3])});
+        const auto it = mid.find(edge(f, k));
         e[k] = it == mid.end() ? -1 : it->second;
         splits += e[k] >= 0;
       }

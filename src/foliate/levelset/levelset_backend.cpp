@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <unordered_map>
@@ -587,23 +588,24 @@ class LevelSetBackend final : public FlowBackend {
     stats_.add_count("separation_clamped_voxels", clamped);
   }
 
-  // Lowers phi so that its interpolant (the front extract() returns) is at most -leaf_separation h^2 / R
-  // at sample points of `surface` spaced at most h / 2 apart on each face: the front then encloses the
-  // surface with the gap of keep_separated(), to within the sampling (whose error is second order in the
-  // spacing). Lowering all eight corners of a point's cube by d lowers the interpolant there by exactly d,
-  // so one pass with the largest demand per corner suffices. extract() visits the cube of each active
-  // voxel (as its minimum corner), so the voxels of every cube around a lowered one are activated.
   struct ContainmentStats {
     std::size_t outside = 0;      ///< samples outside the front or within the gap of it
-    std::size_t skipped = 0;      ///< of those, farther out than the cap: left as they are
+    std::size_t skipped = 0;      ///< of those, farther out than max_excess: left as they are
     double largest_excess = 0.0;  ///< voxels
   };
 
-  // With `exact_spacing` > 0 the samples are the exact images of the preimages of `surface`'s faces
-  // (which must be refine_inverted() output) at that spacing in voxels, and samples farther outside than
-  // `max_excess` voxels are skipped; otherwise `surface`'s flat faces are sampled at h / 2.
-  void contain(FloatGrid& phi, const SurfaceMesh& surface, double exact_spacing = 0.0,
-               ContainmentStats* cs = nullptr, double max_excess = 0.0) {
+  // Lowers phi so that its interpolant (the front extract() returns) is at most -leaf_separation h^2 / R
+  // at sample points of `surface`: the front then encloses the surface with the gap of keep_separated(),
+  // to within the sampling (whose error is second order in the spacing). The samples lie on the flat faces
+  // at most h / 2 apart or, with `exact_spacing` > 0 (voxels), are the exact images of affine points of
+  // the faces' preimages (`surface` must be refine_inverted() output). Samples farther outside than
+  // `max_excess` voxels are left. Lowering all eight corners of a point's cube by d lowers the interpolant
+  // there by exactly d, so one pass with the largest demand per corner suffices. extract() visits the cube
+  // of each active voxel (as its minimum corner), so the voxels of every cube around a lowered one are
+  // activated.
+  ContainmentStats contain(FloatGrid& phi, const SurfaceMesh& surface, double exact_spacing = 0.0,
+                           double max_excess = std::numeric_limits<double>::infinity()) {
+    ContainmentStats cs;
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
     std::unordered_map<Coord, float> lower;
@@ -613,13 +615,11 @@ class LevelSetBackend final : public FlowBackend {
       const openvdb::Vec3d x = xf.worldToIndex(openvdb::Vec3d(p.x(), p.y(), p.z()));
       const double excess = kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + separation_gap(p, h);
       if (excess <= 0) return;
-      if (cs) {
-        ++cs->outside;
-        cs->largest_excess = std::max(cs->largest_excess, excess / h);
-        if (excess > max_excess * h) {
-          ++cs->skipped;
-          return;
-        }
+      ++cs.outside;
+      cs.largest_excess = std::max(cs.largest_excess, excess / h);
+      if (excess > max_excess * h) {
+        ++cs.skipped;
+        return;
       }
       const Coord base = Coord::floor(x);
       for (int k = 0; k < 8; ++k) {
@@ -655,6 +655,7 @@ class LevelSetBackend final : public FlowBackend {
       }
     }
     stats_.add_count("contained_voxels", double(lower.size()));
+    return cs;
   }
 
   // Every later front must enclose the input's image (the exact flow only moves outward), but the grid's
@@ -672,8 +673,7 @@ class LevelSetBackend final : public FlowBackend {
   void contain_input(FloatGrid& phi) {
     if (options_.input_containment <= 0) return;
     ScopedTimer timer(stats_, "renormalization");
-    ContainmentStats c;
-    contain(phi, input_, 0.125, &c, options_.input_containment);
+    const ContainmentStats c = contain(phi, input_, 0.125, options_.input_containment);
     stats_.counts["input_samples_outside"] = double(c.outside);
     stats_.counts["input_samples_lost"] = double(c.skipped);
     stats_.counts["input_largest_excess"] = c.largest_excess;
