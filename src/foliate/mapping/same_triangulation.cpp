@@ -60,10 +60,9 @@ Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& leaf, 
   *fallback = false;
   if (o.projection == Projection::closest_point) return closest.point;
   const Vec3 radial = v - source;
-  if ((o.projection == Projection::radial || o.projection == Projection::automatic) && radial.squaredNorm() > 0) {
+  if (o.projection == Projection::radial && radial.squaredNorm() > 0) {
     const std::vector<double> t = crossings(leaf, source, radial);
-    if (o.projection == Projection::automatic && t.size() == 1) return source + t[0] * radial;
-    if (o.projection == Projection::radial && !t.empty()) {
+    if (!t.empty()) {
       // The crossing nearest to the vertex: the only one when the next leaf is star-shaped about the source.
       const double best = *std::min_element(t.begin(), t.end(), [](double a, double b) {
         return std::abs(a - 1.0) < std::abs(b - 1.0);
@@ -71,7 +70,7 @@ Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& leaf, 
       return source + best * radial;
     }
   }
-  if ((o.projection == Projection::normal_ray || o.projection == Projection::automatic) && normal.squaredNorm() > 0) {
+  if (o.projection == Projection::normal_ray && normal.squaredNorm() > 0) {
     // A vertex already inside the next leaf (the leaves touch there) moves outward to reach it.
     const Vec3 dir = leaf.inside(v) ? normal : Vec3(-normal);
     const TriangleBvh::Hit hit = leaf.first_hit(v, dir);
@@ -142,17 +141,20 @@ bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const SameTriangulati
       inner = raw;
       return false;
     }
+    // 1: outside `outer`; 2: inside, on a face that meets it (a vertex of `outer` pokes through the face), so
+    // pushed deeper than it already is.
     std::vector<char> involved(inner.vertices.size(), 0);
-    for (int v : d.outside_vertices) involved[v] = 1;
     for (int f : d.crossing_faces)
-      for (int v : inner.faces[f]) involved[v] = 1;
+      for (int v : inner.faces[f]) involved[v] = 2;
+    for (int v : d.outside_vertices) involved[v] = 1;
     for (size_t v = 0; v < inner.vertices.size(); ++v) {
       if (!involved[v]) continue;
       depth[v] = depth[v] > 0 ? 2 * depth[v] : o.containment_depth * diag;
       const TriangleBvh::Closest q = bvh.closest(inner.vertices[v]);
       const double now = bvh.inside(inner.vertices[v]) ? q.distance : -q.distance;
-      if (now >= depth[v]) continue;
-      const Vec3 target = q.point - depth[v] * bvh.face_normal(q.face);
+      const double want = involved[v] == 2 ? std::max(now, 0.0) + depth[v] : depth[v];
+      if (now >= want) continue;
+      const Vec3 target = q.point - want * bvh.face_normal(q.face);
       largest = std::max(largest, (target - raw.vertices[v]).norm() / diag);
       inner.vertices[v] = target;
       moved[v] = 1;

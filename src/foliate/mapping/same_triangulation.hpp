@@ -12,21 +12,21 @@
 namespace foliate {
 
 enum class Projection {
-  /// radial where the ray from the injection point through the vertex crosses the next leaf once (the leaf is
-  /// star-shaped along it), normal_ray elsewhere (fingers, handles).
-  automatic,
   /// Along the inward vertex normal of the previous projected leaf (first hit), falling back to the closest
   /// point when the ray misses or lands much farther than the closest point. The flow moves a leaf along its
   /// normal (u_n, Section 2.7; the inversion is conformal), so this follows the flow's own trajectories.
   normal_ray,
-  /// The closest point on the next leaf: folds first where a leaf shrinks a lot (concave regions).
+  /// The closest point on the next leaf. The default: consecutive leaves are close, so the vertex barely moves;
+  /// it folds only where a leaf shrinks a lot (retracting fingers). On hand.off's level-set leaves it left
+  /// 0 to 56 flipped triangles of 2390 after untangling, the rays 65 to 203 (docs/mapping.md).
   closest_point,
-  /// Along the ray from the injection point through the vertex: a bijection between star-shaped leaves.
+  /// Along the ray from the injection point through the vertex: a bijection between star-shaped leaves, but
+  /// where the ray grazes a leaf a small step of the leaf is a long move along it.
   radial,
 };
 
 struct SameTriangulationOptions {
-  Projection projection = Projection::automatic;
+  Projection projection = Projection::closest_point;
   /// normal_ray: a hit farther than this multiple of the closest-point distance falls back to the closest point.
   double max_ray_factor = 4.0;
   /// Rounds of local untangling after each projection: vertices of flipped or degenerate triangles and their
