@@ -1,12 +1,37 @@
 #pragma once
-// Helpers shared by the tests: where the real meshes are, and a scratch folder.
+// Helpers shared by the tests: a cube built in code, where the real meshes are, and a scratch folder.
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "foliate/mesh/surface_mesh.hpp"
+
 namespace foliate::test {
+
+/// The cube [-s, s]^3, outward. With `centres`, every face is fanned from a vertex at its centre (4 triangles
+/// a face) and the top one (+z) sits `dent` below the face, so the surface has an inward spike; otherwise 2
+/// triangles a face.
+inline SurfaceMesh make_cube(double s, bool centres = false, double dent = 0.0) {
+  SurfaceMesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.push_back(s * Vec3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
+  // Corners of each face, counter-clockwise seen from outside.
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    if (!centres) {
+      m.faces.push_back({q[0], q[1], q[2]});
+      m.faces.push_back({q[0], q[2], q[3]});
+      continue;
+    }
+    Vec3 c = 0.25 * (m.vertices[q[0]] + m.vertices[q[1]] + m.vertices[q[2]] + m.vertices[q[3]]);
+    if (c.z() > 0.5 * s) c.z() -= dent;
+    const int k = int(m.vertices.size());
+    m.vertices.push_back(c);
+    for (int e = 0; e < 4; ++e) m.faces.push_back({q[e], q[(e + 1) % 4], k});
+  }
+  return m;
+}
 
 /// Path of a real CGAL mesh unpacked by scripts/setup (data/meshes/NAME).
 inline std::filesystem::path real_mesh(const std::string& name) {

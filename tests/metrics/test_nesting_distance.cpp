@@ -3,6 +3,7 @@
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/nesting.hpp"
+#include "test_support.hpp"
 
 using namespace foliate;
 
@@ -39,4 +40,19 @@ TEST_CASE("distances between spheres match the analytic values", "[metrics]") {
   REQUIRE(s.hausdorff == Approx(0.1).epsilon(0.03));
   REQUIRE(s.mean < 0.8 * s.hausdorff);
   REQUIRE(surface_distance(make_sphere(1.0, 3), make_sphere(1.0, 3)).hausdorff < 1e-12);
+}
+
+TEST_CASE("nesting defects: a spike of the outer surface through an inner face", "[metrics]") {
+  // The outer cube's top is an inward pyramid down to z = 0.5; the inner cube's flat top at z = 0.8 has no
+  // vertex above the spike, so every inner vertex is inside and only the two top triangles cross.
+  const SurfaceMesh outer = test::make_cube(1.0, true, 0.5);
+  const SurfaceMesh inner = test::make_cube(0.8);
+  const NestingDefects d = nesting_defects(outer, inner);
+  REQUIRE(d.outside_vertices.empty());
+  REQUIRE(d.crossing_faces.size() == 2);
+  for (int f : d.crossing_faces) REQUIRE(inner.vertices[inner.faces[f][0]].z() == 0.8);
+  REQUIRE_FALSE(check_nesting(outer, inner).nested());
+  // Without the dent the inner cube is strictly inside.
+  REQUIRE(nesting_defects(test::make_cube(1.0, true), inner).empty());
+  REQUIRE(check_nesting(test::make_cube(1.0, true), inner).nested());
 }
