@@ -176,14 +176,26 @@ TEST_CASE("tet meshing stops when interrupted and at its vertex cap", "[fem]") {
 
 namespace {
 
-void check_real_mesh(const char* name) {
+/// A second injection point: halfway from the default one to the vertex centroid, when that is inside.
+Vec3 other_injection_point(const SurfaceMesh& input) {
+  Vec3 centroid = Vec3::Zero();
+  for (const Vec3& v : input.vertices) centroid += v;
+  centroid /= double(input.vertices.size());
+  const Vec3 p = 0.5 * (default_injection_point(input) + centroid);
+  check_injection_point(input, p);  // throws InvalidInput when p is not inside
+  return p;
+}
+
+void check_real_mesh(const char* name, bool other_point) {
   const SurfaceMesh input = read_mesh(test::real_mesh(name));
-  const Frame frame = make_frame(input, default_injection_point(input));
+  const Vec3 c = other_point ? other_injection_point(input) : default_injection_point(input);
+  const Frame frame = make_frame(input, c);
   auto backend = make_fem_backend();
   FlowOptions flow;
   Interrupter none;
   const FlowResult result = run_flow(*backend, to_inverted(input, frame), flow, none);
-  INFO(name << ": " << result.steps.size() - 1 << " steps, stop: " << result.stop_reason << " " << result.error);
+  INFO(name << " from " << c.transpose() << ": " << result.steps.size() - 1 << " steps, stop: " << result.stop_reason
+            << " " << result.error);
   REQUIRE(result.converged);
   std::vector<SurfaceMesh> ls;
   for (int i : select_leaf_steps(result.steps, frame, 10)) ls.push_back(extract_leaf(result.steps[i], frame).mesh);
@@ -193,9 +205,18 @@ void check_real_mesh(const char* name) {
 
 }  // namespace
 
-TEST_CASE("hand.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("hand.off"); }
-TEST_CASE("dino.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("dino.off"); }
-TEST_CASE("homer.off converges with nested genus-0 leaves", "[fem][slow]") { check_real_mesh("homer.off"); }
+TEST_CASE("hand.off converges with nested genus-0 leaves", "[fem][slow]") {
+  check_real_mesh("hand.off", false);
+  check_real_mesh("hand.off", true);
+}
+TEST_CASE("dino.off converges with nested genus-0 leaves", "[fem][slow]") {
+  check_real_mesh("dino.off", false);
+  check_real_mesh("dino.off", true);
+}
+TEST_CASE("homer.off converges with nested genus-0 leaves", "[fem][slow]") {
+  check_real_mesh("homer.off", false);
+  check_real_mesh("homer.off", true);
+}
 
 TEST_CASE("the lumped transfer (Eq. 15) gives convex combinations of the samples", "[fem]") {
   const SurfaceMesh sphere = make_sphere(2.0, 3);
