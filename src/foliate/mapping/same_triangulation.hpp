@@ -18,7 +18,7 @@ enum class Projection {
   normal_ray,
   /// The closest point on the next leaf. The default: consecutive leaves are close, so the vertex barely moves;
   /// it folds only where a leaf shrinks a lot (retracting fingers). On hand.off's level-set leaves it left
-  /// 0 to 56 flipped triangles of 2390 after untangling, the rays 65 to 203 (docs/mapping.md).
+  /// 0 to 56 flipped triangles of 2390 after untangling, the normal and radial rays 65 to 208 (docs/mapping.md).
   closest_point,
   /// Along the ray from the injection point through the vertex: a bijection between star-shaped leaves, but
   /// where the ray grazes a leaf a small step of the leaf is a long move along it.
