@@ -78,8 +78,9 @@ std::vector<SurfaceMesh> leaves(const FlowResult& result, const Frame& frame, in
   return out;
 }
 
-void check_converged_foliation(const SurfaceMesh& normalized_input, const char* name) {
-  auto backend = make_fem_backend();
+FlowResult check_converged_foliation(const SurfaceMesh& normalized_input, const char* name,
+                                     const FemOptions& options = {}) {
+  auto backend = make_fem_backend(options);
   FlowOptions flow;
   Interrupter none;
   const FlowResult result = run_flow(*backend, invert_mesh(normalized_input), flow, none);
@@ -99,6 +100,7 @@ void check_converged_foliation(const SurfaceMesh& normalized_input, const char* 
   CHECK(ls.size() >= 5);
   CHECK(nesting_violations(ls) == 0);
   for (const SurfaceMesh& l : ls) CHECK(genus(l) == 0);
+  return result;
 }
 
 }  // namespace
@@ -109,6 +111,20 @@ TEST_CASE("an off-centre sphere converges with the flow invariants kept", "[fem]
 
 TEST_CASE("a bumpy sphere (l = 3) converges with the flow invariants kept", "[fem]") {
   check_converged_foliation(make_harmonic_sphere(0.6, 3, 0.25, 3), "harmonic sphere");
+}
+
+TEST_CASE("a refined inverted input (refine_input) converges with the flow invariants kept", "[fem]") {
+  // A sphere passing 0.25 from the source: its plain inverted triangles depart from the exact image by more
+  // than a tenth of an edge, so the refinement adds faces. From the plain inverted input the same run
+  // measured a worst volume error of 8.3 % (1.5 % allowed below); from the refined one it keeps every
+  // invariant of the other shapes.
+  const SurfaceMesh input = make_sphere(0.5, 3, Vec3(0.25, 0.0, 0.0));
+  FemOptions options;
+  options.refine_input = 0.1;
+  const FlowResult result = check_converged_foliation(input, "sphere near the source, refined", options);
+  INFO("refined faces " << result.stats.counts.at("initial_refined_faces"));
+  CHECK(result.stats.counts.at("initial_refined_faces") > double(input.faces.size()));
+  CHECK(result.steps.front().surface.faces.size() > input.faces.size());
 }
 
 

@@ -70,6 +70,7 @@ void check_options(const FemOptions& o) {
   if (!(o.eps2 >= 0) || !std::isfinite(o.eps2)) throw UsageError("fem: eps2 cannot be negative");
   if (o.remesh_every < 0) throw UsageError("fem: remesh_every cannot be negative");
   if (o.surface_faces < 0) throw UsageError("fem: surface_faces cannot be negative");
+  if (!(o.refine_input >= 0) || !std::isfinite(o.refine_input)) throw UsageError("fem: refine_input cannot be negative");
   if (o.remesh_iterations < 1) throw UsageError("fem: remesh_iterations must be at least 1");
   if (o.regenerate_every < 1) throw UsageError("fem: regenerate_every must be at least 1");
   if (!(o.tet_facet_size > 0)) throw UsageError("fem: tet_facet_size must be positive");
@@ -116,13 +117,25 @@ class FemBackend final : public FlowBackend {
     stats_ = Stats{};
     interrupter_ = &interrupter;
     surface_ = inverted_boundary;
+    if (options_.refine_input > 0) {
+      // Flat triangles near the source invert, vertex by vertex, to flat triangles that depart from the exact
+      // image of the input by many times their own size (inversion.hpp): dino.off from a point inside its
+      // body folds at step 1 from the plain inverted input and converges from the refined one (docs/fem.md).
+      double edges = 0.0;
+      for (const Face& f : surface_.faces) {
+        for (int k = 0; k < 3; ++k) edges += (surface_.vertices[f[k]] - surface_.vertices[f[(k + 1) % 3]]).norm();
+      }
+      surface_ = refine_inverted(surface_, options_.refine_input * edges / double(3 * surface_.faces.size()));
+      stats_.add_count("initial_refined_faces", double(surface_.faces.size()));
+    }
     step_ = 0;
     surgeries_.clear();
     warnings_.clear();
     rule_.reset();
     refused_over_t2_ = 0;
-    target_faces_ = options_.surface_faces > 0 ? options_.surface_faces : int(surface_.faces.size());
-    edge_scale_ = normalized_edge_length(surface_);
+    // The input's resolution, not the refinement's: remeshing and the tet sizing keep the input's face count.
+    target_faces_ = options_.surface_faces > 0 ? options_.surface_faces : int(inverted_boundary.faces.size());
+    edge_scale_ = normalized_edge_length(inverted_boundary);
     check_interrupt(interrupter, "fem initialize");
     regenerate("fem initialize");
     stats_.counts["regenerations"] = 0;  // the first mesh is not a regeneration
@@ -205,6 +218,7 @@ class FemBackend final : public FlowBackend {
             {"max_substeps", o.max_substeps},
             {"transfer_lumped", o.transfer_lumped ? 1.0 : 0.0},
             {"thin_relax", o.thin_relax},
+            {"refine_input", o.refine_input},
             {"thin_relax_iterations", o.thin_relax_iterations},
             // 0 off, 1 area, 2 sdf (the report's options are numbers; docs/report.md)
             {"surgery_criterion", double(int(o.surgery.criterion))},

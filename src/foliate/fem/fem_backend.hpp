@@ -19,6 +19,10 @@ struct FemOptions {
   /// vertex value is then a convex combination of the tet-boundary samples, so the transfer cannot overshoot
   /// (hand.off: 43 of 1197 vertices got u_n < 0 from 4 negative samples without it, 4 with it; docs/fem.md).
   bool transfer_lumped = true;
+  /// Refine the inverted input towards its exact image (refine_inverted) until no edge midpoint departs from
+  /// it by more than this fraction of the mean inverted edge length, before the first tet meshing; 0 uses
+  /// the plain vertex-wise inverted input. Remeshing keeps the input's face count either way.
+  double refine_input = 0.0;
   /// Eq. 16 / Section 3.3.2: weight of the Laplacian term of the position update, times mu, the smallest
   /// non-zero eigenvalue of the surface's cotangent Laplacian.
   double eps2 = 6e-7;
