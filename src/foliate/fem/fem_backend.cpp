@@ -121,11 +121,7 @@ class FemBackend final : public FlowBackend {
       // Flat triangles near the source invert, vertex by vertex, to flat triangles that depart from the exact
       // image of the input by many times their own size (inversion.hpp): dino.off from a point inside its
       // body folds at step 1 from the plain inverted input and converges from the refined one (docs/fem.md).
-      double edges = 0.0;
-      for (const Face& f : surface_.faces) {
-        for (int k = 0; k < 3; ++k) edges += (surface_.vertices[f[k]] - surface_.vertices[f[(k + 1) % 3]]).norm();
-      }
-      surface_ = refine_inverted(surface_, options_.refine_input * edges / double(3 * surface_.faces.size()));
+      surface_ = refine_inverted(surface_, options_.refine_input * mean_edge_length(surface_));
       stats_.add_count("initial_refined_faces", double(surface_.faces.size()));
     }
     step_ = 0;
