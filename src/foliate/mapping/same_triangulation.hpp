@@ -39,10 +39,10 @@ struct SameTriangulationOptions {
   double degenerate_area = 1e-6;
   /// Samples per surface for the fit distances (metrics/distance.hpp); 0 skips the fit measurement.
   int fit_samples = 20000;
-  /// Containment of each projected leaf in the previous one: vertices outside it, or of triangles that meet
-  /// it, are moved to `containment_depth` times the input's bounding-box diagonal inside the previous
-  /// projected leaf (along its normal at their closest point), the depth doubling for a vertex each round it
-  /// is still involved. If crossings remain after `containment_rounds` rounds (a folded previous leaf) the
+  /// Containment of each projected leaf in the previous one: vertices outside it are moved to
+  /// `containment_depth` times the input's bounding-box diagonal inside the previous projected leaf (along its
+  /// normal at their closest point), vertices of triangles that meet it that much deeper than they already
+  /// are; the depth doubles for a vertex each round it is still involved. If crossings remain after `containment_rounds` rounds (a folded previous leaf) the
   /// raw projection is kept. 0 rounds keeps the raw projection always.
   int containment_rounds = 6;
   double containment_depth = 1e-4;
