@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/distance.hpp"
@@ -53,6 +54,22 @@ TEST_CASE("nesting defects: a spike of the outer surface through an inner face",
   for (int f : d.crossing_faces) REQUIRE(inner.vertices[inner.faces[f][0]].z() == 0.8);
   REQUIRE_FALSE(check_nesting(outer, inner).nested());
   // Without the dent the inner cube is strictly inside.
+  REQUIRE(nesting_defects(test::make_cube(1.0, true), inner).empty());
+  REQUIRE(check_nesting(test::make_cube(1.0, true), inner).nested());
+}
+
+TEST_CASE("nesting defects: zero-area triangles are tested as the segments they are", "[metrics]") {
+  // Projected same-triangulation leaves have zero-area triangles where vertices snapped together; CGAL's
+  // triangle-triangle test does not accept them. Vertex 5 of the inner cube moves onto the diagonal 4-7 of
+  // its top, so top triangle 2 = (4, 5, 7) is a segment from (-0.8, -0.8, 0.8) to (0.8, 0.8, 0.8).
+  SurfaceMesh inner = test::make_cube(0.8);
+  REQUIRE(inner.faces[2] == Face{4, 5, 7});
+  inner.vertices[5] = 0.5 * (inner.vertices[4] + inner.vertices[7]);
+  // The dent's pyramid is 0.6 wide at z = 0.8: the segment crosses its sides.
+  const NestingDefects d = nesting_defects(test::make_cube(1.0, true, 0.5), inner);
+  REQUIRE(std::count(d.crossing_faces.begin(), d.crossing_faces.end(), 2) == 1);
+  REQUIRE_FALSE(check_nesting(test::make_cube(1.0, true, 0.5), inner).nested());
+  // Without the dent the segment, like the rest of the inner cube, is strictly inside.
   REQUIRE(nesting_defects(test::make_cube(1.0, true), inner).empty());
   REQUIRE(check_nesting(test::make_cube(1.0, true), inner).nested());
 }

@@ -4,9 +4,9 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polygon_mesh_processing/intersection.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
 #include <cmath>
@@ -32,15 +32,76 @@ Mesh to_cgal(const SurfaceMesh& m) {
   return out;
 }
 
+K::Triangle_3 triangle(const SurfaceMesh& m, int f) {
+  const auto p = [&](int k) {
+    const Vec3& v = m.vertices[m.faces[f][k]];
+    return K::Point_3(v.x(), v.y(), v.z());
+  };
+  return K::Triangle_3(p(0), p(1), p(2));
+}
+
+// Exact test whether two triangles share a point, either of them possibly degenerate. CGAL's triangle-triangle
+// predicate requires non-degenerate triangles (a precondition, unchecked in release builds, where it answered
+// both ways on the same pair), and projected same-triangulation leaves have zero-area triangles where
+// vertices snapped onto one point of the leaf. A degenerate triangle is the union of its edges.
+bool triangles_meet(const K::Triangle_3& a, const K::Triangle_3& b) {
+  const bool da = a.is_degenerate(), db = b.is_degenerate();
+  if (!da && !db) return CGAL::do_intersect(a, b);
+  if (!da) return triangles_meet(b, a);
+  for (int i = 0; i < 3; ++i) {
+    const K::Point_3 &p = a.vertex(i), &q = a.vertex(i + 1);
+    if (!db) {
+      if (p == q ? b.has_on(p) : CGAL::do_intersect(K::Segment_3(p, q), b)) return true;
+      continue;
+    }
+    for (int j = 0; j < 3; ++j) {
+      const K::Point_3 &r = b.vertex(j), &t = b.vertex(j + 1);
+      const bool meet = p == q   ? (r == t ? p == r : K::Segment_3(r, t).has_on(p))
+                        : r == t ? K::Segment_3(p, q).has_on(r)
+                                 : CGAL::do_intersect(K::Segment_3(p, q), K::Segment_3(r, t));
+      if (meet) return true;
+    }
+  }
+  return false;
+}
+
+// Faces of `inner` that meet a face of `outer` (box intersection, then the exact test).
+std::vector<int> meeting_faces(const SurfaceMesh& outer, const SurfaceMesh& inner) {
+  using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int, CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
+  const auto boxes = [](const SurfaceMesh& m) {
+    std::vector<Box> b;
+    b.reserve(m.faces.size());
+    for (int f = 0; f < int(m.faces.size()); ++f) b.emplace_back(triangle(m, f).bbox(), f);
+    return b;
+  };
+  const std::vector<Box> a = boxes(outer), b = boxes(inner);
+  // Sorting pointers instead of the boxes themselves, as CGAL's own mesh intersection does.
+  const auto pointers = [](const std::vector<Box>& boxes) {
+    std::vector<const Box*> p;
+    p.reserve(boxes.size());
+    for (const Box& x : boxes) p.push_back(&x);
+    return p;
+  };
+  std::vector<const Box*> pa = pointers(a), pb = pointers(b);
+  std::vector<char> meets(inner.faces.size(), 0);
+  CGAL::box_intersection_d(pa.begin(), pa.end(), pb.begin(), pb.end(), [&](const Box* x, const Box* y) {
+    if (!meets[y->info()] && triangles_meet(triangle(outer, x->info()), triangle(inner, y->info()))) {
+      meets[y->info()] = 1;
+    }
+  }, std::ptrdiff_t(2000));
+  std::vector<int> out;
+  for (int f = 0; f < int(meets.size()); ++f)
+    if (meets[f]) out.push_back(f);
+  return out;
+}
+
 }  // namespace
 
 NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, int max_samples) {
-  namespace PMP = CGAL::Polygon_mesh_processing;
-  const Mesh a = to_cgal(outer), b = to_cgal(inner);
+  const Mesh a = to_cgal(outer);
   NestingCheck result;
   // Surfaces only: containment is tested below with the exact side-of-mesh predicate.
-  result.surfaces_intersect = PMP::do_intersect(a, b, CGAL::parameters::do_overlap_test_of_bounded_sides(false),
-                                                CGAL::parameters::do_overlap_test_of_bounded_sides(false));
+  result.surfaces_intersect = !meeting_faces(outer, inner).empty();
   using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
   using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
   const Tree tree(faces(a).first, faces(a).second, a);
@@ -72,10 +133,7 @@ NestingDefects nesting_defects(const SurfaceMesh& outer, const SurfaceMesh& inne
   for (int v = 0; v < int(inner.vertices.size()); ++v) {
     if (side(point(v)) != CGAL::ON_BOUNDED_SIDE) d.outside_vertices.push_back(v);
   }
-  for (int f = 0; f < int(inner.faces.size()); ++f) {
-    const Face& t = inner.faces[f];
-    if (tree.do_intersect(K::Triangle_3(point(t[0]), point(t[1]), point(t[2])))) d.crossing_faces.push_back(f);
-  }
+  d.crossing_faces = meeting_faces(outer, inner);
   return d;
 }
 
