@@ -7,6 +7,7 @@
 #include "foliate/mapping/same_triangulation.hpp"
 #include "foliate/mesh/io.hpp"
 #include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/nesting.hpp"
 #include "mapping_fixtures.hpp"
 #include "test_support.hpp"
@@ -59,10 +60,13 @@ TEST_CASE("close leaves: the coarse projected meshes cross unless contained, and
     moved = std::max(moved, f.containment_move);
     contained += f.contained_vertices;
   }
-  INFO("contained " << contained << " vertices, largest move " << moved);
+  // A contained vertex is pulled back towards its previous leaf, so it moves less than the leaves are apart.
+  double gap = 0;
+  for (size_t k = 0; k + 1 < leaves.size(); ++k) gap = std::max(gap, surface_distance(leaves[k], leaves[k + 1]).hausdorff);
+  gap /= bounding_box(input).diagonal();
+  INFO("contained " << contained << " vertices, largest move " << moved << ", largest gap between leaves " << gap);
   REQUIRE(contained > 0);
-  // The moves are of the order of the chord sag, far below the fit of the coarse mesh itself.
-  REQUIRE(moved < 0.01);
+  REQUIRE(moved < gap);
   for (size_t k = 1; k < st.fit.size(); ++k) REQUIRE(st.fit[k].max_distance < 0.02);
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mapping/detail/triangle_bvh.hpp"
@@ -120,49 +121,95 @@ int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vec
   return int(std::count(moved.begin(), moved.end(), 1));
 }
 
-// The projected leaf's triangles are chords of the leaf it was projected on, and so are the previous
-// projected leaf's: where two leaves are closer than a chord's sag (many leaves, slow regions) the coarse
-// meshes cross although the leaves nest. Their vertices are moved just inside the previous projected mesh,
-// deeper each round they are still involved, until nothing crosses. Where the previous mesh is folded
-// (flipped triangles: fingers on hand.off) its inside is not defined and pushing makes it worse (measured:
-// 9 of 9 hand.off pairs crossing instead of 6, moves up to 8 % of the diagonal), so a containment that
-// has not removed every crossing after its rounds is undone. Returns whether it was kept.
-bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const SameTriangulationOptions& o, double diag,
-             LeafFit& fit) {
-  const TriangleBvh bvh(outer);
-  const SurfaceMesh raw = inner;
-  std::vector<double> depth(inner.vertices.size(), 0.0);
-  std::vector<char> moved(inner.vertices.size(), 0);
-  double largest = 0.0;
-  for (int round = 0;; ++round) {
-    const NestingDefects d = nesting_defects(outer, inner);
-    if (d.empty()) break;
-    if (round == o.containment_rounds) {
-      inner = raw;
-      return false;
-    }
-    // 1: outside `outer`; 2: inside, on a face that meets it (a vertex of `outer` pokes through the face), so
-    // pushed deeper than it already is.
-    std::vector<char> involved(inner.vertices.size(), 0);
-    for (int f : d.crossing_faces)
-      for (int v : inner.faces[f]) involved[v] = 2;
-    for (int v : d.outside_vertices) involved[v] = 1;
-    for (size_t v = 0; v < inner.vertices.size(); ++v) {
-      if (!involved[v]) continue;
-      depth[v] = depth[v] > 0 ? 2 * depth[v] : o.containment_depth * diag;
-      const TriangleBvh::Closest q = bvh.closest(inner.vertices[v]);
-      const double now = bvh.inside(inner.vertices[v]) ? q.distance : -q.distance;
-      const double want = involved[v] == 2 ? std::max(now, 0.0) + depth[v] : depth[v];
-      if (now >= want) continue;
-      const Vec3 target = q.point - want * bvh.face_normal(q.face);
-      largest = std::max(largest, (target - raw.vertices[v]).norm() / diag);
-      inner.vertices[v] = target;
-      moved[v] = 1;
+// Per vertex, a unit direction into the mesh that makes a positive angle with every incident face's inward
+// normal where one exists (the area-weighted normal does not at a sharp crease: hand.off has 22 faces whose
+// vertex normal points against them), found by tilting the area-weighted normal towards the worst face.
+std::vector<Vec3> offset_directions(const SurfaceMesh& m) {
+  std::vector<Vec3> dir = vertex_normals(m);
+  std::vector<std::vector<Vec3>> incident(m.vertices.size());
+  for (const Face& f : m.faces) {
+    const Vec3 n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).normalized();
+    for (int v : f) incident[v].push_back(n);
+  }
+  for (size_t v = 0; v < dir.size(); ++v) {
+    for (int it = 0; it < 32; ++it) {
+      const Vec3* worst = nullptr;
+      double low = 0.2;
+      for (const Vec3& n : incident[v]) {
+        if (n.dot(dir[v]) < low) {
+          low = n.dot(dir[v]);
+          worst = &n;
+        }
+      }
+      if (!worst) break;
+      dir[v] = (dir[v] + 0.5 * *worst).normalized();
     }
   }
-  fit.contained_vertices = int(std::count(moved.begin(), moved.end(), 1));
+  return dir;
+}
+
+// The projected leaf's triangles are chords of the leaf it was projected on, and so are the previous
+// projected leaf's: where two leaves are closer than a chord's sag (slow regions such as the crevices between
+// hand.off's fingers, where the early leaves hug the input) the coarse meshes cross although the leaves nest.
+// Each vertex involved in a crossing (outside the previous mesh, or on a triangle that meets it) is pulled
+// back along its own projection move, towards a copy of its previous position offset by `containment_depth`
+// along the previous mesh's vertex normal: x = p + s (x_raw - p) - (1 - s) depth n, with s quartered each
+// round it is involved and 0 after the last round. At s = 0 a whole neighbourhood is a small normal offset of
+// the previous mesh, which lies inside it (a chord of a chord); pulling back never reaches through thin parts,
+// unlike pushes along the normal (measured on hand.off: pushes deep enough to clear the crevices went through
+// the fingers). The price is fit: a pulled-back region lags behind its leaf (reported as the fit distance).
+// Returns whether every crossing was removed.
+bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std::vector<int>>& nb,
+             const SameTriangulationOptions& o, double diag, LeafFit& fit) {
+  // Past the last round (everything involved already at s = 0) the rings around the crossings follow.
+  constexpr int kRingRounds = 3;
+  const SurfaceMesh raw = inner;
+  const std::vector<Vec3> dir = offset_directions(outer);
+  const double depth = o.containment_depth * diag;
+  std::vector<double> s(inner.vertices.size(), 1.0);
+  // The state with the fewest defects: where a fold of the previous mesh cannot be cleared, spreading the
+  // pull-back over more rings only costs fit.
+  std::vector<Vec3> best = inner.vertices;
+  std::vector<double> best_s = s;
+  size_t best_count = std::numeric_limits<size_t>::max();
+  for (int round = 0; round <= o.containment_rounds + kRingRounds; ++round) {
+    const NestingDefects d = nesting_defects(outer, inner);
+    const size_t count = d.outside_vertices.size() + d.crossing_faces.size();
+    if (count < best_count) {
+      best_count = count;
+      best = inner.vertices;
+      best_s = s;
+    }
+    if (count == 0) break;
+    std::vector<char> involved(inner.vertices.size(), 0);
+    for (int f : d.crossing_faces)
+      for (int v : inner.faces[f]) involved[v] = 1;
+    for (int v : d.outside_vertices) involved[v] = 1;
+    for (int ring = 0; ring < round - o.containment_rounds; ++ring) {
+      std::vector<char> grown = involved;
+      for (size_t v = 0; v < involved.size(); ++v)
+        if (involved[v])
+          for (int w : nb[v]) grown[w] = 1;
+      involved.swap(grown);
+    }
+    for (size_t v = 0; v < inner.vertices.size(); ++v) {
+      if (!involved[v]) continue;
+      s[v] = round + 1 >= o.containment_rounds ? 0.0 : 0.5 * s[v];
+      const Vec3& p = outer.vertices[v];
+      inner.vertices[v] = p + s[v] * (raw.vertices[v] - p) - (1 - s[v]) * depth * dir[v];
+    }
+  }
+  inner.vertices = best;
+  double largest = 0.0;
+  int moved = 0;
+  for (size_t v = 0; v < inner.vertices.size(); ++v) {
+    if (best_s[v] == 1.0) continue;
+    ++moved;
+    largest = std::max(largest, (inner.vertices[v] - raw.vertices[v]).norm() / diag);
+  }
+  fit.contained_vertices = moved;
   fit.containment_move = largest;
-  return true;
+  return best_count == 0;
 }
 
 SurfaceMesh blend(const SurfaceMesh& a, const SurfaceMesh& b, double s) {
@@ -211,8 +258,9 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
     }
     FaceCheck check = check_faces(next, leaf, min_area);
     if (o.untangle_rounds > 0) fit.untangled_vertices = untangle(next, leaf, nb, o, min_area, check);
-    if (o.containment_rounds > 0 && contain(next, prev, o, diag, fit) && fit.contained_vertices > 0) {
-      check = check_faces(next, leaf, min_area);
+    if (o.containment_rounds > 0) {
+      contain(next, prev, nb, o, diag, fit);
+      if (fit.contained_vertices > 0) check = check_faces(next, leaf, min_area);
     }
     fit.flipped = check.flipped;
     fit.degenerate = check.degenerate;
