@@ -127,6 +127,7 @@ json shape_json(const Shape& s, const Foliation& f, const SameTriangulation& st,
           {"flow_nesting_violations", f.metrics.nesting_violations},
           {"last_volume_fraction", volume_fractions(st.leaves).back()},
           {"same_triangulation", fit_json(st)},
+          {"matched_volume_fractions", volume_fractions(v.leaves())},
           {"matched_nesting_violations", nesting_violations(v.leaves())}};
 }
 

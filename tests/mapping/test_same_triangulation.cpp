@@ -49,6 +49,15 @@ TEST_CASE("close leaves: the coarse projected meshes cross unless contained, and
   const SameTriangulation crossing = project_same_triangulation(input, leaves, Vec3::Zero(), raw);
   INFO("raw projection: " << crossing.nesting_violations << " crossing pairs");
   REQUIRE(crossing.nesting_violations > 0);
+  // The same containment on a finished sequence (as the volume map applies to its resampled leaves).
+  std::vector<SurfaceMesh> sequence = crossing.leaves;
+  const std::vector<LeafFit> sequence_fit = contain_sequence(sequence);
+  REQUIRE(nesting_violations(sequence) == 0);
+  REQUIRE(sequence.front().vertices == input.vertices);
+  REQUIRE(sequence_fit.size() == sequence.size());
+  REQUIRE(sequence_fit[0].contained_vertices == 0);
+  std::vector<SurfaceMesh> mixed{input, make_default_shape(1)};
+  REQUIRE_THROWS_AS(contain_sequence(mixed), InvalidInput);
   SameTriangulationOptions contained_options;
   contained_options.projection = Projection::normal_ray;
   const SameTriangulation st = project_same_triangulation(input, leaves, Vec3::Zero(), contained_options);

@@ -152,13 +152,15 @@ std::vector<Vec3> offset_directions(const SurfaceMesh& m) {
 // projected leaf's: where two leaves are closer than a chord's sag (slow regions such as the crevices between
 // hand.off's fingers, where the early leaves hug the input) the coarse meshes cross although the leaves nest.
 // Each vertex involved in a crossing (outside the previous mesh, or on a triangle that meets it) is pulled
-// back along its own projection move, towards a copy of its previous position offset by `containment_depth`
-// along the previous mesh's vertex normal: x = p + s (x_raw - p) - (1 - s) depth n, with s quartered each
-// round it is involved and 0 after the last round. At s = 0 a whole neighbourhood is a small normal offset of
-// the previous mesh, which lies inside it (a chord of a chord); pulling back never reaches through thin parts,
-// unlike pushes along the normal (measured on hand.off: pushes deep enough to clear the crevices went through
-// the fingers). The price is fit: a pulled-back region lags behind its leaf (reported as the fit distance).
-// Returns whether every crossing was removed.
+// back from its projection x_raw towards y = p - depth dir, just inside its previous position p:
+// x = s x_raw + (1 - s) y, s halved each round it is involved and 0 from the last round on, after which the
+// rings around the remaining crossings follow. At s = 0 a whole neighbourhood is a small offset of the
+// previous mesh, which lies inside it. Pulling back never reaches through thin parts, unlike pushes along the
+// normal (measured on hand.off: pushes deep enough to clear the crevices went through the fingers, and were
+// undone). The price is fit: a pulled-back region lags behind its leaf (reported as the fit distance). At a
+// fold of the previous mesh (a turned-over triangle) no offset is inside it and the crossing stays; moving
+// the fold's vertices onto their neighbours' offsets instead was tried and crossed more (hand.off, 3 pairs
+// instead of 2). The state with the fewest defects is kept; returns whether it has none.
 bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std::vector<int>>& nb,
              const SameTriangulationOptions& o, double diag, LeafFit& fit) {
   // Past the last round (everything involved already at s = 0) the rings around the crossings follow.
@@ -195,8 +197,7 @@ bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std
     for (size_t v = 0; v < inner.vertices.size(); ++v) {
       if (!involved[v]) continue;
       s[v] = round + 1 >= o.containment_rounds ? 0.0 : 0.5 * s[v];
-      const Vec3& p = outer.vertices[v];
-      inner.vertices[v] = p + s[v] * (raw.vertices[v] - p) - (1 - s[v]) * depth * dir[v];
+      inner.vertices[v] = s[v] * raw.vertices[v] + (1 - s[v]) * (outer.vertices[v] - depth * dir[v]);
     }
   }
   inner.vertices = best;
@@ -285,6 +286,18 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
     out.nesting_violations = int(out.non_nested.size());
   }
   return out;
+}
+
+std::vector<LeafFit> contain_sequence(std::vector<SurfaceMesh>& leaves, const SameTriangulationOptions& o) {
+  std::vector<LeafFit> fit(leaves.size());
+  if (leaves.size() < 2 || o.containment_rounds <= 0) return fit;
+  for (const SurfaceMesh& m : leaves) {
+    if (m.faces != leaves.front().faces) throw InvalidInput("contain sequence: the leaves do not share faces");
+  }
+  const double diag = bounding_box(leaves.front()).diagonal();
+  const auto nb = vertex_neighbours(leaves.front());
+  for (size_t k = 1; k < leaves.size(); ++k) contain(leaves[k], leaves[k - 1], nb, o, diag, fit[k]);
+  return fit;
 }
 
 std::vector<double> volume_fractions(const std::vector<SurfaceMesh>& leaves) {

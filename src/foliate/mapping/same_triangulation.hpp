@@ -39,11 +39,11 @@ struct SameTriangulationOptions {
   double degenerate_area = 1e-6;
   /// Samples per surface for the fit distances (metrics/distance.hpp); 0 skips the fit measurement.
   int fit_samples = 20000;
-  /// Containment of each projected leaf in the previous one: vertices outside it are moved to
-  /// `containment_depth` times the input's bounding-box diagonal inside the previous projected leaf (along its
-  /// normal at their closest point), vertices of triangles that meet it that much deeper than they already
-  /// are; the depth doubles for a vertex each round it is still involved. If crossings remain after `containment_rounds` rounds (a folded previous leaf) the
-  /// raw projection is kept. 0 rounds keeps the raw projection always.
+  /// Containment of each projected leaf in the previous one: a vertex outside it, or on a triangle that
+  /// meets it, is pulled back from its projection towards `containment_depth` times the input's
+  /// bounding-box diagonal inside its previous position, halfway more each round it is still involved and
+  /// all the way from round `containment_rounds` on (then the rings around what still crosses follow for
+  /// 3 more rounds). The state with the fewest crossings is kept. 0 rounds keeps the raw projection.
   int containment_rounds = 6;
   double containment_depth = 1e-4;
   /// Check geometric nesting of consecutive projected leaves (metrics/nesting.hpp).
@@ -59,7 +59,7 @@ struct LeafFit {
   int degenerate = 0;   ///< projected triangles with (near) zero area
   int ray_fallbacks = 0;  ///< normal_ray/radial: vertices that fell back to the closest point
   int untangled_vertices = 0;  ///< vertices moved by the untangling rounds
-  int contained_vertices = 0;  ///< vertices moved inside the previous projected leaf (0 when undone)
+  int contained_vertices = 0;  ///< vertices pulled back towards the previous projected leaf
   double containment_move = 0.0;  ///< the largest of those moves, relative to the diagonal
 };
 
@@ -80,6 +80,13 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
                                              const std::vector<SurfaceMesh>& leaves_outer_to_inner,
                                              const Vec3& injection_point,
                                              const SameTriangulationOptions& options = {});
+
+/// Contains every leaf of a same-triangulation sequence in the one before it, as project_same_triangulation
+/// does after each projection (`containment_rounds`, `containment_depth`). For sequences made otherwise, such
+/// as resample_by_volume_fraction's blends, which cross where the prisms between two leaves are folded.
+/// Returns per leaf the contained vertices and the largest move (index 0 is never moved).
+std::vector<LeafFit> contain_sequence(std::vector<SurfaceMesh>& leaves_outer_to_inner,
+                                      const SameTriangulationOptions& options = {});
 
 /// Enclosed volume of each leaf divided by the first leaf's.
 std::vector<double> volume_fractions(const std::vector<SurfaceMesh>& leaves_outer_to_inner);

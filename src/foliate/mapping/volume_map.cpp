@@ -211,8 +211,13 @@ VolumeMap make_volume_map(const SameTriangulation& a, const Vec3& injection_a, c
   const double last = std::max(volume_fractions(a.leaves).back(), volume_fractions(b.leaves).back());
   if (!(last < 1.0 - 1e-9)) throw InvalidInput("volume map: a foliation has no leaf inside its input");
   std::vector<double> fractions = even_fractions(leaves, last);
-  return VolumeMap{LayeredVolume(resample_by_volume_fraction(a.leaves, fractions), injection_a),
-                   LayeredVolume(resample_by_volume_fraction(b.leaves, fractions), injection_b),
+  // A blend of two nested leaves lies in the prism layer between them, but where flipped triangles fold the
+  // prisms two blends can still cross: the matched leaves are contained once more.
+  std::vector<SurfaceMesh> la = resample_by_volume_fraction(a.leaves, fractions);
+  std::vector<SurfaceMesh> lb = resample_by_volume_fraction(b.leaves, fractions);
+  contain_sequence(la);
+  contain_sequence(lb);
+  return VolumeMap{LayeredVolume(std::move(la), injection_a), LayeredVolume(std::move(lb), injection_b),
                    std::move(fractions)};
 }
 
