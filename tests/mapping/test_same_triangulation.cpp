@@ -40,12 +40,11 @@ TEST_CASE("close leaves: the coarse projected meshes cross unless contained, and
   // (Radial projection between star-shaped leaves keeps every vertex on its ray, which nests the chords
   // too; the normal rays used on real leaves slide vertices along the leaf.)
   const SurfaceMesh input = make_default_shape(2);
-  const std::vector<SurfaceMesh> leaves = test::star_leaves(input, 20, 0.15, 5);
+  const std::vector<SurfaceMesh> leaves = test::star_leaves(input, 40, 0.15, 5);
   REQUIRE(nesting_violations(leaves) == 0);
   SameTriangulationOptions raw;
   raw.projection = Projection::normal_ray;
   raw.containment_rounds = 0;
-  raw.fit_samples = 0;
   const SameTriangulation crossing = project_same_triangulation(input, leaves, Vec3::Zero(), raw);
   INFO("raw projection: " << crossing.nesting_violations << " crossing pairs");
   REQUIRE(crossing.nesting_violations > 0);
@@ -76,7 +75,10 @@ TEST_CASE("close leaves: the coarse projected meshes cross unless contained, and
   INFO("contained " << contained << " vertices, largest move " << moved << ", largest gap between leaves " << gap);
   REQUIRE(contained > 0);
   REQUIRE(moved < gap);
-  for (size_t k = 1; k < st.fit.size(); ++k) REQUIRE(st.fit[k].max_distance < 0.02);
+  // And so it lags behind its leaf by less than that gap more than the raw chords do.
+  double raw_fit = 0;
+  for (const LeafFit& f : crossing.fit) raw_fit = std::max(raw_fit, f.max_distance);
+  for (size_t k = 1; k < st.fit.size(); ++k) REQUIRE(st.fit[k].max_distance < raw_fit + gap);
 }
 
 TEST_CASE("radial projection between star-shaped leaves never folds; closest points do", "[mapping]") {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mapping/detail/triangle_bvh.hpp"
@@ -81,10 +82,60 @@ Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& leaf, 
   return closest.point;
 }
 
-// Local untangling: Laplacian moves restricted to the tangent plane of the leaf, then snapped onto the leaf,
-// on a region that grows by one ring per round around the bad triangles.
+// The point of the plane through `v` (normal `n`) that lies farthest inside every half-plane "left of the
+// opposite edge" of v's incident triangles, when that set (the kernel of v's one-ring seen along n) is not
+// empty: there all of v's triangles face along n, as well-shaped as the ring allows (the Chebyshev centre of
+// the kernel). A tiny linear programme, solved by trying every triple of constraints.
+std::optional<Vec3> kernel_centre(const SurfaceMesh& m, int v, const std::vector<int>& faces_of_v, const Vec3& n) {
+  const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  const Vec3& o = m.vertices[v];
+  struct Row {
+    double ax, ay, at, b;  // ax x + ay y + at t >= b
+  };
+  std::vector<Row> rows;
+  for (int f : faces_of_v) {
+    const Face& t = m.faces[f];
+    const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+    const Vec3 a3 = m.vertices[t[(k + 1) % 3]] - o, b3 = m.vertices[t[(k + 2) % 3]] - o;
+    const double ax = a3.dot(e1), ay = a3.dot(e2), dx = b3.dot(e1) - ax, dy = b3.dot(e2) - ay;
+    const double len = std::hypot(dx, dy);
+    if (len == 0) return std::nullopt;
+    // (q - a) x d <= 0 means q is left of a -> b: -dy qx + dx qy - len t >= -dy ax + dx ay.
+    rows.push_back({-dy, dx, -len, -dy * ax + dx * ay});
+  }
+  double best_t = 0;
+  std::optional<Vec3> best;
+  const int r = int(rows.size());
+  for (int i = 0; i < r; ++i)
+    for (int j = i + 1; j < r; ++j)
+      for (int k = j + 1; k < r; ++k) {
+        Eigen::Matrix3d A;
+        Eigen::Vector3d b;
+        for (int q = 0; q < 3; ++q) {
+          const Row& w = rows[q == 0 ? i : q == 1 ? j : k];
+          A.row(q) << w.ax, w.ay, w.at;
+          b(q) = w.b;
+        }
+        if (std::abs(A.determinant()) < 1e-300) continue;
+        const Eigen::Vector3d x = A.partialPivLu().solve(b);
+        if (!(x(2) > best_t)) continue;
+        bool feasible = true;
+        for (const Row& w : rows) feasible &= w.ax * x(0) + w.ay * x(1) + w.at * x(2) >= w.b - 1e-12 * std::abs(w.b);
+        if (feasible) {
+          best_t = x(2);
+          best = o + x(0) * e1 + x(1) * e2;
+        }
+      }
+  return best;
+}
+
+// Local untangling, vertex after vertex on a region that grows by one ring per round around the flipped or
+// degenerate triangles: a vertex whose one-ring has a kernel (seen along the leaf's normal) moves towards its
+// centre, which unfolds all of its triangles at once; otherwise towards its neighbours' centroid in the leaf's
+// tangent plane. Either way it is snapped back onto the leaf.
 int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vector<int>>& nb,
-             const SameTriangulationOptions& o, double min_area, FaceCheck& check) {
+             const std::vector<std::vector<int>>& vf, const SameTriangulationOptions& o, double min_area,
+             FaceCheck& check) {
   std::vector<char> moved(m.vertices.size(), 0);
   for (int round = 0; round < o.untangle_rounds && (check.flipped + check.degenerate) > 0; ++round) {
     std::vector<char> region(m.vertices.size(), 0);
@@ -102,20 +153,25 @@ int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vec
       }
       region.swap(grown);
     }
-    std::vector<Vec3> next = m.vertices;
     for (size_t v = 0; v < m.vertices.size(); ++v) {
       if (!region[v] || nb[v].empty()) continue;
-      Vec3 centroid = Vec3::Zero();
-      for (int w : nb[v]) centroid += m.vertices[w];
-      centroid /= double(nb[v].size());
       const TriangleBvh::Closest here = leaf.closest(m.vertices[v]);
       const Vec3& n = leaf.face_normal(here.face);
-      Vec3 d = centroid - m.vertices[v];
+      const bool on_bad = std::any_of(vf[v].begin(), vf[v].end(), [&](int f) { return check.bad[f] != 0; });
+      Vec3 target;
+      std::optional<Vec3> c;
+      if (on_bad && (c = kernel_centre(m, int(v), vf[v], n))) {
+        target = *c;
+      } else {
+        target = Vec3::Zero();
+        for (int w : nb[v]) target += m.vertices[w];
+        target /= double(nb[v].size());
+      }
+      Vec3 d = target - m.vertices[v];
       d -= d.dot(n) * n;
-      next[v] = leaf.closest(m.vertices[v] + o.untangle_step * d).point;
+      m.vertices[v] = leaf.closest(m.vertices[v] + o.untangle_step * d).point;
       moved[v] = 1;
     }
-    m.vertices.swap(next);
     check = check_faces(m, leaf, min_area);
   }
   return int(std::count(moved.begin(), moved.end(), 1));
@@ -124,8 +180,10 @@ int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vec
 // Per vertex, a unit direction into the mesh that makes a positive angle with every incident face's inward
 // normal where one exists (the area-weighted normal does not at a sharp crease: hand.off has 22 faces whose
 // vertex normal points against them), found by tilting the area-weighted normal towards the worst face.
-std::vector<Vec3> offset_directions(const SurfaceMesh& m) {
+// `fold` marks the vertices where none was found (a turned-over triangle).
+std::vector<Vec3> offset_directions(const SurfaceMesh& m, std::vector<char>& fold) {
   std::vector<Vec3> dir = vertex_normals(m);
+  fold.assign(dir.size(), 0);
   std::vector<std::vector<Vec3>> incident(m.vertices.size());
   for (const Face& f : m.faces) {
     const Vec3 n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).normalized();
@@ -144,6 +202,7 @@ std::vector<Vec3> offset_directions(const SurfaceMesh& m) {
       if (!worst) break;
       dir[v] = (dir[v] + 0.5 * *worst).normalized();
     }
+    for (const Vec3& n : incident[v]) fold[v] |= n.dot(dir[v]) <= 0;
   }
   return dir;
 }
@@ -158,15 +217,17 @@ std::vector<Vec3> offset_directions(const SurfaceMesh& m) {
 // previous mesh, which lies inside it. Pulling back never reaches through thin parts, unlike pushes along the
 // normal (measured on hand.off: pushes deep enough to clear the crevices went through the fingers, and were
 // undone). The price is fit: a pulled-back region lags behind its leaf (reported as the fit distance). At a
-// fold of the previous mesh (a turned-over triangle) no offset is inside it and the crossing stays; moving
-// the fold's vertices onto their neighbours' offsets instead was tried and crossed more (hand.off, 3 pairs
-// instead of 2). The state with the fewest defects is kept; returns whether it has none.
+// fold of the previous mesh (a vertex with no valid direction: hand.off's own sliver pair at vertex 1185) no
+// offset is inside it, and pulling the vertex back would copy the fold into this leaf, where it makes the next
+// pair cross as well; such a vertex keeps its projection. (Moving it onto a neighbour's offset instead was
+// tried and crossed more.) The state with the fewest defects is kept; returns whether it has none.
 bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std::vector<int>>& nb,
              const SameTriangulationOptions& o, double diag, LeafFit& fit) {
   // Past the last round (everything involved already at s = 0) the rings around the crossings follow.
   constexpr int kRingRounds = 3;
   const SurfaceMesh raw = inner;
-  const std::vector<Vec3> dir = offset_directions(outer);
+  std::vector<char> fold;
+  const std::vector<Vec3> dir = offset_directions(outer, fold);
   const double depth = o.containment_depth * diag;
   std::vector<double> s(inner.vertices.size(), 1.0);
   // The state with the fewest defects: where a fold of the previous mesh cannot be cleared, spreading the
@@ -195,7 +256,7 @@ bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std
       involved.swap(grown);
     }
     for (size_t v = 0; v < inner.vertices.size(); ++v) {
-      if (!involved[v]) continue;
+      if (!involved[v] || fold[v]) continue;
       s[v] = round + 1 >= o.containment_rounds ? 0.0 : 0.5 * s[v];
       inner.vertices[v] = s[v] * raw.vertices[v] + (1 - s[v]) * (outer.vertices[v] - depth * dir[v]);
     }
@@ -237,6 +298,9 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
   const double min_area = o.degenerate_area * surface_area(input) / double(input.faces.size());
   const double eps = 1e-9 * diag;
   const auto nb = vertex_neighbours(input);
+  std::vector<std::vector<int>> vf(input.vertices.size());
+  for (int f = 0; f < int(input.faces.size()); ++f)
+    for (int v : input.faces[f]) vf[v].push_back(f);
 
   out.leaves.push_back(input);
   out.fit.emplace_back();
@@ -258,7 +322,7 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
       fit.ray_fallbacks += fallback;
     }
     FaceCheck check = check_faces(next, leaf, min_area);
-    if (o.untangle_rounds > 0) fit.untangled_vertices = untangle(next, leaf, nb, o, min_area, check);
+    if (o.untangle_rounds > 0) fit.untangled_vertices = untangle(next, leaf, nb, vf, o, min_area, check);
     if (o.containment_rounds > 0) {
       contain(next, prev, nb, o, diag, fit);
       if (fit.contained_vertices > 0) check = check_faces(next, leaf, min_area);
