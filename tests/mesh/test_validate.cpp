@@ -285,6 +285,30 @@ TEST_CASE("near-zero-area needles and caps are removed safely", "[mesh][validate
   }
 }
 
+TEST_CASE("a knife edge is a folded edge: tolerated, counted and named in a warning", "[mesh][validate]") {
+  // A prism over the triangle (0, 0), (1, 0.04), (1, -0.04): its two long faces meet at x = 0 at an interior
+  // angle of 4.6 degrees (normals 175 degrees apart); every other edge is at 90 degrees or flat.
+  SurfaceMesh m;
+  const double y[3] = {0.0, 0.04, -0.04}, x[3] = {0.0, 1.0, 1.0};
+  for (double z : {0.0, 1.0})
+    for (int i = 0; i < 3; ++i) m.vertices.emplace_back(x[i], y[i], z);
+  m.faces = {{0, 2, 1}, {3, 4, 5}};
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    m.faces.push_back({i, j, j + 3});
+    m.faces.push_back({i, j + 3, i + 3});
+  }
+  const ValidationReport r = validate(m);
+  REQUIRE(r.folded_edges == 1);
+  REQUIRE(r.warnings.size() == 1);
+  REQUIRE(has_text(r.warnings, "1 folded edges"));
+  REQUIRE(has_text(r.warnings, "near (0, 0, 0.5)"));
+  // Opened to 60 degrees the same prism has no folded edge.
+  SurfaceMesh open = m;
+  for (Vec3& v : open.vertices) v.y() *= 0.577 / 0.04;
+  REQUIRE(validate(open).folded_edges == 0);
+}
+
 TEST_CASE("self-intersections are found, and the check can be switched off", "[mesh][validate]") {
   SurfaceMesh dented = make_sphere(1.0, 3);
   // Pull the north pole through the south pole: its fan pierces the bottom of the sphere.
@@ -313,7 +337,10 @@ TEST_CASE("real meshes: clean ones pass with their genus, defective ones fail", 
     REQUIRE(r.genus == g);
     REQUIRE(r.components == 1);
     REQUIRE(r.volume > 0);
-    REQUIRE(r.warnings.empty());
+    // hand.off's and femur.off's one defect: two edges whose faces turn back on each other.
+    const int folded = std::string(name) == "hand.off" || std::string(name) == "femur.off" ? 2 : 0;
+    REQUIRE(r.folded_edges == folded);
+    REQUIRE(r.warnings.size() == (folded > 0 ? 1u : 0u));
   }
   expect_invalid(read_mesh(test::real_mesh("man.off")), "self-intersecting:");
   expect_invalid(read_mesh(test::real_mesh("camel.off")), "self-intersecting:");

@@ -186,6 +186,7 @@ std::vector<Vec3> offset_directions(const SurfaceMesh& m, std::vector<char>& fol
   fold.assign(dir.size(), 0);
   std::vector<std::vector<Vec3>> incident(m.vertices.size());
   for (const Face& f : m.faces) {
+    // A zero-area face has no normal (NaN), which every comparison below ignores.
     const Vec3 n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).normalized();
     for (int v : f) incident[v].push_back(n);
   }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numeric>
 #include <queue>
 
@@ -321,6 +322,33 @@ void orient_outward(SurfaceMesh& mesh, CornerUv* uv, const std::vector<int>& com
 /// a needle (one very short edge) by collapsing that edge when the link condition holds and no neighbouring
 /// face flips; a cap (a corner on the opposite edge) by flipping its longest edge when the new edge is not
 /// already present and both new faces keep the neighbour's orientation. Returns the faces still degenerate.
+// Edges whose two faces turn back on each other (ValidationReport::folded_edges), with a warning naming the
+// first. hand.off has two, a turned-over sliver pair near one finger: same-triangulation and FEM leaves met
+// the input there (docs/mapping.md).
+int count_folded_edges(const SurfaceMesh& mesh, std::vector<std::string>& warnings) {
+  std::map<std::pair<int, int>, int> first_face;
+  int folded = 0;
+  Vec3 example = Vec3::Zero();
+  const auto unit_normal = [&](int f) {
+    const Face& t = mesh.faces[f];
+    return (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).normalized();
+  };
+  for (int f = 0; f < int(mesh.faces.size()); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.faces[f][k], b = mesh.faces[f][(k + 1) % 3];
+      const auto [it, inserted] = first_face.emplace(std::minmax(a, b), f);
+      if (inserted || !(unit_normal(it->second).dot(unit_normal(f)) < -0.9)) continue;
+      if (folded++ == 0) example = 0.5 * (mesh.vertices[a] + mesh.vertices[b]);
+    }
+  }
+  if (folded > 0) {
+    warnings.push_back(std::to_string(folded) + " folded edges (the two faces turn back on each other, normals " +
+                       "at more than 154 degrees, e.g. near " + point_str(example) +
+                       "): the first leaves may cross the input there");
+  }
+  return folded;
+}
+
 int remove_degenerate_faces(SurfaceMesh& mesh, CornerUv* uv, double min_twice_area) {
   const int nf = int(mesh.faces.size());
   std::vector<std::vector<int>> incident(mesh.vertices.size());
@@ -569,6 +597,8 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options, T
                                   num_str(options.degenerate_area_ratio) + " x diagonal^2)");
       }
     }
+
+    report.folded_edges = count_folded_edges(mesh, report.warnings);
 
     report.volume = enclosed_volume(mesh);
     if (!(report.volume > options.degenerate_area_ratio * diagonal * diagonal * diagonal)) {

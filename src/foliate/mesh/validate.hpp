@@ -39,6 +39,10 @@ struct ValidationReport {
       0;  ///< faces with a repeated vertex, and near-zero-area faces collapsed or flipped away
   int degenerate_faces_remaining = 0;  ///< near-zero-area faces that could not be removed safely (a warning)
   int faces_reoriented = 0;            ///< faces flipped to agree with their neighbours and to point outward
+  /// Edges where the surface turns back on itself: the unit normals of the two faces have a dot product below
+  /// -0.9 (an interior angle under 26 degrees: a turned-over sliver or a knife edge). Tolerated with a
+  /// warning: there no small inward offset of the mesh stays inside it, so the first leaves may cross it.
+  int folded_edges = 0;
   bool self_intersections_checked = false;
   Stats stats;  ///< seconds per check ("validate.topology", "validate.self_intersections")
 };
@@ -48,7 +52,7 @@ struct ValidationReport {
 /// coordinate scale, vertices at the same position (merged unless that makes the mesh non-manifold),
 /// boundary edges, non-manifold edges and vertices, orientation (made consistent by BFS over faces, then
 /// outward), connected components, near-zero-area faces (collapsed or flipped when the mesh stays closed
-/// and manifold), zero volume, self-intersections. Throws InvalidInput with a one-line message naming the
+/// and manifold), folded edges (a warning), zero volume, self-intersections. Throws InvalidInput with a one-line message naming the
 /// defect, its count and an example location when the mesh cannot be foliated.
 /// `uv` (optional, as read by read_mesh) is kept in step: its per-face table is dropped, flipped and
 /// rebuilt with the faces, so it still matches the mesh after the repairs (UsageError if its face count
