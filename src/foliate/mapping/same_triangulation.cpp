@@ -85,8 +85,11 @@ Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& leaf, 
 // The point of the plane through `v` (normal `n`) that lies farthest inside every half-plane "left of the
 // opposite edge" of v's incident triangles, when that set (the kernel of v's one-ring seen along n) is not
 // empty: there all of v's triangles face along n, as well-shaped as the ring allows (the Chebyshev centre of
-// the kernel). A tiny linear programme, solved by trying every triple of constraints.
+// the kernel). A tiny linear programme, solved by trying every triple of constraints: O(valence^4), so a
+// vertex of a very large fan (above kMaxValence) is left to the centroid rule.
 std::optional<Vec3> kernel_centre(const SurfaceMesh& m, int v, const std::vector<int>& faces_of_v, const Vec3& n) {
+  constexpr std::size_t kMaxValence = 24;
+  if (faces_of_v.size() > kMaxValence) return std::nullopt;
   const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
   const Vec3& o = m.vertices[v];
   struct Row {
