@@ -45,7 +45,7 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--fem-corrector", f.corrector, "Heun corrector: a second FEM solve per step (1) or not (0)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-max-move", f.max_move, "Largest move of a vertex per FEM update, in its edge lengths; steps are split into sub-steps to keep it")->capture_default_str()->group(fem);
   cmd.add_option("--fem-max-substeps", f.max_substeps, "Cap on the sub-steps of one step (past it the fastest vertices move more than --fem-max-move)")->capture_default_str()->group(fem);
-  cmd.add_option("--fem-refine-input", f.refine_input, "Refine the inverted input towards its exact image to this fraction of its mean edge before the first step (0: off; 0.1 rescues dino.off from points inside its body)")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-refine-input", f.refine_input, "Refine the inverted input towards its exact image to this fraction of its mean edge before the first step (0: off, the plain vertex-wise inverted input; without it dino.off folds at step 1 from points inside its body)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-transfer-lumped", f.transfer_lumped, "Lumped Eq. 15: vertex values are convex combinations of the samples (1) or the plain least squares (0)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-thin-relax", f.thin_relax, "Relax surface parts thinner than this many edge lengths (threads, folds) after every update (0: off)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-thin-relax-iterations", f.thin_relax_iterations, "Smoothing rounds of that relaxation per update")->capture_default_str()->group(fem);

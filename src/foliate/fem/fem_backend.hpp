@@ -21,8 +21,10 @@ struct FemOptions {
   bool transfer_lumped = true;
   /// Refine the inverted input towards its exact image (refine_inverted) until no edge midpoint departs from
   /// it by more than this fraction of the mean inverted edge length, before the first tet meshing; 0 uses
-  /// the plain vertex-wise inverted input. Remeshing keeps the input's face count either way.
-  double refine_input = 0.0;
+  /// the plain vertex-wise inverted input. Remeshing keeps the input's face count either way. The default
+  /// since the seventh session: without it dino.off from a point inside its body folds at step 1, and the
+  /// volume error and moment drift are lower with it (docs/fem.md, "Initial surface").
+  double refine_input = 0.1;
   /// Eq. 16 / Section 3.3.2: weight of the Laplacian term of the position update, times mu, the smallest
   /// non-zero eigenvalue of the surface's cotangent Laplacian.
   double eps2 = 6e-7;
