@@ -139,12 +139,15 @@ struct SurgeryRun {
   int input_genus = 0;
 };
 
-/// The whole pipeline with the FEM backend and surgery by `criterion`.
-SurgeryRun run_with_surgery(const SurfaceMesh& input, SurgeryCriterion criterion, double theta = 1e-5) {
+/// The whole pipeline with the FEM backend and surgery by `criterion` (`refine_input` as given: the default
+/// unless a test says otherwise).
+SurgeryRun run_with_surgery(const SurfaceMesh& input, SurgeryCriterion criterion, double theta = 1e-5,
+                            double refine_input = FemOptions{}.refine_input) {
   FoliationOptions o;
   o.backend = "fem";
   o.fem.surgery.criterion = criterion;
   o.fem.surgery.theta = theta;
+  o.fem.refine_input = refine_input;
   Interrupter none;
   SurgeryRun r;
   r.input_genus = genus(input);
@@ -221,8 +224,11 @@ TEST_CASE("a singularity the surgery cannot resolve ends the run with a solver e
 }
 
 TEST_CASE("a solid torus converges through an area surgery", "[fem][surgery][slow]") {
-  // The area criterion fires late on this shape (measured: step 168 of 175 at theta = 1e-5; never at 1e-6).
-  check_surgeries(run_with_surgery(test_torus(), SurgeryCriterion::Area, 1e-5), SurgeryCriterion::Area, "torus, area");
+  // The area criterion fires late on this shape, and only from the plain inverted input (measured: step 168
+  // of 175 at theta = 1e-5, never at 1e-6; from the refined input, the default, not within 200 steps:
+  // docs/fem.md, "Known limitations").
+  check_surgeries(run_with_surgery(test_torus(), SurgeryCriterion::Area, 1e-5, 0.0), SurgeryCriterion::Area,
+                  "torus, area");
 }
 
 TEST_CASE("high-genus real meshes converge to a sphere through SDF surgeries", "[fem][surgery][slow]") {

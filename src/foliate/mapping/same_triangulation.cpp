@@ -224,8 +224,8 @@ std::vector<Vec3> offset_directions(const SurfaceMesh& m, std::vector<char>& fol
 // fold of the previous mesh (a vertex with no valid direction: hand.off's own sliver pair at vertex 1185) no
 // offset is inside it, and pulling the vertex back would copy the fold into this leaf, where it makes the next
 // pair cross as well; such a vertex keeps its projection. (Moving it onto a neighbour's offset instead was
-// tried and crossed more.) The state with the fewest defects is kept; returns whether it has none.
-bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std::vector<int>>& nb,
+// tried and crossed more.) The state with the fewest defects is kept.
+void contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std::vector<int>>& nb,
              const SameTriangulationOptions& o, double diag, LeafFit& fit) {
   // Past the last round (everything involved already at s = 0) the rings around the crossings follow.
   constexpr int kRingRounds = 3;
@@ -275,7 +275,6 @@ bool contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std
   }
   fit.contained_vertices = moved;
   fit.containment_move = largest;
-  return best_count == 0;
 }
 
 SurfaceMesh blend(const SurfaceMesh& a, const SurfaceMesh& b, double s) {

@@ -326,18 +326,19 @@ void orient_outward(SurfaceMesh& mesh, CornerUv* uv, const std::vector<int>& com
 // first. hand.off has two, a turned-over sliver pair near one finger: same-triangulation and FEM leaves met
 // the input there (docs/mapping.md).
 int count_folded_edges(const SurfaceMesh& mesh, std::vector<std::string>& warnings) {
+  std::vector<Vec3> normal(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Face& t = mesh.faces[f];
+    normal[f] = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).normalized();
+  }
   std::map<std::pair<int, int>, int> first_face;
   int folded = 0;
   Vec3 example = Vec3::Zero();
-  const auto unit_normal = [&](int f) {
-    const Face& t = mesh.faces[f];
-    return (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).normalized();
-  };
   for (int f = 0; f < int(mesh.faces.size()); ++f) {
     for (int k = 0; k < 3; ++k) {
       const int a = mesh.faces[f][k], b = mesh.faces[f][(k + 1) % 3];
       const auto [it, inserted] = first_face.emplace(std::minmax(a, b), f);
-      if (inserted || !(unit_normal(it->second).dot(unit_normal(f)) < -0.9)) continue;
+      if (inserted || !(normal[it->second].dot(normal[f]) < -0.9)) continue;
       if (folded++ == 0) example = 0.5 * (mesh.vertices[a] + mesh.vertices[b]);
     }
   }
