@@ -46,9 +46,12 @@ BackendRun run_backend(const std::string& name, const SurfaceMesh& input, const 
   run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   run.peak_rss_mb = peak_rss_mb();
   if (run.result.flow.stop_reason == "interrupted") throw Interrupted("compare: interrupted during the " + name + " run");
+  // Step 0 is the input itself, as its leaf 0 is (and as the distances below use it): the level set's first
+  // state is its grid surface, whose volume differs from the input's by the grid error (0.5 % on the test's
+  // bumpy sphere).
   const double v0 = enclosed_volume(run.result.input);
   for (const FlowStep& s : run.result.flow.steps) {
-    run.step_volume_fraction.push_back(extract_leaf(s, run.result.frame).volume / v0);
+    run.step_volume_fraction.push_back(s.step == 0 ? 1.0 : extract_leaf(s, run.result.frame).volume / v0);
   }
   return run;
 }
