@@ -318,10 +318,6 @@ void orient_outward(SurfaceMesh& mesh, CornerUv* uv, const std::vector<int>& com
                                      " faces so that outer shells face outward and cavities inward");
 }
 
-/// Removes near-zero-area faces of a closed, manifold, consistently oriented mesh where that is safe:
-/// a needle (one very short edge) by collapsing that edge when the link condition holds and no neighbouring
-/// face flips; a cap (a corner on the opposite edge) by flipping its longest edge when the new edge is not
-/// already present and both new faces keep the neighbour's orientation. Returns the faces still degenerate.
 // Edges whose two faces turn back on each other (ValidationReport::folded_edges), with a warning naming the
 // first. hand.off has two, a turned-over sliver pair near one finger: same-triangulation and FEM leaves met
 // the input there (docs/mapping.md).
@@ -350,6 +346,10 @@ int count_folded_edges(const SurfaceMesh& mesh, std::vector<std::string>& warnin
   return folded;
 }
 
+/// Removes near-zero-area faces of a closed, manifold, consistently oriented mesh where that is safe:
+/// a needle (one very short edge) by collapsing that edge when the link condition holds and no neighbouring
+/// face flips; a cap (a corner on the opposite edge) by flipping its longest edge when the new edge is not
+/// already present and both new faces keep the neighbour's orientation. Returns the faces still degenerate.
 int remove_degenerate_faces(SurfaceMesh& mesh, CornerUv* uv, double min_twice_area) {
   const int nf = int(mesh.faces.size());
   std::vector<std::vector<int>> incident(mesh.vertices.size());

@@ -52,8 +52,8 @@ struct ValidationReport {
 /// coordinate scale, vertices at the same position (merged unless that makes the mesh non-manifold),
 /// boundary edges, non-manifold edges and vertices, orientation (made consistent by BFS over faces, then
 /// outward), connected components, near-zero-area faces (collapsed or flipped when the mesh stays closed
-/// and manifold), folded edges (a warning), zero volume, self-intersections. Throws InvalidInput with a one-line message naming the
-/// defect, its count and an example location when the mesh cannot be foliated.
+/// and manifold), folded edges (a warning), zero volume, self-intersections. Throws InvalidInput with a
+/// one-line message naming the defect, its count and an example location when the mesh cannot be foliated.
 /// `uv` (optional, as read by read_mesh) is kept in step: its per-face table is dropped, flipped and
 /// rebuilt with the faces, so it still matches the mesh after the repairs (UsageError if its face count
 /// differs from the mesh's on entry).
