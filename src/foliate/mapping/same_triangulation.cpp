@@ -29,7 +29,7 @@ FaceCheck check_faces(const SurfaceMesh& m, const TriangleBvh& leaf, double min_
   c.bad.assign(m.faces.size(), 0);
   for (size_t f = 0; f < m.faces.size(); ++f) {
     const Vec3 &a = m.vertices[m.faces[f][0]], &b = m.vertices[m.faces[f][1]], &d = m.vertices[m.faces[f][2]];
-    const Vec3 n = (b - a).cross(d - a);
+    const Vec3 n = face_normal(m, m.faces[f]);
     if (0.5 * n.norm() < min_area) {
       ++c.degenerate;
       c.bad[f] = 1;
@@ -80,6 +80,17 @@ Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& leaf, 
   }
   *fallback = true;
   return closest.point;
+}
+
+// Adds to `region` every vertex that shares a face with one of its vertices.
+void grow_by_one_ring(std::vector<char>& region, const std::vector<std::vector<int>>& nb) {
+  std::vector<char> grown = region;
+  for (size_t v = 0; v < region.size(); ++v) {
+    if (region[v]) {
+      for (int w : nb[v]) grown[w] = 1;
+    }
+  }
+  region.swap(grown);
 }
 
 // The point of the plane through `v` (normal `n`) that lies farthest inside every half-plane "left of the
@@ -147,15 +158,7 @@ int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vec
         for (int v : m.faces[f]) region[v] = 1;
       }
     }
-    for (int ring = 0; ring <= round; ++ring) {
-      std::vector<char> grown = region;
-      for (size_t v = 0; v < region.size(); ++v) {
-        if (region[v]) {
-          for (int w : nb[v]) grown[w] = 1;
-        }
-      }
-      region.swap(grown);
-    }
+    for (int ring = 0; ring <= round; ++ring) grow_by_one_ring(region, nb);
     for (size_t v = 0; v < m.vertices.size(); ++v) {
       if (!region[v] || nb[v].empty()) continue;
       const TriangleBvh::Closest here = leaf.closest(m.vertices[v]);
@@ -190,7 +193,7 @@ std::vector<Vec3> offset_directions(const SurfaceMesh& m, std::vector<char>& fol
   std::vector<std::vector<Vec3>> incident(m.vertices.size());
   for (const Face& f : m.faces) {
     // A zero-area face has no normal (NaN), which every comparison below ignores.
-    const Vec3 n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).normalized();
+    const Vec3 n = face_normal(m, f).normalized();
     for (int v : f) incident[v].push_back(n);
   }
   for (size_t v = 0; v < dir.size(); ++v) {
@@ -237,7 +240,6 @@ void contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std
   // The state with the fewest defects: where a fold of the previous mesh cannot be cleared, spreading the
   // pull-back over more rings only costs fit.
   std::vector<Vec3> best = inner.vertices;
-  std::vector<double> best_s = s;
   size_t best_count = std::numeric_limits<size_t>::max();
   for (int round = 0; round <= o.containment_rounds + kRingRounds; ++round) {
     const NestingDefects d = nesting_defects(outer, inner);
@@ -245,20 +247,13 @@ void contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std
     if (count < best_count) {
       best_count = count;
       best = inner.vertices;
-      best_s = s;
     }
     if (count == 0) break;
     std::vector<char> involved(inner.vertices.size(), 0);
     for (int f : d.crossing_faces)
       for (int v : inner.faces[f]) involved[v] = 1;
     for (int v : d.outside_vertices) involved[v] = 1;
-    for (int ring = 0; ring < round - o.containment_rounds; ++ring) {
-      std::vector<char> grown = involved;
-      for (size_t v = 0; v < involved.size(); ++v)
-        if (involved[v])
-          for (int w : nb[v]) grown[w] = 1;
-      involved.swap(grown);
-    }
+    for (int ring = 0; ring < round - o.containment_rounds; ++ring) grow_by_one_ring(involved, nb);
     for (size_t v = 0; v < inner.vertices.size(); ++v) {
       if (!involved[v] || fold[v]) continue;
       s[v] = round + 1 >= o.containment_rounds ? 0.0 : 0.5 * s[v];
@@ -269,7 +264,7 @@ void contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std
   double largest = 0.0;
   int moved = 0;
   for (size_t v = 0; v < inner.vertices.size(); ++v) {
-    if (best_s[v] == 1.0) continue;
+    if (inner.vertices[v] == raw.vertices[v]) continue;
     ++moved;
     largest = std::max(largest, (inner.vertices[v] - raw.vertices[v]).norm() / diag);
   }

@@ -44,7 +44,7 @@ double enclosed_volume(const SurfaceMesh& mesh) {
 double surface_area(const SurfaceMesh& mesh) {
   double a = 0.0;
   for (const Face& f : mesh.faces) {
-    a += 0.5 * (mesh.vertices[f[1]] - mesh.vertices[f[0]]).cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]).norm();
+    a += 0.5 * face_normal(mesh, f).norm();
   }
   return a;
 }
@@ -111,7 +111,7 @@ std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh) {
   std::vector<Vec3> n(mesh.vertices.size(), Vec3::Zero());
   for (const Face& f : mesh.faces) {
     // The cross product's length is twice the area: this weights by area.
-    const Vec3 fn = (mesh.vertices[f[1]] - mesh.vertices[f[0]]).cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);
+    const Vec3 fn = face_normal(mesh, f);
     for (int k = 0; k < 3; ++k) n[f[k]] += fn;
   }
   for (Vec3& v : n) {

@@ -40,7 +40,7 @@ int find_root(std::vector<int>& parent, int i) {
 }
 
 double twice_area(const SurfaceMesh& m, const Face& f) {
-  return (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).norm();
+  return face_normal(m, f).norm();
 }
 
 /// Edge and vertex neighbourhoods of a face list. Half-edge h = 3 f + k runs from f[k] to f[(k + 1) % 3].
@@ -323,10 +323,7 @@ void orient_outward(SurfaceMesh& mesh, CornerUv* uv, const std::vector<int>& com
 // the input there (docs/mapping.md).
 int count_folded_edges(const SurfaceMesh& mesh, std::vector<std::string>& warnings) {
   std::vector<Vec3> normal(mesh.faces.size());
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    const Face& t = mesh.faces[f];
-    normal[f] = (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).normalized();
-  }
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) normal[f] = face_normal(mesh, mesh.faces[f]).normalized();
   std::map<std::pair<int, int>, int> first_face;
   int folded = 0;
   Vec3 example = Vec3::Zero();
