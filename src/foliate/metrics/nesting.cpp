@@ -18,12 +18,15 @@ namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<Mesh>>>;
+
+K::Point_3 point(const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); }
 
 Mesh to_cgal(const SurfaceMesh& m) {
   Mesh out;
   std::vector<Mesh::Vertex_index> v;
   v.reserve(m.vertices.size());
-  for (const Vec3& p : m.vertices) v.push_back(out.add_vertex(K::Point_3(p.x(), p.y(), p.z())));
+  for (const Vec3& p : m.vertices) v.push_back(out.add_vertex(point(p)));
   for (const Face& f : m.faces) {
     if (out.add_face(v[f[0]], v[f[1]], v[f[2]]) == Mesh::null_face()) {
       throw InvalidInput("nesting check: a leaf is not a manifold surface");
@@ -33,11 +36,8 @@ Mesh to_cgal(const SurfaceMesh& m) {
 }
 
 K::Triangle_3 triangle(const SurfaceMesh& m, int f) {
-  const auto p = [&](int k) {
-    const Vec3& v = m.vertices[m.faces[f][k]];
-    return K::Point_3(v.x(), v.y(), v.z());
-  };
-  return K::Triangle_3(p(0), p(1), p(2));
+  const Face& t = m.faces[f];
+  return K::Triangle_3(point(m.vertices[t[0]]), point(m.vertices[t[1]]), point(m.vertices[t[2]]));
 }
 
 // Exact test whether two triangles share a point, either of them possibly degenerate. CGAL's triangle-triangle
@@ -102,14 +102,12 @@ NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, i
   NestingCheck result;
   // Surfaces only: containment is tested below with the exact side-of-mesh predicate.
   result.surfaces_intersect = !meeting_faces(outer, inner).empty();
-  using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
-  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
   const Tree tree(faces(a).first, faces(a).second, a);
   CGAL::Side_of_triangle_mesh<Mesh, K> side(tree);
   const std::size_t n = inner.vertices.size();
   const std::size_t stride = std::max<std::size_t>(1, n / std::max(1, max_samples));
   for (std::size_t i = 0; i < n; i += stride) {
-    const K::Point_3 p(inner.vertices[i].x(), inner.vertices[i].y(), inner.vertices[i].z());
+    const K::Point_3 p = point(inner.vertices[i]);
     if (side(p) != CGAL::ON_BOUNDED_SIDE) {
       result.inner_inside = false;
       ++result.outside_samples;
@@ -121,17 +119,11 @@ NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, i
 
 NestingDefects nesting_defects(const SurfaceMesh& outer, const SurfaceMesh& inner) {
   const Mesh a = to_cgal(outer);
-  using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
-  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
   const Tree tree(faces(a).first, faces(a).second, a);
   CGAL::Side_of_triangle_mesh<Mesh, K> side(tree);
-  const auto point = [&](int v) {
-    const Vec3& p = inner.vertices[v];
-    return K::Point_3(p.x(), p.y(), p.z());
-  };
   NestingDefects d;
   for (int v = 0; v < int(inner.vertices.size()); ++v) {
-    if (side(point(v)) != CGAL::ON_BOUNDED_SIDE) d.outside_vertices.push_back(v);
+    if (side(point(inner.vertices[v])) != CGAL::ON_BOUNDED_SIDE) d.outside_vertices.push_back(v);
   }
   d.crossing_faces = meeting_faces(outer, inner);
   return d;
