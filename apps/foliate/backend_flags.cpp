@@ -38,6 +38,7 @@ void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   cmd.add_option("--fem-facet-distance", f.tet_facet_distance, "Mesh_3 facet distance, relative to the local inverted edge length")->capture_default_str()->group(fem);
   cmd.add_option("--fem-facet-angle", f.tet_facet_angle, "Mesh_3 facet angle bound, degrees")->capture_default_str()->group(fem);
   cmd.add_option("--fem-radius-edge", f.tet_cell_radius_edge_ratio, "Mesh_3 cell radius-edge ratio bound")->capture_default_str()->group(fem);
+  cmd.add_option("--fem-cell-size", f.tet_cell_size, "Mesh_3 cell size bound, relative to the local inverted edge length (0: cells bounded by shape only)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-seed", f.mesh_seed, "Seed of Mesh_3's random generator")->capture_default_str()->group(fem);
   cmd.add_option("--fem-max-tet-vertices", f.tet_max_vertices, "Mesh_3 stops with a solver error at this many vertices (bounded memory)")->capture_default_str()->group(fem);
   cmd.add_option("--fem-cholmod", f.use_cholmod, "Factor with CHOLMOD supernodal (1) or Eigen SimplicialLDLT (0)")->capture_default_str()->group(fem);

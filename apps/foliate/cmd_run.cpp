@@ -142,6 +142,13 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--leaf-edge", a->options.leaf_edge_length,
                   "Remesh written leaves to this edge length, relative to the input's bounding-box diagonal (0: keep)")
       ->capture_default_str();
+  cmd->add_flag("--contain-leaves", a->options.contain_leaves,
+                "Clip every leaf to the inside of its predecessors by exact Boolean intersection, so consecutive leaves "
+                "nest (the FEM's leaves cross where fronts nearly coincide); report.json gives each leaf's cuts and its "
+                "distance to the unclipped leaf");
+  cmd->add_option("--contain-gap", a->options.containment.gap,
+                  "Gap of --contain-leaves between consecutive leaves, relative to the input's bounding-box diagonal")
+      ->capture_default_str();
   cmd->add_flag("--same-triangulation", a->same_triangulation,
                 "Give every leaf the input's connectivity by projecting its vertices leaf by leaf (Section 2.7); with an "
                 "OBJ input that has texture coordinates and --format obj, every leaf carries the input's UVs and material");

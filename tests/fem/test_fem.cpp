@@ -16,6 +16,7 @@
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/moments.hpp"
 #include "foliate/metrics/nesting.hpp"
+#include "foliate/pipeline/foliation.hpp"
 #include "foliate/metrics/shape.hpp"
 #include "test_support.hpp"
 
@@ -232,6 +233,29 @@ TEST_CASE("dino.off converges with nested genus-0 leaves", "[fem][slow]") {
 TEST_CASE("homer.off converges with nested genus-0 leaves", "[fem][slow]") {
   check_real_mesh("homer.off", false);
   check_real_mesh("homer.off", true);
+}
+
+TEST_CASE("remeshing every step and leaf containment nest the leaves of hand.off and homer.off", "[fem][slow]") {
+  // With remesh_every 1 these leaves are free of self-intersections (docs/fem.md, "Containment of the written
+  // leaves"), so the exact clipping of leaves/containment.hpp applies to every leaf that crosses.
+  for (const char* name : {"hand.off", "homer.off"}) {
+    FoliationOptions o;
+    o.fem.remesh_every = 1;
+    o.contain_leaves = true;
+    Interrupter none;
+    const Foliation f = foliate_mesh(read_mesh(test::real_mesh(name)), o, none);
+    INFO(name << ": " << f.flow.steps.size() - 1 << " steps, stop: " << f.flow.stop_reason);
+    REQUIRE(f.flow.converged);
+    CHECK(f.metrics.nesting_violations == 0);
+    int clipped = 0;
+    for (std::size_t k = 0; k < f.leaves.size(); ++k) {
+      CHECK(f.leaves[k].genus == 0);
+      CHECK(f.containment[k].failure.empty());
+      CHECK(f.containment[k].distance < 0.03);  // measured: at most 1.9 % (hand.off), 0.73 % (homer.off)
+      clipped += f.containment[k].cuts > 0;
+    }
+    CHECK(clipped > 0);  // the raw leaves cross: the containment did the nesting
+  }
 }
 
 TEST_CASE("the lumped transfer (Eq. 15) gives convex combinations of the samples", "[fem]") {

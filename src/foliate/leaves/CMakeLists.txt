@@ -1,3 +1,4 @@
-add_library(foliate_leaves leaf.cpp)
+# containment.cpp is the only CGAL corefinement translation unit (slow to compile).
+add_library(foliate_leaves leaf.cpp containment.cpp)
 add_library(foliate::leaves ALIAS foliate_leaves)
-target_link_libraries(foliate_leaves PUBLIC foliate::flow foliate::inversion PRIVATE foliate_warnings)
+target_link_libraries(foliate_leaves PUBLIC foliate::flow foliate::inversion PRIVATE foliate::metrics CGAL::CGAL foliate_warnings)

@@ -183,37 +183,6 @@ int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vec
   return int(std::count(moved.begin(), moved.end(), 1));
 }
 
-// Per vertex, a unit direction into the mesh that makes a positive angle with every incident face's inward
-// normal where one exists (the area-weighted normal does not at a sharp crease: hand.off has 22 faces whose
-// vertex normal points against them), found by tilting the area-weighted normal towards the worst face.
-// `fold` marks the vertices where none was found (a turned-over triangle).
-std::vector<Vec3> offset_directions(const SurfaceMesh& m, std::vector<char>& fold) {
-  std::vector<Vec3> dir = vertex_normals(m);
-  fold.assign(dir.size(), 0);
-  std::vector<std::vector<Vec3>> incident(m.vertices.size());
-  for (const Face& f : m.faces) {
-    // A zero-area face has no normal (NaN), which every comparison below ignores.
-    const Vec3 n = face_normal(m, f).normalized();
-    for (int v : f) incident[v].push_back(n);
-  }
-  for (size_t v = 0; v < dir.size(); ++v) {
-    for (int it = 0; it < 32; ++it) {
-      const Vec3* worst = nullptr;
-      double low = 0.2;
-      for (const Vec3& n : incident[v]) {
-        if (n.dot(dir[v]) < low) {
-          low = n.dot(dir[v]);
-          worst = &n;
-        }
-      }
-      if (!worst) break;
-      dir[v] = (dir[v] + 0.5 * *worst).normalized();
-    }
-    for (const Vec3& n : incident[v]) fold[v] |= n.dot(dir[v]) <= 0;
-  }
-  return dir;
-}
-
 // The projected leaf's triangles are chords of the leaf it was projected on, and so are the previous
 // projected leaf's: where two leaves are closer than a chord's sag (slow regions such as the crevices between
 // hand.off's fingers, where the early leaves hug the input) the coarse meshes cross although the leaves nest.

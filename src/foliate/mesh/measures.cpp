@@ -121,6 +121,33 @@ std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh) {
   return n;
 }
 
+std::vector<Vec3> offset_directions(const SurfaceMesh& m, std::vector<char>& fold) {
+  std::vector<Vec3> dir = vertex_normals(m);
+  fold.assign(dir.size(), 0);
+  std::vector<std::vector<Vec3>> incident(m.vertices.size());
+  for (const Face& f : m.faces) {
+    // A zero-area face has no normal (NaN), which every comparison below ignores.
+    const Vec3 n = face_normal(m, f).normalized();
+    for (int v : f) incident[v].push_back(n);
+  }
+  for (size_t v = 0; v < dir.size(); ++v) {
+    for (int it = 0; it < 32; ++it) {
+      const Vec3* worst = nullptr;
+      double low = 0.2;
+      for (const Vec3& n : incident[v]) {
+        if (n.dot(dir[v]) < low) {
+          low = n.dot(dir[v]);
+          worst = &n;
+        }
+      }
+      if (!worst) break;
+      dir[v] = (dir[v] + 0.5 * *worst).normalized();
+    }
+    for (const Vec3& n : incident[v]) fold[v] |= n.dot(dir[v]) <= 0;
+  }
+  return dir;
+}
+
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* barycentric) {
   Vec3 ignored;
   Vec3& bary = barycentric ? *barycentric : ignored;

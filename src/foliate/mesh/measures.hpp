@@ -45,6 +45,13 @@ inline Vec3 face_normal(const SurfaceMesh& mesh, const Face& f) {
 /// Area-weighted unit normal per vertex (zero for isolated vertices).
 std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh);
 
+/// Per vertex, a unit outward direction that makes a positive angle with the normal of every incident face
+/// where one exists: the area-weighted normal, tilted towards the worst face (at a sharp crease the
+/// area-weighted normal points against some faces: hand.off has 22 such faces). Moving the vertices against
+/// these directions by a small distance gives an offset inside the mesh. `fold` marks the vertices where no
+/// such direction was found (a turned-over triangle pair: validate's folded edges).
+std::vector<Vec3> offset_directions(const SurfaceMesh& mesh, std::vector<char>& fold);
+
 /// Closest point to p on the triangle (a, b, c) by Voronoi regions (Ericson, Real-Time Collision Detection,
 /// 5.1.5); a degenerate triangle gives the closest point of its edges. `barycentric`, when given, receives the
 /// point's barycentric coordinates with respect to (a, b, c).

@@ -132,6 +132,19 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
       out.leaves.push_back(std::move(leaf));
     }
   }
+  if (options.contain_leaves) {
+    ScopedTimer t(out.stats, "leaf_containment");
+    std::vector<SurfaceMesh> meshes;
+    for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);
+    out.containment = contain_leaves(meshes, options.containment, interrupter);
+    for (std::size_t k = 0; k < meshes.size(); ++k) {
+      if (out.containment[k].cuts == 0) continue;
+      Leaf& leaf = out.leaves[k];
+      leaf.mesh = std::move(meshes[k]);
+      leaf.volume = enclosed_volume(leaf.mesh);
+      leaf.genus = genus(leaf.mesh);
+    }
+  }
   {
     ScopedTimer t(out.stats, "metrics");
     out.metrics = measure_foliation(out.flow, out.leaves);

@@ -8,6 +8,7 @@
 #include "foliate/fem/fem_backend.hpp"
 #include "foliate/flow/driver.hpp"
 #include "foliate/inversion/inversion.hpp"
+#include "foliate/leaves/containment.hpp"
 #include "foliate/leaves/leaf.hpp"
 #include "foliate/levelset/levelset_backend.hpp"
 #include "foliate/mesh/injection.hpp"
@@ -23,6 +24,10 @@ struct FoliationOptions {
   /// Remesh each written leaf to this edge length, relative to the input's bounding-box diagonal; 0 keeps the
   /// backend's triangulation.
   double leaf_edge_length = 0.0;
+  /// Clip each written leaf to the inside of its predecessors (leaves/containment.hpp), after the remeshing
+  /// of leaf_edge_length; the report gives each leaf's cuts and distance to the unclipped leaf.
+  bool contain_leaves = false;
+  ContainmentOptions containment;
   ValidationOptions validation;
   InjectionOptions injection;
   FrameOptions frame;
@@ -56,6 +61,7 @@ struct Foliation {
   Frame frame;
   FlowResult flow;
   std::vector<Leaf> leaves;  ///< the written leaves, outermost to innermost; leaf 0 is the input boundary
+  std::vector<LeafContainment> containment;  ///< per leaf, with contain_leaves; empty otherwise
   FoliationMetrics metrics;
   /// Findings about the run that do not stop it (report.json `warnings`, after the validation's).
   std::vector<std::string> warnings;

@@ -27,6 +27,8 @@ json options_json(const FoliationOptions& o, const std::map<std::string, double>
   j["leaves"] = o.leaves;
   j["format"] = out.format;
   j["leaf_edge_length"] = o.leaf_edge_length;
+  j["contain_leaves"] = o.contain_leaves;
+  j["contain_gap"] = o.containment.gap;
   j["injection_point"] = o.injection_point ? vec(*o.injection_point) : json("default");
   j["frame_margin"] = o.frame.margin;
   j["flow"] = {{"dtau", o.flow.dtau},
@@ -91,6 +93,11 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
                           {"outside_depth", diagonal > 0 ? c.outside_depth / diagonal : 0.0},
                           {"across_surgery", pair < run.metrics.across_surgery.size() &&
                                                  run.metrics.across_surgery[pair] != 0}};
+    }
+    if (std::size_t(leaf.index) < run.containment.size() && leaf.index > 0) {
+      const LeafContainment& c = run.containment[leaf.index];
+      entry["containment"] = {{"cuts", c.cuts}, {"distance", c.distance}};
+      if (!c.failure.empty()) entry["containment"]["failure"] = c.failure;
     }
     leaves.push_back(entry);
   }

@@ -1,0 +1,163 @@
+// The only translation unit of the leaf stage that includes CGAL's corefinement (slow to compile).
+#include "foliate/leaves/containment.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <unordered_map>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/distance.hpp"
+#include "foliate/metrics/nesting.hpp"
+
+namespace foliate {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+Mesh to_cgal(const SurfaceMesh& m) {
+  Mesh out;
+  for (const Vec3& p : m.vertices) out.add_vertex(Kernel::Point_3(p.x(), p.y(), p.z()));
+  for (const Face& f : m.faces) {
+    if (out.add_face(Mesh::Vertex_index(f[0]), Mesh::Vertex_index(f[1]), Mesh::Vertex_index(f[2])) ==
+        Mesh::null_face()) {
+      throw InvalidInput("leaf containment: a leaf is not an oriented 2-manifold");
+    }
+  }
+  return out;
+}
+
+SurfaceMesh from_cgal(const Mesh& m) {
+  SurfaceMesh out;
+  std::unordered_map<Mesh::Vertex_index, int> index;
+  for (const Mesh::Vertex_index v : m.vertices()) {
+    index[v] = int(out.vertices.size());
+    const Kernel::Point_3& p = m.point(v);
+    out.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  for (const Mesh::Face_index f : m.faces()) {
+    Face face;
+    int k = 0;
+    for (const Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m)) face[k++] = index[v];
+    out.faces.push_back(face);
+  }
+  return out;
+}
+
+/// `leaf` with every vertex moved `distance` against its offset direction (mesh/measures.hpp: positive
+/// against every incident face, so that the offset lies inside the leaf also at creases).
+SurfaceMesh inward_offset(const SurfaceMesh& leaf, const std::vector<Vec3>& normal, double distance) {
+  SurfaceMesh out = leaf;
+  for (std::size_t v = 0; v < out.vertices.size(); ++v) out.vertices[v] -= distance * normal[v];
+  return out;
+}
+
+/// The offset units of a leaf (one per leaf, so that its offsets by 1, 2, ... units nest in each other).
+struct OffsetUnits {
+  std::vector<Vec3> direction;  ///< mesh/measures.hpp's offset_directions
+  /// `gap`, quartered (up to six times) while the offset by the most units needed intersects itself (a crease
+  /// sharper than that distance allows); 0 when even then it does.
+  double loose = 0.0;
+  /// The same, and the offset by one unit strictly inside the leaf; 0 when none is. At a vertex where no
+  /// direction is positive against all incident faces (a fold or a needle-sharp cone: hand.off has 3, dino.off
+  /// and homer.off 1) every offset crosses the leaf locally.
+  double strict = 0.0;
+};
+
+OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps) {
+  OffsetUnits u;
+  std::vector<char> fold;
+  u.direction = offset_directions(leaf, fold);
+  for (int attempt = 0; attempt < 7 && u.strict == 0; ++attempt, gap /= 4) {
+    if (PMP::does_self_intersect(to_cgal(inward_offset(leaf, u.direction, steps * gap)))) continue;
+    if (u.loose == 0) u.loose = gap;
+    if (check_nesting(leaf, inward_offset(leaf, u.direction, gap), 1 << 30).nested()) u.strict = gap;
+  }
+  return u;
+}
+
+struct Clipped {
+  SurfaceMesh mesh;
+  int cuts = 0;
+  std::string failure;
+};
+
+/// Leaf k (`leaf`) intersected with the inward offsets of raw[k - 1], ..., raw[0] by 1, 2, ... of their units,
+/// each only where it is not already inside; strict or loose units.
+Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw, const std::vector<OffsetUnits>& units,
+             bool strict, Interrupter& interrupter) {
+  Clipped out{leaf, 0, {}};
+  for (int j = k - 1; j >= 0; --j) {
+    if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
+    const double unit = strict ? units[j].strict : units[j].loose;
+    if (unit == 0) {
+      out.failure = "no inward offset of leaf " + std::to_string(j) + " lies inside it without intersecting itself";
+      continue;
+    }
+    const SurfaceMesh offset = inward_offset(raw[j], units[j].direction, double(k - j) * unit);
+    if (check_nesting(offset, out.mesh, 1 << 30).nested()) continue;
+    Mesh a = to_cgal(offset), b = to_cgal(out.mesh), result;
+    bool ok = false;
+    try {
+      ok = PMP::corefine_and_compute_intersection(a, b, result);
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok || result.number_of_faces() == 0) {
+      out.failure = "the intersection with leaf " + std::to_string(j) + " failed";
+      continue;
+    }
+    out.mesh = from_cgal(result);
+    ++out.cuts;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, const ContainmentOptions& options,
+                                            Interrupter& interrupter) {
+  if (!(options.gap > 0)) throw UsageError("leaf containment: the gap must be positive");
+  std::vector<LeafContainment> result(leaves.size());
+  if (leaves.size() < 2) return result;
+  const double diag = bounding_box(leaves.front()).diagonal();
+  const std::vector<SurfaceMesh> raw = leaves;
+  const int n = int(leaves.size());
+  std::vector<OffsetUnits> units(n);
+  for (int j = 0; j + 1 < n; ++j) units[j] = offset_units(raw[j], options.gap * diag, n - 1 - j);
+  for (int k = 1; k < n; ++k) {
+    LeafContainment& r = result[k];
+    if (check_nesting(leaves[k - 1], leaves[k], 1 << 30).nested()) continue;
+    if (PMP::does_self_intersect(to_cgal(raw[k]))) {
+      r.failure = "the leaf intersects itself";
+      continue;
+    }
+    // The loose offsets clip against every predecessor; where one of them crosses its own leaf (a fold) the
+    // clipped leaves can inherit that crossing from each other (hand.off), and then the strict offsets, which
+    // skip such a predecessor, are tried instead.
+    Clipped c = clip(raw[k], k, raw, units, false, interrupter);
+    bool nested = check_nesting(leaves[k - 1], c.mesh, 1 << 30).nested();
+    if (!nested) {
+      Clipped s = clip(raw[k], k, raw, units, true, interrupter);
+      nested = check_nesting(leaves[k - 1], s.mesh, 1 << 30).nested();
+      if (nested) c = std::move(s);
+    }
+    r.cuts = c.cuts;
+    // A failure that did not keep the leaf from nesting (a predecessor it needed no cut against) is no failure.
+    if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
+    if (r.cuts > 0) {
+      DistanceOptions d;
+      d.samples = options.distance_samples;
+      r.distance = surface_distance(c.mesh, raw[k], d).hausdorff / diag;
+      leaves[k] = std::move(c.mesh);
+    }
+  }
+  return result;
+}
+
+}  // namespace foliate

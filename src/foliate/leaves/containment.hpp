@@ -1,0 +1,41 @@
+#pragma once
+// Containment of the written leaves (an addition to the paper): each leaf is clipped to the inside of its
+// predecessors, so that consecutive leaves nest strictly even where the flow's discrete free surfaces cross.
+// The FEM's leaves cross where consecutive fronts nearly coincide (slow regions, by less than the chords of
+// their different triangulations: docs/fem.md, "Nesting"); a front that the flow keeps free of
+// self-intersections is made to nest here by exact Boolean operations, at a measured cost in fidelity.
+#include <string>
+#include <vector>
+
+#include "foliate/core/progress.hpp"
+#include "foliate/mesh/surface_mesh.hpp"
+
+namespace foliate {
+
+struct ContainmentOptions {
+  /// Leaf k is clipped to the inside of leaf j's inward offset by (k - j) * gap, relative to leaf 0's
+  /// bounding-box diagonal: strictly inside every predecessor, by at least `gap` inside the previous one.
+  double gap = 1e-4;
+  /// Samples per surface of the distance between a clipped leaf and the leaf it replaces (metrics/distance).
+  int distance_samples = 20000;
+};
+
+struct LeafContainment {
+  int cuts = 0;           ///< Boolean intersections applied (0: the leaf already nested)
+  double distance = 0.0;  ///< symmetric Hausdorff distance to the unclipped leaf, relative to the diagonal
+  std::string failure;    ///< why the leaf still crosses its predecessor (it keeps the cuts made); empty if it nests
+};
+
+/// Clips leaves[1..] in order: leaf k, unless already strictly inside leaf k - 1, is intersected with the
+/// inward offsets of the *unclipped* leaves k - 1, k - 2, ..., 0 (their vertices moved against
+/// mesh/measures.hpp's offset_directions by (k - j) gap), each only where it is not already inside, with CGAL's
+/// corefinement (Polygon_mesh_processing::corefine_and_compute_intersection). Offsetting the unclipped leaves
+/// keeps the clipped leaves' slivers out of the offsets, and the distance growing with k - j puts the result
+/// strictly inside every clipped predecessor. Where that still crosses leaf k - 1 (an offset that crosses its
+/// own leaf at a fold or a needle-sharp vertex), the clipping is redone without such offsets. A leaf that
+/// intersects itself cannot be clipped: it is kept and `failure` says so. Leaf 0 is never changed. Throws
+/// UsageError for a gap that is not positive, Interrupted when `interrupter` asks. One entry per leaf.
+std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves_outer_to_inner,
+                                            const ContainmentOptions& options, Interrupter& interrupter);
+
+}  // namespace foliate

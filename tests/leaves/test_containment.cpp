@@ -1,0 +1,84 @@
+#include <catch2/catch.hpp>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/leaves/containment.hpp"
+#include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/shapes.hpp"
+#include "foliate/metrics/nesting.hpp"
+
+using namespace foliate;
+
+namespace {
+
+// Rotates a mesh about z, so that two leaves of the same shape have different triangulations.
+SurfaceMesh rotated(SurfaceMesh m, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  for (Vec3& p : m.vertices) p = Vec3(c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z());
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("containment clips a leaf that pokes out of its predecessor to its inside", "[leaves]") {
+  // The unit sphere, then an ellipsoid that pokes 2 % out of it along x and lies inside elsewhere.
+  std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 3), rotated(make_ellipsoid({1.02, 0.9, 0.9}, 3), 0.3)};
+  REQUIRE_FALSE(is_nested(leaves[0], leaves[1]));
+  const SurfaceMesh input = leaves[0];
+  Interrupter never;
+  const std::vector<LeafContainment> r = contain_leaves(leaves, {}, never);
+  REQUIRE(r.size() == 2);
+  CHECK(r[1].cuts == 1);
+  CHECK(r[1].failure.empty());
+  CHECK(is_nested(leaves[0], leaves[1]));
+  CHECK(genus(leaves[1]) == 0);
+  CHECK(leaves[0].vertices == input.vertices);  // leaf 0 is never changed
+  // The clipped part is the cap beyond the sphere: at most the 0.02 it poked out (plus the chords of the
+  // sphere and the gap), relative to the diagonal 2 sqrt 3.
+  const double diag = bounding_box(input).diagonal();
+  CHECK(r[1].distance > 0.005 / diag);
+  CHECK(r[1].distance < 0.03 / diag);
+  // Only the cap went: the volume is the ellipsoid's, less a little.
+  const double ellipsoid = 4.0 / 3.0 * M_PI * 1.02 * 0.9 * 0.9;
+  CHECK(enclosed_volume(leaves[1]) < ellipsoid);
+  CHECK(enclosed_volume(leaves[1]) > 0.98 * ellipsoid);
+}
+
+TEST_CASE("containment nests a chain strictly and leaves nested leaves alone", "[leaves]") {
+  // Three spheres shrinking by less than the chords of their different triangulations (4e-3 against a
+  // sagitta of about 1e-2 at 3 subdivisions): consecutive leaves cross although the spheres nest.
+  std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 3), rotated(make_sphere(0.996, 3), 0.2),
+                                     rotated(make_sphere(0.992, 3), 0.4), make_sphere(0.5, 2)};
+  REQUIRE(nesting_violations(leaves) >= 2);
+  const SurfaceMesh last = leaves[3];
+  Interrupter never;
+  const std::vector<LeafContainment> r = contain_leaves(leaves, {}, never);
+  CHECK(nesting_violations(leaves) == 0);
+  CHECK(r[1].cuts >= 1);
+  CHECK(r[2].cuts >= 1);
+  CHECK(r[3].cuts == 0);  // already well inside
+  CHECK(leaves[3].vertices == last.vertices);
+  for (int k = 1; k < 3; ++k) {
+    CHECK(r[k].failure.empty());
+    CHECK(r[k].distance < 0.02);
+  }
+}
+
+TEST_CASE("containment keeps a self-intersecting leaf and says why", "[leaves]") {
+  // Two overlapping spheres in one mesh: it intersects itself, so no Boolean operation applies.
+  SurfaceMesh twin = make_sphere(0.6, 2, Vec3(0.3, 0, 0));
+  const SurfaceMesh other = make_sphere(0.6, 2, Vec3(-0.3, 0, 0));
+  const int base = int(twin.vertices.size());
+  twin.vertices.insert(twin.vertices.end(), other.vertices.begin(), other.vertices.end());
+  for (Face f : other.faces) twin.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+  std::vector<SurfaceMesh> leaves = {make_sphere(0.8, 3), twin};
+  const SurfaceMesh before = leaves[1];
+  Interrupter never;
+  const std::vector<LeafContainment> r = contain_leaves(leaves, {}, never);
+  CHECK(r[1].cuts == 0);
+  CHECK(r[1].failure.find("intersects itself") != std::string::npos);
+  CHECK(leaves[1].vertices == before.vertices);
+
+  ContainmentOptions bad;
+  bad.gap = 0;
+  CHECK_THROWS_AS(contain_leaves(leaves, bad, never), UsageError);
+}
