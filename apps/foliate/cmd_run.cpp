@@ -144,8 +144,8 @@ void add_run(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_flag("--contain-leaves", a->options.contain_leaves,
                 "Clip every leaf to the inside of its predecessors by exact Boolean intersection, so consecutive leaves "
-                "nest (the FEM's leaves cross where fronts nearly coincide); report.json gives each leaf's cuts and its "
-                "distance to the unclipped leaf");
+                "nest (the FEM's leaves cross where fronts nearly coincide); a leaf's local self-intersections are smoothed "
+                "away first; report.json gives each leaf's cuts and its distance to the flow's leaf");
   cmd->add_option("--contain-gap", a->options.containment.gap,
                   "Gap of --contain-leaves between consecutive leaves, relative to the input's bounding-box diagonal")
       ->capture_default_str();

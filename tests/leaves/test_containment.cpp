@@ -2,6 +2,7 @@
 
 #include "foliate/core/errors.hpp"
 #include "foliate/leaves/containment.hpp"
+#include "foliate/mesh/detail/self_intersections.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/nesting.hpp"
@@ -81,4 +82,23 @@ TEST_CASE("containment keeps a self-intersecting leaf and says why", "[leaves]")
   ContainmentOptions bad;
   bad.gap = 0;
   CHECK_THROWS_AS(contain_leaves(leaves, bad, never), UsageError);
+}
+
+TEST_CASE("containment smooths a local fold away before clipping", "[leaves]") {
+  // A vertex of the inner sphere moved past one of its neighbours: its faces fold over the neighbour's.
+  SurfaceMesh inner = make_sphere(0.9, 3);
+  const std::vector<std::vector<int>> ring = vertex_neighbours(inner);
+  const int v = 0, w = ring[0][0];
+  inner.vertices[v] = inner.vertices[w] + 0.6 * (inner.vertices[w] - inner.vertices[v]);
+  REQUIRE(detail::find_self_intersections(inner).pairs > 0);
+  std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 3), inner};
+  Interrupter never;
+  const std::vector<LeafContainment> r = contain_leaves(leaves, {}, never);
+  CHECK(r[1].unfolded);
+  CHECK(r[1].failure.empty());
+  CHECK(detail::find_self_intersections(leaves[1]).pairs == 0);
+  CHECK(is_nested(leaves[0], leaves[1]));
+  // Only the fold's neighbourhood moved: by about the fold's size (one edge of 0.1), not more.
+  CHECK(r[1].distance > 0);
+  CHECK(r[1].distance < 0.2 / bounding_box(leaves[0]).diagonal());
 }

@@ -81,6 +81,44 @@ OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps) {
   return u;
 }
 
+/// Smooths away the local folds of `leaf` (faces within a few rings of each other that intersect, where the
+/// flow's fronts folded: dino.off's leaves 1 to 3 with --fem-remesh-every 1 have 75, 11 and 6 such pairs, all
+/// within two rings): the vertices of intersecting faces and their rings, one more ring per round, move halfway
+/// to their neighbours' centroid, until the leaf no longer intersects itself (at most `rounds` rounds).
+/// Returns whether it succeeded; `leaf` keeps the last state either way.
+bool unfold(SurfaceMesh& leaf, int rounds) {
+  const std::vector<std::vector<int>> ring = vertex_neighbours(leaf);
+  for (int round = 0; round <= rounds; ++round) {
+    std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
+    PMP::self_intersections(to_cgal(leaf), std::back_inserter(pairs));
+    if (pairs.empty()) return true;
+    if (round == rounds) break;
+    std::vector<char> moves(leaf.vertices.size(), 0);
+    for (const auto& [a, b] : pairs) {
+      for (const Mesh::Face_index f : {a, b}) {
+        for (int v : leaf.faces[std::size_t(f)]) moves[v] = 1;
+      }
+    }
+    for (int grow = 0; grow <= round; ++grow) {
+      const std::vector<char> seed = moves;
+      for (std::size_t v = 0; v < seed.size(); ++v) {
+        if (seed[v]) {
+          for (int w : ring[v]) moves[w] = 1;
+        }
+      }
+    }
+    std::vector<Vec3> next = leaf.vertices;
+    for (std::size_t v = 0; v < next.size(); ++v) {
+      if (!moves[v] || ring[v].empty()) continue;
+      Vec3 centroid = Vec3::Zero();
+      for (int w : ring[v]) centroid += leaf.vertices[w];
+      next[v] = 0.5 * (next[v] + centroid / double(ring[v].size()));
+    }
+    leaf.vertices.swap(next);
+  }
+  return false;
+}
+
 struct Clipped {
   SurfaceMesh mesh;
   int cuts = 0;
@@ -123,38 +161,55 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
 std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, const ContainmentOptions& options,
                                             Interrupter& interrupter) {
   if (!(options.gap > 0)) throw UsageError("leaf containment: the gap must be positive");
+  if (options.unfold_rounds < 0) throw UsageError("leaf containment: unfold_rounds cannot be negative");
   std::vector<LeafContainment> result(leaves.size());
   if (leaves.size() < 2) return result;
   const double diag = bounding_box(leaves.front()).diagonal();
-  const std::vector<SurfaceMesh> raw = leaves;
+  const std::vector<SurfaceMesh> original = leaves;
+  // The leaves as they are clipped and offset: with their local folds smoothed away (no Boolean operation
+  // applies to a surface that intersects itself).
+  std::vector<SurfaceMesh> raw = leaves;
+  std::vector<char> unfolded(leaves.size(), 0), tangled(leaves.size(), 0);
+  for (std::size_t k = 1; k < leaves.size(); ++k) {
+    if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
+    if (!PMP::does_self_intersect(to_cgal(raw[k]))) continue;
+    tangled[k] = !unfold(raw[k], options.unfold_rounds);
+    if (tangled[k]) {
+      raw[k] = leaves[k];
+    } else {
+      unfolded[k] = 1;
+      leaves[k] = raw[k];
+    }
+  }
   const int n = int(leaves.size());
   std::vector<OffsetUnits> units(n);
   for (int j = 0; j + 1 < n; ++j) units[j] = offset_units(raw[j], options.gap * diag, n - 1 - j);
   for (int k = 1; k < n; ++k) {
     LeafContainment& r = result[k];
-    if (check_nesting(leaves[k - 1], leaves[k], 1 << 30).nested()) continue;
-    if (PMP::does_self_intersect(to_cgal(raw[k]))) {
-      r.failure = "the leaf intersects itself";
+    if (tangled[k]) {
+      r.failure = "the leaf intersects itself beyond local folds";
       continue;
     }
-    // The loose offsets clip against every predecessor; where one of them crosses its own leaf (a fold) the
-    // clipped leaves can inherit that crossing from each other (hand.off), and then the strict offsets, which
-    // skip such a predecessor, are tried instead.
-    Clipped c = clip(raw[k], k, raw, units, false, interrupter);
-    bool nested = check_nesting(leaves[k - 1], c.mesh, 1 << 30).nested();
-    if (!nested) {
-      Clipped s = clip(raw[k], k, raw, units, true, interrupter);
-      nested = check_nesting(leaves[k - 1], s.mesh, 1 << 30).nested();
-      if (nested) c = std::move(s);
+    r.unfolded = unfolded[k] != 0;
+    if (!check_nesting(leaves[k - 1], leaves[k], 1 << 30).nested()) {
+      // The loose offsets clip against every predecessor; where one of them crosses its own leaf (a fold) the
+      // clipped leaves can inherit that crossing from each other (hand.off), and then the strict offsets,
+      // which skip such a predecessor, are tried instead.
+      Clipped c = clip(raw[k], k, raw, units, false, interrupter);
+      bool nested = check_nesting(leaves[k - 1], c.mesh, 1 << 30).nested();
+      if (!nested) {
+        Clipped s = clip(raw[k], k, raw, units, true, interrupter);
+        nested = check_nesting(leaves[k - 1], s.mesh, 1 << 30).nested();
+        if (nested) c = std::move(s);
+      }
+      r.cuts = c.cuts;
+      if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
+      if (r.cuts > 0) leaves[k] = std::move(c.mesh);
     }
-    r.cuts = c.cuts;
-    // A failure that did not keep the leaf from nesting (a predecessor it needed no cut against) is no failure.
-    if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
-    if (r.cuts > 0) {
+    if (r.cuts > 0 || r.unfolded) {
       DistanceOptions d;
       d.samples = options.distance_samples;
-      r.distance = surface_distance(c.mesh, raw[k], d).hausdorff / diag;
-      leaves[k] = std::move(c.mesh);
+      r.distance = surface_distance(leaves[k], original[k], d).hausdorff / diag;
     }
   }
   return result;

@@ -18,11 +18,15 @@ struct ContainmentOptions {
   double gap = 1e-4;
   /// Samples per surface of the distance between a clipped leaf and the leaf it replaces (metrics/distance).
   int distance_samples = 20000;
+  /// Smoothing rounds that may remove a leaf's local folds (self-intersections between nearby faces) before
+  /// it is clipped; a leaf that still intersects itself is kept as it is.
+  int unfold_rounds = 8;
 };
 
 struct LeafContainment {
   int cuts = 0;           ///< Boolean intersections applied (0: the leaf already nested)
-  double distance = 0.0;  ///< symmetric Hausdorff distance to the unclipped leaf, relative to the diagonal
+  bool unfolded = false;  ///< its local folds were smoothed away first
+  double distance = 0.0;  ///< symmetric Hausdorff distance to the leaf as given, relative to the diagonal
   std::string failure;    ///< why the leaf still crosses its predecessor (it keeps the cuts made); empty if it nests
 };
 
@@ -33,7 +37,8 @@ struct LeafContainment {
 /// keeps the clipped leaves' slivers out of the offsets, and the distance growing with k - j puts the result
 /// strictly inside every clipped predecessor. Where that still crosses leaf k - 1 (an offset that crosses its
 /// own leaf at a fold or a needle-sharp vertex), the clipping is redone without such offsets. A leaf that
-/// intersects itself cannot be clipped: it is kept and `failure` says so. Leaf 0 is never changed. Throws
+/// intersects itself is first smoothed where it does (local folds); if that does not untangle it, it cannot
+/// be clipped: it is kept and `failure` says so. Leaf 0 is never changed. Throws
 /// UsageError for a gap that is not positive, Interrupted when `interrupter` asks. One entry per leaf.
 std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves_outer_to_inner,
                                             const ContainmentOptions& options, Interrupter& interrupter);

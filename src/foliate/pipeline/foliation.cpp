@@ -61,6 +61,9 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
                        const StepCallback& on_step) {
   Foliation out;
   auto backend = make_backend(options.backend, options);  // bad names fail before any work
+  if (options.contain_leaves && !(options.containment.gap > 0 && options.containment.unfold_rounds >= 0)) {
+    throw UsageError("leaf containment: the gap must be positive and unfold_rounds not negative");
+  }
   {
     ScopedTimer t(out.stats, "validation");
     out.validation = validate(input, options.validation);
