@@ -85,8 +85,11 @@ TEST_CASE("containment keeps a self-intersecting leaf and says why", "[leaves]")
 }
 
 TEST_CASE("containment smooths a local fold away before clipping", "[leaves]") {
-  // A vertex of the inner sphere moved past one of its neighbours: its faces fold over the neighbour's.
-  SurfaceMesh inner = make_sphere(0.9, 3);
+  // The poking ellipsoid of the first case, with a vertex moved past one of its neighbours: its faces fold
+  // over the neighbour's. (A leaf that nests is left alone, folds and all: nesting is what this stage does.)
+  // (Rotated like the first case: unrotated, the cut passes exactly through vertices of both meshes and
+  // leaves zero-area triangles, which a self-intersection test reports.)
+  SurfaceMesh inner = rotated(make_ellipsoid({1.02, 0.9, 0.9}, 3), 0.3);
   const std::vector<std::vector<int>> ring = vertex_neighbours(inner);
   const int v = 0, w = ring[0][0];
   inner.vertices[v] = inner.vertices[w] + 0.6 * (inner.vertices[w] - inner.vertices[v]);
@@ -95,10 +98,11 @@ TEST_CASE("containment smooths a local fold away before clipping", "[leaves]") {
   Interrupter never;
   const std::vector<LeafContainment> r = contain_leaves(leaves, {}, never);
   CHECK(r[1].unfolded);
+  CHECK(r[1].cuts == 1);
   CHECK(r[1].failure.empty());
   CHECK(detail::find_self_intersections(leaves[1]).pairs == 0);
   CHECK(is_nested(leaves[0], leaves[1]));
-  // Only the fold's neighbourhood moved: by about the fold's size (one edge of 0.1), not more.
+  // Only the cap and the fold's neighbourhood moved: by about the fold's size (one edge of 0.1), not more.
   CHECK(r[1].distance > 0);
   CHECK(r[1].distance < 0.2 / bounding_box(leaves[0]).diagonal());
 }

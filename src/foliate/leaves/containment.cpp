@@ -166,46 +166,42 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
   if (leaves.size() < 2) return result;
   const double diag = bounding_box(leaves.front()).diagonal();
   const std::vector<SurfaceMesh> original = leaves;
-  // The leaves as they are clipped and offset: with their local folds smoothed away (no Boolean operation
-  // applies to a surface that intersects itself).
+  // The leaves as they are offset for their successors: unclipped, but with the local folds of those that
+  // needed clipping smoothed away (no Boolean operation applies to a surface that intersects itself).
   std::vector<SurfaceMesh> raw = leaves;
-  std::vector<char> unfolded(leaves.size(), 0), tangled(leaves.size(), 0);
-  for (std::size_t k = 1; k < leaves.size(); ++k) {
-    if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
-    if (!PMP::does_self_intersect(to_cgal(raw[k]))) continue;
-    tangled[k] = !unfold(raw[k], options.unfold_rounds);
-    if (tangled[k]) {
-      raw[k] = leaves[k];
-    } else {
-      unfolded[k] = 1;
-      leaves[k] = raw[k];
-    }
-  }
   const int n = int(leaves.size());
   std::vector<OffsetUnits> units(n);
-  for (int j = 0; j + 1 < n; ++j) units[j] = offset_units(raw[j], options.gap * diag, n - 1 - j);
+  std::vector<char> units_ready(n, 0);  // computed when a successor first needs them
   for (int k = 1; k < n; ++k) {
     LeafContainment& r = result[k];
-    if (tangled[k]) {
-      r.failure = "the leaf intersects itself beyond local folds";
-      continue;
-    }
-    r.unfolded = unfolded[k] != 0;
-    if (!check_nesting(leaves[k - 1], leaves[k], 1 << 30).nested()) {
-      // The loose offsets clip against every predecessor; where one of them crosses its own leaf (a fold) the
-      // clipped leaves can inherit that crossing from each other (hand.off), and then the strict offsets,
-      // which skip such a predecessor, are tried instead.
-      Clipped c = clip(raw[k], k, raw, units, false, interrupter);
-      bool nested = check_nesting(leaves[k - 1], c.mesh, 1 << 30).nested();
-      if (!nested) {
-        Clipped s = clip(raw[k], k, raw, units, true, interrupter);
-        nested = check_nesting(leaves[k - 1], s.mesh, 1 << 30).nested();
-        if (nested) c = std::move(s);
+    if (check_nesting(leaves[k - 1], leaves[k], 1 << 30).nested()) continue;
+    if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
+    if (PMP::does_self_intersect(to_cgal(raw[k]))) {
+      if (!unfold(raw[k], options.unfold_rounds)) {
+        raw[k] = original[k];
+        r.failure = "the leaf intersects itself beyond local folds";
+        continue;
       }
-      r.cuts = c.cuts;
-      if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
-      if (r.cuts > 0) leaves[k] = std::move(c.mesh);
+      r.unfolded = true;
+      leaves[k] = raw[k];
     }
+    for (int j = 0; j < k; ++j) {
+      if (!units_ready[j]) units[j] = offset_units(raw[j], options.gap * diag, n - 1 - j);
+      units_ready[j] = 1;
+    }
+    // The loose offsets clip against every predecessor; where one of them crosses its own leaf (a fold) the
+    // clipped leaves can inherit that crossing from each other (hand.off), and then the strict offsets,
+    // which skip such a predecessor, are tried instead.
+    Clipped c = clip(raw[k], k, raw, units, false, interrupter);
+    bool nested = check_nesting(leaves[k - 1], c.mesh, 1 << 30).nested();
+    if (!nested) {
+      Clipped s = clip(raw[k], k, raw, units, true, interrupter);
+      nested = check_nesting(leaves[k - 1], s.mesh, 1 << 30).nested();
+      if (nested) c = std::move(s);
+    }
+    r.cuts = c.cuts;
+    if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
+    if (r.cuts > 0) leaves[k] = std::move(c.mesh);
     if (r.cuts > 0 || r.unfolded) {
       DistanceOptions d;
       d.samples = options.distance_samples;

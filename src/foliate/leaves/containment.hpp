@@ -37,8 +37,8 @@ struct LeafContainment {
 /// keeps the clipped leaves' slivers out of the offsets, and the distance growing with k - j puts the result
 /// strictly inside every clipped predecessor. Where that still crosses leaf k - 1 (an offset that crosses its
 /// own leaf at a fold or a needle-sharp vertex), the clipping is redone without such offsets. A leaf that
-/// intersects itself is first smoothed where it does (local folds); if that does not untangle it, it cannot
-/// be clipped: it is kept and `failure` says so. Leaf 0 is never changed. Throws
+/// needs clipping but intersects itself is first smoothed where it does (local folds); if that does not
+/// untangle it, it cannot be clipped: it is kept and `failure` says so. Leaves that nest are left as they are. Leaf 0 is never changed. Throws
 /// UsageError for a gap that is not positive, Interrupted when `interrupter` asks. One entry per leaf.
 std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves_outer_to_inner,
                                             const ContainmentOptions& options, Interrupter& interrupter);
