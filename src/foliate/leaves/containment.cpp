@@ -1,14 +1,11 @@
 // The only translation unit of the leaf stage that includes CGAL's corefinement (slow to compile).
 #include "foliate/leaves/containment.hpp"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
-#include <CGAL/Surface_mesh.h>
-
-#include <unordered_map>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/mesh/detail/cgal_mesh.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/nesting.hpp"
@@ -16,38 +13,10 @@
 namespace foliate {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using Mesh = detail::CgalMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
-Mesh to_cgal(const SurfaceMesh& m) {
-  Mesh out;
-  for (const Vec3& p : m.vertices) out.add_vertex(Kernel::Point_3(p.x(), p.y(), p.z()));
-  for (const Face& f : m.faces) {
-    if (out.add_face(Mesh::Vertex_index(f[0]), Mesh::Vertex_index(f[1]), Mesh::Vertex_index(f[2])) ==
-        Mesh::null_face()) {
-      throw InvalidInput("leaf containment: a leaf is not an oriented 2-manifold");
-    }
-  }
-  return out;
-}
-
-SurfaceMesh from_cgal(const Mesh& m) {
-  SurfaceMesh out;
-  std::unordered_map<Mesh::Vertex_index, int> index;
-  for (const Mesh::Vertex_index v : m.vertices()) {
-    index[v] = int(out.vertices.size());
-    const Kernel::Point_3& p = m.point(v);
-    out.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  for (const Mesh::Face_index f : m.faces()) {
-    Face face;
-    int k = 0;
-    for (const Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m)) face[k++] = index[v];
-    out.faces.push_back(face);
-  }
-  return out;
-}
+Mesh to_cgal(const SurfaceMesh& m) { return detail::to_cgal_mesh(m, "leaf containment"); }
 
 /// `leaf` with every vertex moved `distance` against its offset direction (mesh/measures.hpp: positive
 /// against every incident face, so that the offset lies inside the leaf also at creases).
@@ -85,13 +54,14 @@ OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps) {
 /// flow's fronts folded: dino.off's leaves 1 to 3 with --fem-remesh-every 1 have 75, 11 and 6 such pairs, all
 /// within two rings): the vertices of intersecting faces and their rings, one more ring per round, move halfway
 /// to their neighbours' centroid, until the leaf no longer intersects itself (at most `rounds` rounds).
-/// Returns whether it succeeded; `leaf` keeps the last state either way.
-bool unfold(SurfaceMesh& leaf, int rounds) {
+/// Returns the rounds it took (0: the leaf did not intersect itself), or -1 when it did not succeed; `leaf`
+/// keeps the last state either way.
+int unfold(SurfaceMesh& leaf, int rounds) {
   const std::vector<std::vector<int>> ring = vertex_neighbours(leaf);
   for (int round = 0; round <= rounds; ++round) {
     std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
     PMP::self_intersections(to_cgal(leaf), std::back_inserter(pairs));
-    if (pairs.empty()) return true;
+    if (pairs.empty()) return round;
     if (round == rounds) break;
     std::vector<char> moves(leaf.vertices.size(), 0);
     for (const auto& [a, b] : pairs) {
@@ -99,14 +69,7 @@ bool unfold(SurfaceMesh& leaf, int rounds) {
         for (int v : leaf.faces[std::size_t(f)]) moves[v] = 1;
       }
     }
-    for (int grow = 0; grow <= round; ++grow) {
-      const std::vector<char> seed = moves;
-      for (std::size_t v = 0; v < seed.size(); ++v) {
-        if (seed[v]) {
-          for (int w : ring[v]) moves[w] = 1;
-        }
-      }
-    }
+    for (int grow = 0; grow <= round; ++grow) grow_by_one_ring(moves, ring);
     std::vector<Vec3> next = leaf.vertices;
     for (std::size_t v = 0; v < next.size(); ++v) {
       if (!moves[v] || ring[v].empty()) continue;
@@ -116,7 +79,7 @@ bool unfold(SurfaceMesh& leaf, int rounds) {
     }
     leaf.vertices.swap(next);
   }
-  return false;
+  return -1;
 }
 
 struct Clipped {
@@ -150,7 +113,7 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
       out.failure = "the intersection with leaf " + std::to_string(j) + " failed";
       continue;
     }
-    out.mesh = from_cgal(result);
+    out.mesh = detail::from_cgal_mesh(result, "leaf containment");
     ++out.cuts;
   }
   return out;
@@ -158,10 +121,15 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
 
 }  // namespace
 
-std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, const ContainmentOptions& options,
-                                            Interrupter& interrupter) {
+void check_options(const ContainmentOptions& options) {
   if (!(options.gap > 0)) throw UsageError("leaf containment: the gap must be positive");
   if (options.unfold_rounds < 0) throw UsageError("leaf containment: unfold_rounds cannot be negative");
+  if (options.distance_samples < 1) throw UsageError("leaf containment: distance_samples must be at least 1");
+}
+
+std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, const ContainmentOptions& options,
+                                            Interrupter& interrupter) {
+  check_options(options);
   std::vector<LeafContainment> result(leaves.size());
   if (leaves.size() < 2) return result;
   const double diag = bounding_box(leaves.front()).diagonal();
@@ -176,15 +144,14 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     LeafContainment& r = result[k];
     if (check_nesting(leaves[k - 1], leaves[k], 1 << 30).nested()) continue;
     if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
-    if (PMP::does_self_intersect(to_cgal(raw[k]))) {
-      if (!unfold(raw[k], options.unfold_rounds)) {
-        raw[k] = original[k];
-        r.failure = "the leaf intersects itself beyond local folds";
-        continue;
-      }
-      r.unfolded = true;
-      leaves[k] = raw[k];
+    const int unfold_rounds = unfold(raw[k], options.unfold_rounds);
+    if (unfold_rounds < 0) {
+      raw[k] = original[k];
+      r.failure = "the leaf intersects itself beyond local folds";
+      continue;
     }
+    r.unfolded = unfold_rounds > 0;
+    leaves[k] = raw[k];
     for (int j = 0; j < k; ++j) {
       if (!units_ready[j]) units[j] = offset_units(raw[j], options.gap * diag, n - 1 - j);
       units_ready[j] = 1;

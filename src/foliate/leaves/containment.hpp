@@ -30,6 +30,9 @@ struct LeafContainment {
   std::string failure;    ///< why the leaf still crosses its predecessor (it keeps the cuts made); empty if it nests
 };
 
+/// Throws UsageError for a gap that is not positive, negative unfold_rounds or fewer than one distance sample.
+void check_options(const ContainmentOptions& options);
+
 /// Clips leaves[1..] in order: leaf k, unless already strictly inside leaf k - 1, is intersected with the
 /// inward offsets of the *unclipped* leaves k - 1, k - 2, ..., 0 (their vertices moved against
 /// mesh/measures.hpp's offset_directions by (k - j) gap), each only where it is not already inside, with CGAL's
@@ -38,8 +41,9 @@ struct LeafContainment {
 /// strictly inside every clipped predecessor. Where that still crosses leaf k - 1 (an offset that crosses its
 /// own leaf at a fold or a needle-sharp vertex), the clipping is redone without such offsets. A leaf that
 /// needs clipping but intersects itself is first smoothed where it does (local folds); if that does not
-/// untangle it, it cannot be clipped: it is kept and `failure` says so. Leaves that nest are left as they are. Leaf 0 is never changed. Throws
-/// UsageError for a gap that is not positive, Interrupted when `interrupter` asks. One entry per leaf.
+/// untangle it, it cannot be clipped: it is kept and `failure` says so. Leaves that nest are left as they are,
+/// leaf 0 is never changed. Throws UsageError for invalid options (check_options), Interrupted when
+/// `interrupter` asks. One entry per leaf.
 std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves_outer_to_inner,
                                             const ContainmentOptions& options, Interrupter& interrupter);
 

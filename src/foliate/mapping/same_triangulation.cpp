@@ -82,17 +82,6 @@ Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& leaf, 
   return closest.point;
 }
 
-// Adds to `region` every vertex that shares a face with one of its vertices.
-void grow_by_one_ring(std::vector<char>& region, const std::vector<std::vector<int>>& nb) {
-  std::vector<char> grown = region;
-  for (size_t v = 0; v < region.size(); ++v) {
-    if (region[v]) {
-      for (int w : nb[v]) grown[w] = 1;
-    }
-  }
-  region.swap(grown);
-}
-
 // The point of the plane through `v` (normal `n`) that lies farthest inside every half-plane "left of the
 // opposite edge" of v's incident triangles, when that set (the kernel of v's one-ring seen along n) is not
 // empty: there all of v's triangles face along n, as well-shaped as the ring allows (the Chebyshev centre of

@@ -121,6 +121,16 @@ std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh) {
   return n;
 }
 
+void grow_by_one_ring(std::vector<char>& region, const std::vector<std::vector<int>>& ring) {
+  std::vector<char> grown = region;
+  for (std::size_t v = 0; v < region.size(); ++v) {
+    if (region[v]) {
+      for (int w : ring[v]) grown[w] = 1;
+    }
+  }
+  region.swap(grown);
+}
+
 std::vector<Vec3> offset_directions(const SurfaceMesh& m, std::vector<char>& fold) {
   std::vector<Vec3> dir = vertex_normals(m);
   fold.assign(dir.size(), 0);

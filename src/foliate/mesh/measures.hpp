@@ -37,6 +37,9 @@ int genus(const SurfaceMesh& mesh);
 /// The one-ring of every vertex: the vertices it shares a face with, sorted, without repeats.
 std::vector<std::vector<int>> vertex_neighbours(const SurfaceMesh& mesh);
 
+/// Adds to `region` (a flag per vertex) every vertex of `ring` (vertex_neighbours) of one of its vertices.
+void grow_by_one_ring(std::vector<char>& region, const std::vector<std::vector<int>>& ring);
+
 /// (b - a) x (c - a) of the face (a, b, c): its normal, with length twice its area (zero when degenerate).
 inline Vec3 face_normal(const SurfaceMesh& mesh, const Face& f) {
   return (mesh.vertices[f[1]] - mesh.vertices[f[0]]).cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]);

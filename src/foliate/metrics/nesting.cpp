@@ -3,37 +3,23 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Side_of_triangle_mesh.h>
-#include <CGAL/Surface_mesh.h>
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/mesh/detail/cgal_mesh.hpp"
 
 namespace foliate {
 namespace {
 
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Mesh = CGAL::Surface_mesh<K::Point_3>;
+using K = detail::CgalKernel;
+using Mesh = detail::CgalMesh;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<Mesh>>>;
 
 K::Point_3 point(const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); }
-
-Mesh to_cgal(const SurfaceMesh& m) {
-  Mesh out;
-  std::vector<Mesh::Vertex_index> v;
-  v.reserve(m.vertices.size());
-  for (const Vec3& p : m.vertices) v.push_back(out.add_vertex(point(p)));
-  for (const Face& f : m.faces) {
-    if (out.add_face(v[f[0]], v[f[1]], v[f[2]]) == Mesh::null_face()) {
-      throw InvalidInput("nesting check: a leaf is not a manifold surface");
-    }
-  }
-  return out;
-}
 
 K::Triangle_3 triangle(const SurfaceMesh& m, int f) {
   const Face& t = m.faces[f];
@@ -98,7 +84,7 @@ std::vector<int> meeting_faces(const SurfaceMesh& outer, const SurfaceMesh& inne
 }  // namespace
 
 NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, int max_samples) {
-  const Mesh a = to_cgal(outer);
+  const Mesh a = detail::to_cgal_mesh(outer, "nesting check");
   NestingCheck result;
   // Surfaces only: containment is tested below with the exact side-of-mesh predicate.
   result.surfaces_intersect = !meeting_faces(outer, inner).empty();
@@ -118,7 +104,7 @@ NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, i
 }
 
 NestingDefects nesting_defects(const SurfaceMesh& outer, const SurfaceMesh& inner) {
-  const Mesh a = to_cgal(outer);
+  const Mesh a = detail::to_cgal_mesh(outer, "nesting check");
   const Tree tree(faces(a).first, faces(a).second, a);
   CGAL::Side_of_triangle_mesh<Mesh, K> side(tree);
   NestingDefects d;

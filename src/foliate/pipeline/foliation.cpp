@@ -61,9 +61,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
                        const StepCallback& on_step) {
   Foliation out;
   auto backend = make_backend(options.backend, options);  // bad names fail before any work
-  if (options.contain_leaves && !(options.containment.gap > 0 && options.containment.unfold_rounds >= 0)) {
-    throw UsageError("leaf containment: the gap must be positive and unfold_rounds not negative");
-  }
+  if (options.contain_leaves) check_options(options.containment);  // before the flow, not after it
   {
     ScopedTimer t(out.stats, "validation");
     out.validation = validate(input, options.validation);

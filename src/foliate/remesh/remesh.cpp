@@ -1,21 +1,20 @@
 #include "foliate/remesh/remesh.hpp"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/detect_features.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
-#include <CGAL/Surface_mesh.h>
 
 #include <cmath>
 #include <string>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/mesh/detail/cgal_mesh.hpp"
 #include "foliate/mesh/measures.hpp"
 
 namespace foliate {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using Kernel = detail::CgalKernel;
+using Mesh = detail::CgalMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 void check_options(const RemeshOptions& o) {
@@ -31,48 +30,18 @@ void check_options(const RemeshOptions& o) {
 
 Mesh to_cgal(const SurfaceMesh& mesh) {
   if (mesh.faces.empty()) throw InvalidInput("remesh: the mesh has no faces");
-  Mesh sm;
-  sm.reserve(Mesh::size_type(mesh.vertices.size()), Mesh::size_type(3 * mesh.faces.size() / 2),
-             Mesh::size_type(mesh.faces.size()));
   for (const Vec3& p : mesh.vertices) {
     if (!p.allFinite()) throw InvalidInput("remesh: the mesh has a non-finite vertex");
-    sm.add_vertex(Kernel::Point_3(p.x(), p.y(), p.z()));
   }
   const int n = int(mesh.vertices.size());
   for (const Face& f : mesh.faces) {
     for (int k = 0; k < 3; ++k) {
       if (f[k] < 0 || f[k] >= n) throw InvalidInput("remesh: a face refers to a missing vertex");
     }
-    const auto face = sm.add_face(Mesh::Vertex_index(f[0]), Mesh::Vertex_index(f[1]), Mesh::Vertex_index(f[2]));
-    if (face == Mesh::null_face()) {
-      throw InvalidInput("remesh: the mesh is not an oriented 2-manifold (a face could not be added)");
-    }
   }
+  Mesh sm = detail::to_cgal_mesh(mesh, "remesh");
   if (!CGAL::is_closed(sm)) throw InvalidInput("remesh: the mesh is not closed");
   return sm;
-}
-
-SurfaceMesh from_cgal(const Mesh& sm) {
-  SurfaceMesh out;
-  out.vertices.reserve(sm.number_of_vertices());
-  std::vector<int> index(sm.num_vertices(), -1);
-  for (const auto v : sm.vertices()) {
-    const auto& p = sm.point(v);
-    index[v.idx()] = int(out.vertices.size());
-    out.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  out.faces.reserve(sm.number_of_faces());
-  for (const auto f : sm.faces()) {
-    Face face;
-    int k = 0;
-    for (const auto v : CGAL::vertices_around_face(sm.halfedge(f), sm)) {
-      if (k == 3) throw SolverError("remesh: the remesher returned a non-triangular face");
-      face[k++] = index[v.idx()];
-    }
-    if (k != 3) throw SolverError("remesh: the remesher returned a non-triangular face");
-    out.faces.push_back(face);
-  }
-  return out;
 }
 
 }  // namespace
@@ -102,7 +71,7 @@ SurfaceMesh isotropic_remesh(const SurfaceMesh& mesh, const RemeshOptions& optio
   if (sm.number_of_faces() == 0 || !CGAL::is_closed(sm)) {
     throw SolverError("remesh: the remesher returned an empty or open mesh");
   }
-  SurfaceMesh out = from_cgal(sm);
+  SurfaceMesh out = detail::from_cgal_mesh(sm, "remesh");
   for (const Vec3& p : out.vertices) {
     if (!p.allFinite()) throw SolverError("remesh: the remesher returned a non-finite vertex");
   }
