@@ -106,3 +106,41 @@ TEST_CASE("containment smooths a local fold away before clipping", "[leaves]") {
   CHECK(r[1].distance > 0);
   CHECK(r[1].distance < 0.2 / bounding_box(leaves[0]).diagonal());
 }
+
+TEST_CASE("containment replaces a leaf whose thin part crossed itself by the region it encloses", "[leaves]") {
+  // A thin fin whose two sides passed through each other towards its tip, as dino.off's limbs do in the FEM's
+  // leaves 1 and 2: the width is scaled by 1 - 3 t (t from 0 at x = 0.6 to 1 at the tip x = 1), so it
+  // changes sign at x = 0.6 + 0.4 / 3 and the tip beyond is inside-out (enclosed -1 times). The smoothing
+  // cannot remove that; the enclosed region is the fin cut at the crossing. Leaf 0 is cut by the fin's other
+  // end, so the leaf needs clipping.
+  SurfaceMesh fin = make_ellipsoid({1.0, 0.15, 0.3}, 4);
+  for (Vec3& p : fin.vertices) p.y() *= 1 - 3 * std::clamp((p.x() - 0.6) / 0.4, 0.0, 1.0);
+  REQUIRE(detail::find_self_intersections(fin).pairs > 0);
+  const std::vector<SurfaceMesh> given = {make_sphere(0.95, 4), fin};
+  Interrupter never;
+
+  std::vector<SurfaceMesh> leaves = given;
+  ContainmentOptions o;
+  o.untangle_volume_tolerance = 0.05;  // the inside-out tip holds 3.5 % of the fin's volume
+  const std::vector<LeafContainment> r = contain_leaves(leaves, o, never);
+  CHECK(r[1].untangled);
+  CHECK(r[1].cuts == 1);
+  CHECK(r[1].failure.empty());
+  CHECK(detail::find_self_intersections(leaves[1]).pairs == 0);
+  CHECK(is_nested(leaves[0], leaves[1]));
+  CHECK(genus(leaves[1]) == 0);
+  CHECK(connected_components(leaves[1]) == 1);
+  double tip = -1;
+  for (const Vec3& p : leaves[1].vertices) tip = std::max(tip, p.x());
+  CHECK(tip == Approx(0.6 + 0.4 / 3).margin(0.02));  // cut where the sides cross
+  CHECK(r[1].distance > 0.1 / bounding_box(given[0]).diagonal());  // the lost tip is reported
+
+  // The region's volume differs from the leaf's signed volume by the tip's: beyond the tolerance the leaf is
+  // kept as it is.
+  leaves = given;
+  o.untangle_volume_tolerance = 0.01;
+  const std::vector<LeafContainment> strict = contain_leaves(leaves, o, never);
+  CHECK_FALSE(strict[1].untangled);
+  CHECK(strict[1].failure.find("intersects itself") != std::string::npos);
+  CHECK(leaves[1].vertices == fin.vertices);
+}

@@ -1,7 +1,9 @@
 // The only translation unit of the leaf stage that includes CGAL's corefinement (slow to compile).
 #include "foliate/leaves/containment.hpp"
 
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/manifoldness.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include "foliate/core/errors.hpp"
@@ -82,6 +84,74 @@ int unfold(SurfaceMesh& leaf, int rounds) {
   return -1;
 }
 
+/// Replaces `leaf`, whose self-intersections the smoothing did not remove, by the boundary of the region it
+/// encloses once (thin parts whose two sides passed through each other, dino.off's limbs at leaves 1 and 2 with
+/// --fem-remesh-every 1: the regions between the crossed sides are enclosed -1 times and drop out), with CGAL's
+/// autorefinement (Polygon_mesh_processing::experimental::autorefine_and_remove_self_intersections), keeping
+/// the largest component. CGAL 5.5's routine keeps the region on the side its faces point to (measured: given
+/// the outward leaf it keeps only the inside-out pockets), so the leaf is passed reversed. The result is
+/// accepted only as a closed 2-manifold without self-intersections, of no higher genus than the leaf (lower where
+/// a handle collapsed into a sheet that crossed itself, eight.off's, before the flow's surgery removes it),
+/// whose enclosed volume differs from the leaf's by at most `volume_tolerance` (relative); otherwise `leaf` is
+/// left as it was and false returned (knot1.off's leaves lose a third of their volume: a thin tube that
+/// crossed itself encloses two parts once).
+bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
+  SurfaceMesh reversed = leaf;
+  flip_orientation(reversed);
+  Mesh m = to_cgal(reversed);
+  try {
+    if (!PMP::experimental::autorefine_and_remove_self_intersections(m)) return false;
+  } catch (const std::exception&) {
+    return false;
+  }
+  // The inside-out pockets come out as small components of their own; a tube that crossed itself can split
+  // the region into large ones (knot1.off), which are all kept.
+  const double volume = enclosed_volume(leaf);
+  auto component = m.add_property_map<Mesh::Face_index, std::size_t>("f:component").first;
+  const std::size_t count = PMP::connected_components(m, component);
+  std::vector<double> part(count, 0.0);
+  for (const Mesh::Face_index f : m.faces()) {
+    const auto h = m.halfedge(f);
+    const auto& a = m.point(m.source(h));
+    const auto& b = m.point(m.target(h));
+    const auto& c = m.point(m.target(m.next(h)));
+    part[component[f]] -= CGAL::scalar_product(a - CGAL::ORIGIN, CGAL::cross_product(b - CGAL::ORIGIN, c - CGAL::ORIGIN)) / 6;
+  }
+  std::vector<std::size_t> keep;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (part[i] > volume_tolerance * std::abs(volume)) keep.push_back(i);
+  }
+  PMP::keep_connected_components(m, keep, component);
+  m.remove_property_map(component);
+  m.collect_garbage();
+  if (m.is_empty() || !CGAL::is_closed(m) || PMP::does_self_intersect(m)) return false;
+  // Where the crossed sides touch, the result can pinch at a vertex (the builtin torus's leaves 3 and 4).
+  // Where the crossed sides touch, the result pinches at a vertex (the builtin torus's leaves 3 and 4): the
+  // vertex is split into one per umbrella, each moved a tenth of the way to its own ring's centroid.
+  std::vector<std::vector<Mesh::Vertex_index>> pinches;
+  PMP::duplicate_non_manifold_vertices(m, PMP::parameters::output_iterator(std::back_inserter(pinches)));
+  for (const auto& copies : pinches) {
+    for (const Mesh::Vertex_index v : copies) {
+      detail::CgalKernel::Vector_3 sum(0, 0, 0);
+      int count = 0;
+      for (const Mesh::Vertex_index w : CGAL::vertices_around_target(m.halfedge(v), m)) {
+        sum += m.point(w) - CGAL::ORIGIN;
+        ++count;
+      }
+      if (count > 0) m.point(v) = m.point(v) + 0.1 * (CGAL::ORIGIN + sum / count - m.point(v));
+    }
+  }
+  if (PMP::does_self_intersect(m)) return false;
+  SurfaceMesh result = detail::from_cgal_mesh(m, "leaf containment");
+  flip_orientation(result);
+  if (genus(result) > genus(leaf) ||
+      !(std::abs(enclosed_volume(result) - volume) <= volume_tolerance * std::abs(volume))) {
+    return false;
+  }
+  leaf = std::move(result);
+  return true;
+}
+
 struct Clipped {
   SurfaceMesh mesh;
   int cuts = 0;
@@ -124,6 +194,9 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
 void check_options(const ContainmentOptions& options) {
   if (!(options.gap > 0)) throw UsageError("leaf containment: the gap must be positive");
   if (options.unfold_rounds < 0) throw UsageError("leaf containment: unfold_rounds cannot be negative");
+  if (!(options.untangle_volume_tolerance >= 0)) {
+    throw UsageError("leaf containment: untangle_volume_tolerance cannot be negative");
+  }
   if (options.distance_samples < 1) throw UsageError("leaf containment: distance_samples must be at least 1");
 }
 
@@ -147,8 +220,11 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     const int unfold_rounds = unfold(raw[k], options.unfold_rounds);
     if (unfold_rounds < 0) {
       raw[k] = original[k];
-      r.failure = "the leaf intersects itself beyond local folds";
-      continue;
+      r.untangled = untangle(raw[k], options.untangle_volume_tolerance);
+      if (!r.untangled) {
+        r.failure = "the leaf intersects itself beyond local folds, and its autorefinement changes its topology or volume";
+        continue;
+      }
     }
     r.unfolded = unfold_rounds > 0;
     leaves[k] = raw[k];
@@ -169,7 +245,7 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     r.cuts = c.cuts;
     if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
     if (r.cuts > 0) leaves[k] = std::move(c.mesh);
-    if (r.cuts > 0 || r.unfolded) {
+    if (r.cuts > 0 || r.unfolded || r.untangled) {
       DistanceOptions d;
       d.samples = options.distance_samples;
       r.distance = surface_distance(leaves[k], original[k], d).hausdorff / diag;

@@ -21,16 +21,22 @@ struct ContainmentOptions {
   /// Smoothing rounds that may remove a leaf's local folds (self-intersections between nearby faces) before
   /// it is clipped; a leaf that still intersects itself is kept as it is.
   int unfold_rounds = 8;
+  /// A leaf that still intersects itself after those rounds is replaced by the boundary of the region it
+  /// encloses (CGAL's autorefinement) if that keeps its Euler characteristic and changes its enclosed volume
+  /// by at most this fraction; otherwise it is kept as it is.
+  double untangle_volume_tolerance = 0.01;
 };
 
 struct LeafContainment {
   int cuts = 0;           ///< Boolean intersections applied (0: the leaf already nested)
   bool unfolded = false;  ///< its local folds were smoothed away first
+  bool untangled = false; ///< it was replaced by the boundary of the region it encloses (autorefinement) first
   double distance = 0.0;  ///< symmetric Hausdorff distance to the leaf as given, relative to the diagonal
   std::string failure;    ///< why the leaf still crosses its predecessor (it keeps the cuts made); empty if it nests
 };
 
-/// Throws UsageError for a gap that is not positive, negative unfold_rounds or fewer than one distance sample.
+/// Throws UsageError for a gap that is not positive, negative unfold_rounds or untangle_volume_tolerance, or
+/// fewer than one distance sample.
 void check_options(const ContainmentOptions& options);
 
 /// Clips leaves[1..] in order: leaf k, unless already strictly inside leaf k - 1, is intersected with the
@@ -41,7 +47,8 @@ void check_options(const ContainmentOptions& options);
 /// strictly inside every clipped predecessor. Where that still crosses leaf k - 1 (an offset that crosses its
 /// own leaf at a fold or a needle-sharp vertex), the clipping is redone without such offsets. A leaf that
 /// needs clipping but intersects itself is first smoothed where it does (local folds); if that does not
-/// untangle it, it cannot be clipped: it is kept and `failure` says so. Leaves that nest are left as they are,
+/// untangle it, it is replaced by the boundary of the region it encloses, where that keeps its topology and
+/// volume; otherwise it cannot be clipped: it is kept and `failure` says so. Leaves that nest are left as they are,
 /// leaf 0 is never changed. Throws UsageError for invalid options (check_options), Interrupted when
 /// `interrupter` asks. One entry per leaf.
 std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves_outer_to_inner,

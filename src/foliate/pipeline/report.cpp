@@ -96,7 +96,7 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
     }
     if (std::size_t(leaf.index) < run.containment.size() && leaf.index > 0) {
       const LeafContainment& c = run.containment[leaf.index];
-      entry["containment"] = {{"cuts", c.cuts}, {"unfolded", c.unfolded}, {"distance", c.distance}};
+      entry["containment"] = {{"cuts", c.cuts}, {"unfolded", c.unfolded}, {"untangled", c.untangled}, {"distance", c.distance}};
       if (!c.failure.empty()) entry["containment"]["failure"] = c.failure;
     }
     leaves.push_back(entry);
