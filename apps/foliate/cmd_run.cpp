@@ -142,12 +142,13 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--leaf-edge", a->options.leaf_edge_length,
                   "Remesh written leaves to this edge length, relative to the input's bounding-box diagonal (0: keep)")
       ->capture_default_str();
-  cmd->add_flag("--contain-leaves", a->options.contain_leaves,
-                "Clip every leaf to the inside of its predecessors by exact Boolean intersection, so consecutive leaves "
-                "nest (the FEM's leaves cross where fronts nearly coincide); a leaf's local self-intersections are smoothed "
-                "away first; report.json gives each leaf's cuts and its distance to the flow's leaf");
+  cmd->add_flag("!--no-contain-leaves", a->options.contain_leaves,
+                "Write the flow's leaves as they are. By default every leaf that crosses its predecessor is clipped to "
+                "the inside of its predecessors by exact Boolean intersection (the FEM's leaves cross where fronts nearly "
+                "coincide); a leaf that intersects itself is first smoothed or replaced by the region it encloses; "
+                "report.json gives each leaf's cuts and its distance to the flow's leaf");
   cmd->add_option("--contain-gap", a->options.containment.gap,
-                  "Gap of --contain-leaves between consecutive leaves, relative to the input's bounding-box diagonal")
+                  "Gap of the leaf containment between consecutive leaves, relative to the input's bounding-box diagonal")
       ->capture_default_str();
   cmd->add_flag("--same-triangulation", a->same_triangulation,
                 "Give every leaf the input's connectivity by projecting its vertices leaf by leaf (Section 2.7); with an "

@@ -119,9 +119,13 @@ TEST_CASE("a refined inverted input (refine_input) converges with the flow invar
   // than a tenth of an edge, so the refinement adds faces. From the plain inverted input the same run
   // measured a worst volume error of 8.3 % (1.5 % allowed below); from the refined one it keeps every
   // invariant of the other shapes.
+  // Remeshing every step (the default) replaces the refined surface after step 1 by one that is flat in
+  // normalized coordinates again (worst step volume error 24 %: docs/fem.md, "Remeshing"); every 5 steps
+  // shows the refinement's effect over the steps it lasts.
   const SurfaceMesh input = make_sphere(0.5, 3, Vec3(0.25, 0.0, 0.0));
   FemOptions options;
   options.refine_input = 0.1;
+  options.remesh_every = 5;
   const FlowResult result = check_converged_foliation(input, "sphere near the source, refined", options);
   INFO("refined faces " << result.stats.counts.at("initial_refined_faces"));
   CHECK(result.stats.counts.at("initial_refined_faces") > double(input.faces.size()));
@@ -203,21 +207,26 @@ Vec3 other_injection_point(const SurfaceMesh& input) {
   return p;
 }
 
+/// The whole pipeline at default options, as `foliate run --backend fem` runs it: the leaves the user gets, after
+/// the leaf containment (leaves/containment.hpp) clipped those that cross.
 void check_real_mesh(const char* name, bool other_point) {
   const SurfaceMesh input = read_mesh(test::real_mesh(name));
-  const Vec3 c = other_point ? other_injection_point(input) : default_injection_point(input);
-  const Frame frame = make_frame(input, c);
-  auto backend = make_fem_backend();
-  FlowOptions flow;
+  FoliationOptions o;
+  if (other_point) o.injection_point = other_injection_point(input);
   Interrupter none;
-  const FlowResult result = run_flow(*backend, to_inverted(input, frame), flow, none);
-  INFO(name << " from " << c.transpose() << ": " << result.steps.size() - 1 << " steps, stop: " << result.stop_reason
-            << " " << result.error);
-  REQUIRE(result.converged);
-  std::vector<SurfaceMesh> ls;
-  for (int i : select_leaf_steps(result.steps, frame, 10)) ls.push_back(extract_leaf(result.steps[i], frame).mesh);
-  CHECK(nesting_violations(ls) == 0);
-  for (const SurfaceMesh& l : ls) CHECK(genus(l) == 0);
+  const Foliation f = foliate_mesh(input, o, none);
+  INFO(name << (other_point ? " from the second point" : " from the default point") << ": " << f.flow.steps.size() - 1
+            << " steps, stop: " << f.flow.stop_reason << " " << f.flow.error);
+  REQUIRE(f.flow.converged);
+  CHECK(f.metrics.nesting_violations == 0);
+  for (std::size_t k = 0; k < f.leaves.size(); ++k) {
+    INFO("leaf " << k << ": " << f.containment[k].failure);
+    CHECK(f.leaves[k].genus == 0);
+    CHECK(f.containment[k].failure.empty());
+    // A leaf only clipped stays near the flow's (measured: at most 1.9 %, hand.off); one replaced by the region
+    // it encloses lost crossed sheets of near-zero volume (dino.off's limbs: up to 19 %), its volume kept.
+    if (!f.containment[k].untangled) CHECK(f.containment[k].distance < 0.03);
+  }
 }
 
 }  // namespace
@@ -233,29 +242,6 @@ TEST_CASE("dino.off converges with nested genus-0 leaves", "[fem][slow]") {
 TEST_CASE("homer.off converges with nested genus-0 leaves", "[fem][slow]") {
   check_real_mesh("homer.off", false);
   check_real_mesh("homer.off", true);
-}
-
-TEST_CASE("remeshing every step and leaf containment nest the leaves of hand.off and homer.off", "[fem][slow]") {
-  // With remesh_every 1 these leaves are free of self-intersections (docs/fem.md, "Containment of the written
-  // leaves"), so the exact clipping of leaves/containment.hpp applies to every leaf that crosses.
-  for (const char* name : {"hand.off", "homer.off"}) {
-    FoliationOptions o;
-    o.fem.remesh_every = 1;
-    o.contain_leaves = true;
-    Interrupter none;
-    const Foliation f = foliate_mesh(read_mesh(test::real_mesh(name)), o, none);
-    INFO(name << ": " << f.flow.steps.size() - 1 << " steps, stop: " << f.flow.stop_reason);
-    REQUIRE(f.flow.converged);
-    CHECK(f.metrics.nesting_violations == 0);
-    int clipped = 0;
-    for (std::size_t k = 0; k < f.leaves.size(); ++k) {
-      CHECK(f.leaves[k].genus == 0);
-      CHECK(f.containment[k].failure.empty());
-      CHECK(f.containment[k].distance < 0.03);  // measured: at most 1.9 % (hand.off), 0.73 % (homer.off)
-      clipped += f.containment[k].cuts > 0;
-    }
-    CHECK(clipped > 0);  // the raw leaves cross: the containment did the nesting
-  }
 }
 
 TEST_CASE("the lumped transfer (Eq. 15) gives convex combinations of the samples", "[fem]") {

@@ -30,8 +30,10 @@ struct FemOptions {
   double eps2 = 6e-7;
 
   /// Remesh the free surface after every this many steps (Section 2.7: "once in a few iterations"; the paper
-  /// gives no number). 0 never remeshes.
-  int remesh_every = 5;
+  /// gives no number). Every step keeps hand.off's and homer.off's fronts free of self-intersections and is
+  /// faster than every 5 on every mesh measured but armadillo.off (docs/fem.md, "Remeshing every step").
+  /// 0 never remeshes.
+  int remesh_every = 1;
   /// Face count the remeshed free surface aims at; 0 keeps the input's face count. The remesher works on the
   /// surface inverted back to normalized coordinates, where its resolution is uniform (docs/fem.md).
   int surface_faces = 0;

@@ -1,6 +1,8 @@
 // The only translation unit of the leaf stage that includes CGAL's corefinement (slow to compile).
 #include "foliate/leaves/containment.hpp"
 
+#include <optional>
+
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/manifoldness.h>
@@ -84,25 +86,17 @@ int unfold(SurfaceMesh& leaf, int rounds) {
   return -1;
 }
 
-/// Replaces `leaf`, whose self-intersections the smoothing did not remove, by the boundary of the region it
-/// encloses once (thin parts whose two sides passed through each other, dino.off's limbs at leaves 1 and 2 with
-/// --fem-remesh-every 1: the regions between the crossed sides are enclosed -1 times and drop out), with CGAL's
-/// autorefinement (Polygon_mesh_processing::experimental::autorefine_and_remove_self_intersections), keeping
-/// the largest component. CGAL 5.5's routine keeps the region on the side its faces point to (measured: given
-/// the outward leaf it keeps only the inside-out pockets), so the leaf is passed reversed. The result is
-/// accepted only as a closed 2-manifold without self-intersections, of no higher genus than the leaf (lower where
-/// a handle collapsed into a sheet that crossed itself, eight.off's, before the flow's surgery removes it),
-/// whose enclosed volume differs from the leaf's by at most `volume_tolerance` (relative); otherwise `leaf` is
-/// left as it was and false returned (knot1.off's leaves lose a third of their volume: a thin tube that
-/// crossed itself encloses two parts once).
-bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
-  SurfaceMesh reversed = leaf;
-  flip_orientation(reversed);
-  Mesh m = to_cgal(reversed);
+/// The boundary of the region `leaf` encloses once, by CGAL's autorefinement
+/// (Polygon_mesh_processing::experimental::autorefine_and_remove_self_intersections) of the leaf, reversed if
+/// `reversed`; empty when it fails or is not acceptable (untangle).
+std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, double volume_tolerance) {
+  SurfaceMesh oriented = leaf;
+  if (reversed) flip_orientation(oriented);
+  Mesh m = to_cgal(oriented);
   try {
-    if (!PMP::experimental::autorefine_and_remove_self_intersections(m)) return false;
+    if (!PMP::experimental::autorefine_and_remove_self_intersections(m)) return std::nullopt;
   } catch (const std::exception&) {
-    return false;
+    return std::nullopt;
   }
   // The inside-out pockets come out as small components of their own; a tube that crossed itself can split
   // the region into large ones (knot1.off), which are all kept.
@@ -112,10 +106,10 @@ bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
   std::vector<double> part(count, 0.0);
   for (const Mesh::Face_index f : m.faces()) {
     const auto h = m.halfedge(f);
-    const auto& a = m.point(m.source(h));
-    const auto& b = m.point(m.target(h));
-    const auto& c = m.point(m.target(m.next(h)));
-    part[component[f]] -= CGAL::scalar_product(a - CGAL::ORIGIN, CGAL::cross_product(b - CGAL::ORIGIN, c - CGAL::ORIGIN)) / 6;
+    const auto a = m.point(m.source(h)) - CGAL::ORIGIN;
+    const auto b = m.point(m.target(h)) - CGAL::ORIGIN;
+    const auto c = m.point(m.target(m.next(h))) - CGAL::ORIGIN;
+    part[component[f]] += (reversed ? -1.0 : 1.0) * CGAL::scalar_product(a, CGAL::cross_product(b, c)) / 6;
   }
   std::vector<std::size_t> keep;
   for (std::size_t i = 0; i < count; ++i) {
@@ -124,8 +118,7 @@ bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
   PMP::keep_connected_components(m, keep, component);
   m.remove_property_map(component);
   m.collect_garbage();
-  if (m.is_empty() || !CGAL::is_closed(m) || PMP::does_self_intersect(m)) return false;
-  // Where the crossed sides touch, the result can pinch at a vertex (the builtin torus's leaves 3 and 4).
+  if (m.is_empty() || !CGAL::is_closed(m)) return std::nullopt;
   // Where the crossed sides touch, the result pinches at a vertex (the builtin torus's leaves 3 and 4): the
   // vertex is split into one per umbrella, each moved a tenth of the way to its own ring's centroid.
   std::vector<std::vector<Mesh::Vertex_index>> pinches;
@@ -133,23 +126,41 @@ bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
   for (const auto& copies : pinches) {
     for (const Mesh::Vertex_index v : copies) {
       detail::CgalKernel::Vector_3 sum(0, 0, 0);
-      int count = 0;
+      int ring = 0;
       for (const Mesh::Vertex_index w : CGAL::vertices_around_target(m.halfedge(v), m)) {
         sum += m.point(w) - CGAL::ORIGIN;
-        ++count;
+        ++ring;
       }
-      if (count > 0) m.point(v) = m.point(v) + 0.1 * (CGAL::ORIGIN + sum / count - m.point(v));
+      if (ring > 0) m.point(v) = m.point(v) + 0.1 * (CGAL::ORIGIN + sum / ring - m.point(v));
     }
   }
-  if (PMP::does_self_intersect(m)) return false;
+  if (PMP::does_self_intersect(m)) return std::nullopt;
   SurfaceMesh result = detail::from_cgal_mesh(m, "leaf containment");
-  flip_orientation(result);
+  if (reversed) flip_orientation(result);
   if (genus(result) > genus(leaf) ||
       !(std::abs(enclosed_volume(result) - volume) <= volume_tolerance * std::abs(volume))) {
-    return false;
+    return std::nullopt;
   }
-  leaf = std::move(result);
-  return true;
+  return result;
+}
+
+/// Replaces `leaf`, whose self-intersections the smoothing did not remove, by the boundary of the region it
+/// encloses once (thin parts whose two sides passed through each other, dino.off's limbs at leaves 1 and 2:
+/// the regions between the crossed sides are enclosed -1 times and drop out; eight.off's collapsed handles).
+/// Which side of the faces CGAL 5.5's autorefinement keeps is not fixed (measured: given outward, dino.off's
+/// leaves keep only their inside-out pockets, eight.off's leaves 5 to 7 their body), so the leaf is tried
+/// reversed, then as given. A result is accepted only as a closed 2-manifold without self-intersections, of no
+/// higher genus than the leaf (lower where a handle collapsed into a sheet that crossed itself, before the
+/// flow's surgery removes it), whose enclosed volume differs from the leaf's by at most `volume_tolerance`
+/// (relative); otherwise `leaf` is left as it was and false returned.
+bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
+  for (const bool reversed : {true, false}) {
+    if (std::optional<SurfaceMesh> r = autorefined(leaf, reversed, volume_tolerance)) {
+      leaf = std::move(*r);
+      return true;
+    }
+  }
+  return false;
 }
 
 struct Clipped {

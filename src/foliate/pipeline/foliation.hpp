@@ -25,8 +25,10 @@ struct FoliationOptions {
   /// backend's triangulation.
   double leaf_edge_length = 0.0;
   /// Clip each written leaf to the inside of its predecessors (leaves/containment.hpp), after the remeshing
-  /// of leaf_edge_length; the report gives each leaf's cuts and distance to the unclipped leaf.
-  bool contain_leaves = false;
+  /// of leaf_edge_length; the report gives each leaf's cuts and distance to the unclipped leaf. On by
+  /// default: the FEM's leaves cross where consecutive fronts nearly coincide (docs/fem.md, "Nesting"); leaves
+  /// that nest, as the level set's do, are left as they are.
+  bool contain_leaves = true;
   ContainmentOptions containment;
   ValidationOptions validation;
   InjectionOptions injection;
