@@ -121,7 +121,7 @@ TEST_CASE("containment replaces a leaf whose thin part crossed itself by the reg
 
   std::vector<SurfaceMesh> leaves = given;
   ContainmentOptions o;
-  o.untangle_volume_tolerance = 0.05;  // the inside-out tip holds 3.5 % of the fin's volume
+  o.untangle_volume_tolerance = 0.05;  // the inside-out tip holds 3.4 % of the fin's volume
   const std::vector<LeafContainment> r = contain_leaves(leaves, o, never);
   CHECK(r[1].untangled);
   CHECK(r[1].cuts == 1);

@@ -233,7 +233,7 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
       raw[k] = original[k];
       r.untangled = untangle(raw[k], options.untangle_volume_tolerance);
       if (!r.untangled) {
-        r.failure = "the leaf intersects itself beyond local folds, and its autorefinement changes its topology or volume";
+        r.failure = "the leaf intersects itself beyond local folds, and its autorefinement raises its genus or changes its volume";
         continue;
       }
     }
