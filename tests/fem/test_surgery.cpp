@@ -198,10 +198,11 @@ SurfaceMesh test_torus() { return make_torus(1.0, 0.35, 48, 16); }
 }  // namespace
 
 TEST_CASE("a solid torus converges to a sphere through one SDF surgery", "[fem][surgery]") {
-  // 1536 faces: about 5 s. Measured: the surgery at step 12 (8 degenerate faces, count stalled), 28 steps.
+  // 1536 faces: about 10 s. Measured: the surgery at step 19 (9 degenerate faces, count stalled), 28 steps.
   const SurgeryRun r = run_with_surgery(test_torus(), SurgeryCriterion::Sdf);
   check_surgeries(r, SurgeryCriterion::Sdf, "torus, sdf");
-  // Nesting is checked by the [slow] case below: the genus-1 leaves before the surgery cross each other.
+  // Nesting is checked by the [slow] case below: the flow's genus-1 leaves before the surgery cross each
+  // other; the written leaves nest after the containment (leaves 2 to 8 replaced by the region they enclose).
 }
 
 TEST_CASE("a singularity the surgery cannot resolve ends the run with a solver error, the leaves kept", "[fem][surgery]") {
@@ -239,8 +240,10 @@ TEST_CASE("high-genus real meshes converge to a sphere through SDF surgeries", "
 }
 
 TEST_CASE("high-genus leaves nest except across a surgery", "[fem][surgery][slow]") {
-  // Fails today (docs/fem.md, "High genus"): consecutive genus-g leaves cross where the collapsing part has
-  // become a thread (torus: 7 of its 8 violations are not across the surgery).
+  // The flow's own genus-g leaves cross where the collapsing part has become a sheet or a thread (torus: 7 of
+  // its 8 violations are not across the surgery, docs/fem.md "High genus"); the written leaves nest since the
+  // leaf containment replaces those that intersect themselves by the region they enclose (measured: 0
+  // violations on all four).
   check_nesting_except_surgery(run_with_surgery(test_torus(), SurgeryCriterion::Sdf));
   for (const char* name : {"knot1.off", "eight.off", "elephant.off"}) {
     INFO(name);
