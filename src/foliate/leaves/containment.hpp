@@ -2,8 +2,9 @@
 // Containment of the written leaves (an addition to the paper): each leaf is clipped to the inside of its
 // predecessors, so that consecutive leaves nest strictly even where the flow's discrete free surfaces cross.
 // The FEM's leaves cross where consecutive fronts nearly coincide (slow regions, by less than the chords of
-// their different triangulations: docs/fem.md, "Nesting"); a front that the flow keeps free of
-// self-intersections is made to nest here by exact Boolean operations, at a measured cost in fidelity.
+// their different triangulations: docs/fem.md, "Nesting"); they are made to nest here by exact Boolean
+// operations, after a leaf that intersects itself is replaced by the boundary of the region it encloses once,
+// at a measured cost in fidelity.
 #include <string>
 #include <vector>
 
@@ -19,7 +20,7 @@ struct ContainmentOptions {
   /// Samples per surface of the distance between a clipped leaf and the leaf it replaces (metrics/distance).
   int distance_samples = 20000;
   /// Smoothing rounds that may remove a leaf's local folds (self-intersections between nearby faces) before
-  /// it is clipped; a leaf that still intersects itself is kept as it is.
+  /// it is clipped.
   int unfold_rounds = 8;
   /// A leaf that still intersects itself after those rounds is replaced by the boundary of the region it
   /// encloses once (CGAL's autorefinement) if that does not raise its genus and changes its enclosed volume
