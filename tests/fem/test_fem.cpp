@@ -120,7 +120,7 @@ TEST_CASE("a refined inverted input (refine_input) converges with the flow invar
   // measured a worst volume error of 8.3 % (1.5 % allowed below); from the refined one it keeps every
   // invariant of the other shapes.
   // Remeshing every step (the default) replaces the refined surface after step 1 by one that is flat in
-  // normalized coordinates again (worst step volume error 24 %: docs/fem.md, "Remeshing every step and leaf containment by default"); every 5 steps
+  // normalized coordinates again (worst step volume error 23 %: docs/fem.md, "Remeshing every step and leaf containment by default"); every 5 steps
   // shows the refinement's effect over the steps it lasts.
   const SurfaceMesh input = make_sphere(0.5, 3, Vec3(0.25, 0.0, 0.0));
   FemOptions options;
