@@ -256,7 +256,7 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     r.cuts = c.cuts;
     if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
     if (r.cuts > 0) leaves[k] = std::move(c.mesh);
-    if (r.cuts > 0 || r.unfolded || r.untangled) {
+    if (r.changed()) {
       DistanceOptions d;
       d.samples = options.distance_samples;
       r.distance = surface_distance(leaves[k], original[k], d).hausdorff / diag;

@@ -34,6 +34,9 @@ struct LeafContainment {
   bool untangled = false; ///< it was replaced by the boundary of the region it encloses (autorefinement) first
   double distance = 0.0;  ///< symmetric Hausdorff distance to the leaf as given, relative to the diagonal
   std::string failure;    ///< why the leaf still crosses its predecessor (it keeps the cuts made); empty if it nests
+
+  /// The leaf was replaced: cut, unfolded or untangled.
+  bool changed() const { return cuts > 0 || unfolded || untangled; }
 };
 
 /// Throws UsageError for a gap that is not positive, negative unfold_rounds or untangle_volume_tolerance, or

@@ -139,8 +139,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);
     out.containment = contain_leaves(meshes, options.containment, interrupter);
     for (std::size_t k = 0; k < meshes.size(); ++k) {
-      const LeafContainment& c = out.containment[k];
-      if (c.cuts == 0 && !c.unfolded && !c.untangled) continue;
+      if (!out.containment[k].changed()) continue;
       Leaf& leaf = out.leaves[k];
       leaf.mesh = std::move(meshes[k]);
       leaf.volume = enclosed_volume(leaf.mesh);
