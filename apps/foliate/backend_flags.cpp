@@ -19,6 +19,8 @@ void add_flow_flags(CLI::App& cmd, FoliationOptions& o) {
       ->capture_default_str();
   cmd.add_flag("--no-self-intersection-check", [&o](std::int64_t) { o.validation.check_self_intersections = false; },
                "Skip the self-intersection test of the input (a self-intersecting input then runs at your risk)");
+  cmd.add_flag("--no-flatten-folds", [&o](std::int64_t) { o.validation.flatten_folds = false; },
+               "Keep the input's flaps folded into the solid as given (the first leaves may then cross it there)");
 }
 
 }  // namespace foliate::cli

@@ -17,6 +17,7 @@ namespace {
 struct InspectArgs {
   std::string input, injection;
   bool no_self_intersection = false;
+  bool no_flatten_folds = false;
 };
 
 nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
@@ -25,6 +26,7 @@ int inspect(const InspectArgs& a) {
   LoadedInput in = load_input(a.input);
   ValidationOptions vopt;
   vopt.check_self_intersections = !a.no_self_intersection;
+  vopt.flatten_folds = !a.no_flatten_folds;
   ValidationReport report;
   Vec3 c;
   try {
@@ -77,6 +79,8 @@ void add_inspect(CLI::App& app, int& exit_code) {
   cmd->add_option("--injection", args->injection, "Injection point x,y,z in input coordinates (default: deep interior point)");
   cmd->add_flag("--no-self-intersection-check", args->no_self_intersection,
                 "Skip the self-intersection test (faster on large meshes; a self-intersecting input then goes unreported)");
+  cmd->add_flag("--no-flatten-folds", args->no_flatten_folds,
+                "Report the input's flaps folded into the solid without moving them");
   cmd->callback([args, &exit_code] { exit_code = inspect(*args); });
 }
 

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -298,15 +299,74 @@ TEST_CASE("a knife edge is a folded edge: tolerated, counted and named in a warn
     m.faces.push_back({i, j, j + 3});
     m.faces.push_back({i, j + 3, i + 3});
   }
+  SurfaceMesh given = m;
   const ValidationReport r = validate(m);
   REQUIRE(r.folded_edges == 1);
-  REQUIRE(r.warnings.size() == 1);
   REQUIRE(has_text(r.warnings, "1 folded edges"));
   REQUIRE(has_text(r.warnings, "near (0, 0, 0.5)"));
+  // Its edge vertices have no inward offset direction, but flattening them would flatten the prism: the
+  // fold repair refuses (volume) and leaves the input as given.
+  REQUIRE(r.fold_vertices_moved == 0);
+  REQUIRE(r.fold_vertices_remaining > 0);
+  REQUIRE(r.warnings.size() == 2);
+  REQUIRE(has_text(r.warnings, "are left in place: flattening them would change the volume by"));
+  REQUIRE_FALSE(has_text(r.repairs, "flatten"));
+  REQUIRE(m.vertices == given.vertices);
   // Opened to 60 degrees the same prism has no folded edge.
   SurfaceMesh open = m;
   for (Vec3& v : open.vertices) v.y() *= 0.577 / 0.04;
   REQUIRE(validate(open).folded_edges == 0);
+}
+
+TEST_CASE("a flap folded into the solid is flattened: its vertex moves to its ring's centroid",
+          "[mesh][validate]") {
+  // The top vertex of a sphere pulled down under the surface and sideways past one edge of its ring: the
+  // faces on that edge turn over (their normals point into the solid) and tuck a thin pocket of the outside
+  // under the surface. No direction makes a positive angle with all its faces' normals, so no inward offset
+  // of the mesh stays inside it there.
+  SurfaceMesh m = make_sphere(1.0, 3);
+  int top = 0;
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+    if (m.vertices[v].z() > m.vertices[top].z()) top = int(v);
+  }
+  const std::vector<std::vector<int>> ring = vertex_neighbours(m);
+  Vec3 centroid = Vec3::Zero();
+  for (int w : ring[top]) centroid += m.vertices[w];
+  centroid /= double(ring[top].size());
+  const Face* edge = nullptr;
+  for (const Face& f : m.faces) {
+    if (std::count(f.begin(), f.end(), top)) edge = &f;
+  }
+  const int k = int(std::find(edge->begin(), edge->end(), top) - edge->begin());
+  const Vec3 mid = 0.5 * (m.vertices[(*edge)[(k + 1) % 3]] + m.vertices[(*edge)[(k + 2) % 3]]);
+  const double reach = (mid - centroid).norm();
+  m.vertices[top] = centroid + 2.2 * (mid - centroid) - Vec3(0, 0, reach);
+  std::vector<char> fold;
+  offset_directions(m, fold);
+  REQUIRE(fold[top]);
+
+  ValidationOptions keep;
+  keep.flatten_folds = false;
+  SurfaceMesh given = m;
+  const ValidationReport kept = validate(given, keep);
+  REQUIRE(kept.fold_vertices_moved == 0);
+  REQUIRE(given.vertices == m.vertices);
+
+  const double volume = enclosed_volume(m);
+  const ValidationReport r = validate(m);
+  INFO((r.repairs.empty() ? std::string("no repair") : r.repairs[0]) << (r.warnings.empty() ? std::string() : "; " + r.warnings[0]));
+  REQUIRE(r.fold_vertices_moved == 1);
+  REQUIRE(r.fold_vertices_remaining == 0);
+  REQUIRE(has_text(r.repairs, "moved 1 vertices to flatten flaps folded into the solid"));
+  REQUIRE(r.warnings.empty());
+  REQUIRE(r.folded_edges == 0);
+  REQUIRE((m.vertices[top] - centroid).norm() < 1e-12);
+  for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+    if (int(v) != top) REQUIRE(m.vertices[v] == given.vertices[v]);
+  }
+  offset_directions(m, fold);
+  REQUIRE(std::count(fold.begin(), fold.end(), 1) == 0);
+  REQUIRE(std::abs(enclosed_volume(m) - volume) < 1e-3 * volume);
 }
 
 TEST_CASE("self-intersections are found, and the check can be switched off", "[mesh][validate]") {
@@ -337,10 +397,25 @@ TEST_CASE("real meshes: clean ones pass with their genus, defective ones fail", 
     REQUIRE(r.genus == g);
     REQUIRE(r.components == 1);
     REQUIRE(r.volume > 0);
-    // hand.off's and femur.off's one defect: two edges whose faces turn back on each other.
-    const int folded = std::string(name) == "hand.off" || std::string(name) == "femur.off" ? 2 : 0;
-    REQUIRE(r.folded_edges == folded);
-    REQUIRE(r.warnings.size() == (folded > 0 ? 1u : 0u));
+    // hand.off's two edges whose faces turn back on each other, and the few flap vertices of hand.off,
+    // homer.off, elephant.off and dino.off with no inward offset direction, are flattened: afterwards every
+    // vertex has one, and no edge is folded.
+    // femur.off's folds are refused (flattening them makes faces intersect) and stay, with warnings.
+    std::vector<char> fold;
+    offset_directions(m, fold);
+    if (std::string(name) == "femur.off") {
+      REQUIRE(r.folded_edges == 2);
+      REQUIRE(r.fold_vertices_moved == 0);
+      REQUIRE(r.fold_vertices_remaining == std::count(fold.begin(), fold.end(), 1));
+      REQUIRE(has_text(r.warnings, "are left in place: flattening them made faces intersect"));
+      REQUIRE(r.warnings.size() == 2);
+      continue;
+    }
+    REQUIRE(r.folded_edges == 0);
+    REQUIRE(r.warnings.empty());
+    REQUIRE(r.fold_vertices_remaining == 0);
+    REQUIRE(r.repairs.size() == (r.fold_vertices_moved > 0 ? 1u : 0u));
+    REQUIRE(std::count(fold.begin(), fold.end(), 1) == 0);
   }
   expect_invalid(read_mesh(test::real_mesh("man.off")), "self-intersecting:");
   expect_invalid(read_mesh(test::real_mesh("camel.off")), "self-intersecting:");

@@ -343,6 +343,54 @@ int count_folded_edges(const SurfaceMesh& mesh, std::vector<std::string>& warnin
   return folded;
 }
 
+// Vertices with no inward offset direction (mesh/measures.hpp's offset_directions: a flap turned over into
+// the solid) smoothed towards the centroid of their one-ring until none is left. Every inward offset of such a
+// vertex leaves the solid, so without the repair the first leaves cross the input there (hand.off from its
+// second point: 3 crossing pairs at its vertices 1143, 1151 and 1185; docs/fem.md). A fold vertex already at
+// its centroid brings its ring into the smoothing (the fold is wider than one vertex: dino.off).
+// No vertex ends further from where it was given than its longest edge. Returns the largest move.
+double flatten_folds(SurfaceMesh& mesh, ValidationReport& report) {
+  const std::vector<std::vector<int>> ring = vertex_neighbours(mesh);
+  const std::vector<Vec3> given = mesh.vertices;
+  std::vector<double> cap(mesh.vertices.size(), 0);  // the longest edge at each vertex as given
+  for (std::size_t v = 0; v < ring.size(); ++v) {
+    for (int w : ring[v]) cap[v] = std::max(cap[v], (given[w] - given[v]).norm());
+  }
+  std::vector<char> fold;
+  const auto centroid = [&](std::size_t v) {
+    Vec3 c = Vec3::Zero();
+    for (int w : ring[v]) c += mesh.vertices[w];
+    return Vec3(c / double(std::max<std::size_t>(ring[v].size(), 1)));
+  };
+  for (int round = 0; round < 16; ++round) {
+    offset_directions(mesh, fold);
+    std::vector<char> at_centroid(fold.size(), 0);
+    for (std::size_t v = 0; v < fold.size(); ++v) {
+      at_centroid[v] = fold[v] && (centroid(v) - mesh.vertices[v]).norm() <= 1e-6 * cap[v];
+    }
+    grow_by_one_ring(at_centroid, ring);
+    int moved = 0;
+    for (std::size_t v = 0; v < fold.size(); ++v) {
+      if (!(fold[v] || at_centroid[v]) || ring[v].empty()) continue;
+      const Vec3 c = centroid(v);
+      if (c == mesh.vertices[v] || !((c - given[v]).norm() <= cap[v])) continue;
+      mesh.vertices[v] = c;
+      ++moved;
+    }
+    if (moved == 0) break;
+  }
+  offset_directions(mesh, fold);
+  report.fold_vertices_remaining = int(std::count(fold.begin(), fold.end(), 1));
+  double largest = 0;
+  for (std::size_t v = 0; v < given.size(); ++v) {
+    if (mesh.vertices[v] != given[v]) {
+      ++report.fold_vertices_moved;
+      largest = std::max(largest, (mesh.vertices[v] - given[v]).norm());
+    }
+  }
+  return largest;
+}
+
 /// Removes near-zero-area faces of a closed, manifold, consistently oriented mesh where that is safe:
 /// a needle (one very short edge) by collapsing that edge when the link condition holds and no neighbouring
 /// face flips; a cap (a corner on the opposite edge) by flipping its longest edge when the new edge is not
@@ -596,6 +644,44 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options, T
       }
     }
 
+    if (options.flatten_folds) {
+      const std::vector<Vec3> given = mesh.vertices;
+      const double given_volume = enclosed_volume(mesh);
+      const double largest = flatten_folds(mesh, report);
+      std::string refused;
+      const double change = std::abs(enclosed_volume(mesh) - given_volume) / std::abs(given_volume);
+      if (report.fold_vertices_moved > 0) {
+        // A flap is thin: flattening it barely changes the solid (dino.off 7e-5 of its volume, hand.off 6e-5).
+        // A larger change means the vertices were a sharp feature, e.g. a knife edge, that the repair would
+        // flatten away; a self-intersection means a flap was pushed through another part of the surface.
+        // Either way the input stays as given.
+        if (!(change <= options.flatten_folds_volume_change)) {
+          refused = "flattening them would change the volume by " + num_str(change) + " (more than " +
+                    num_str(options.flatten_folds_volume_change) + ")";
+        } else if (options.check_self_intersections && detail::find_self_intersections(mesh).pairs > 0) {
+          refused = "flattening them made faces intersect";
+        }
+      }
+      if (!refused.empty()) {
+        mesh.vertices = given;
+        std::vector<char> fold;
+        offset_directions(mesh, fold);
+        report.fold_vertices_moved = 0;
+        report.fold_vertices_remaining = int(std::count(fold.begin(), fold.end(), 1));
+      } else if (report.fold_vertices_moved > 0) {
+        report.repairs.push_back("moved " + std::to_string(report.fold_vertices_moved) +
+                                 " vertices to flatten flaps folded into the solid (largest move " +
+                                 num_str(largest / diagonal) + " of the diagonal, volume change " +
+                                 num_str(change) + ")");
+      }
+      if (report.fold_vertices_remaining > 0) {
+        report.warnings.push_back(
+            std::to_string(report.fold_vertices_remaining) +
+            " vertices with no inward offset direction (a folded flap or a sharp edge) are left in place: " +
+            (refused.empty() ? "flattening them would move them further than their longest edge" : refused) +
+            "; the first leaves may cross the input there");
+      }
+    }
     report.folded_edges = count_folded_edges(mesh, report.warnings);
 
     report.volume = enclosed_volume(mesh);

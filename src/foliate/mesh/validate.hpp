@@ -18,6 +18,13 @@ struct ValidationOptions {
   /// Accept several closed shells (e.g. a solid with cavities). Each shell is oriented by its nesting
   /// depth (outer boundaries outward, cavity walls inward).
   bool allow_multiple_components = false;
+  /// Move the vertices of flaps folded into the solid (no inward offset direction: mesh/measures.hpp's
+  /// offset_directions) to the centroid of their neighbours, none further than its longest edge, unless
+  /// that makes faces intersect or changes the volume (below). Without it the first leaves cross the input at such a flap.
+  bool flatten_folds = true;
+  /// The flattening is undone when it changes the enclosed volume by more than this fraction: the vertices
+  /// were then a sharp feature (a knife edge), not a thin flap (hand.off's repair changes it by 6e-5).
+  double flatten_folds_volume_change = 1e-3;
   /// A face with area below degenerate_area_ratio * bbox_diagonal^2 counts as degenerate.
   double degenerate_area_ratio = 1e-12;
 };
@@ -43,6 +50,8 @@ struct ValidationReport {
   /// -0.9 (an interior angle under 26 degrees: a turned-over sliver or a knife edge). Tolerated with a
   /// warning: there no small inward offset of the mesh stays inside it, so the first leaves may cross it.
   int folded_edges = 0;
+  int fold_vertices_moved = 0;      ///< by flatten_folds
+  int fold_vertices_remaining = 0;  ///< vertices without an inward offset direction left in place (a warning)
   bool self_intersections_checked = false;
   Stats stats;  ///< seconds per check ("validate.topology", "validate.self_intersections")
 };
@@ -52,7 +61,7 @@ struct ValidationReport {
 /// coordinate scale, vertices at the same position (merged unless that makes the mesh non-manifold),
 /// boundary edges, non-manifold edges and vertices, orientation (made consistent by BFS over faces, then
 /// outward), connected components, near-zero-area faces (collapsed or flipped when the mesh stays closed
-/// and manifold), folded edges (a warning), zero volume, self-intersections. Throws InvalidInput with a
+/// and manifold), folded flaps (flattened), folded edges (a warning), zero volume, self-intersections. Throws InvalidInput with a
 /// one-line message naming the defect, its count and an example location when the mesh cannot be foliated.
 /// `uv` (optional, as read by read_mesh) is kept in step: its per-face table is dropped, flipped and
 /// rebuilt with the faces, so it still matches the mesh after the repairs (UsageError if its face count

@@ -38,7 +38,8 @@ json options_json(const FoliationOptions& o, const std::map<std::string, double>
                {"time_budget_s", o.flow.time_budget_s},
                {"max_gain_change", o.flow.max_gain_change}};
   j["validation"] = {{"check_self_intersections", o.validation.check_self_intersections},
-                     {"allow_multiple_components", o.validation.allow_multiple_components}};
+                     {"allow_multiple_components", o.validation.allow_multiple_components},
+                     {"flatten_folds", o.validation.flatten_folds}};
   j[o.backend] = backend_options;
   return j;
 }
