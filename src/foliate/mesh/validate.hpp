@@ -20,7 +20,8 @@ struct ValidationOptions {
   bool allow_multiple_components = false;
   /// Move the vertices of flaps folded into the solid (no inward offset direction: mesh/measures.hpp's
   /// offset_directions) to the centroid of their neighbours, none further than its longest edge, unless
-  /// that makes faces intersect or changes the volume (below). Without it the first leaves cross the input at such a flap.
+  /// that makes faces intersect or changes the volume (below). Without it the first leaves cross the input
+  /// at such a flap (docs/input.md, step 10).
   bool flatten_folds = true;
   /// The flattening is undone when it changes the enclosed volume by more than this fraction: the vertices
   /// were then a sharp feature (a knife edge), not a thin flap (hand.off's repair changes it by 6e-5).
@@ -51,7 +52,8 @@ struct ValidationReport {
   /// warning: there no small inward offset of the mesh stays inside it, so the first leaves may cross it.
   int folded_edges = 0;
   int fold_vertices_moved = 0;      ///< by flatten_folds
-  int fold_vertices_remaining = 0;  ///< vertices without an inward offset direction left in place (a warning)
+  /// Vertices without an inward offset direction that flatten_folds left in place (a warning; 0 when it is off).
+  int fold_vertices_remaining = 0;
   bool self_intersections_checked = false;
   Stats stats;  ///< seconds per check ("validate.topology", "validate.self_intersections")
 };
@@ -61,8 +63,9 @@ struct ValidationReport {
 /// coordinate scale, vertices at the same position (merged unless that makes the mesh non-manifold),
 /// boundary edges, non-manifold edges and vertices, orientation (made consistent by BFS over faces, then
 /// outward), connected components, near-zero-area faces (collapsed or flipped when the mesh stays closed
-/// and manifold), folded flaps (flattened), folded edges (a warning), zero volume, self-intersections. Throws InvalidInput with a
-/// one-line message naming the defect, its count and an example location when the mesh cannot be foliated.
+/// and manifold), flaps folded into the solid (flattened), folded edges (a warning), zero volume,
+/// self-intersections. Throws InvalidInput with a one-line message naming the defect, its count and an
+/// example location when the mesh cannot be foliated.
 /// `uv` (optional, as read by read_mesh) is kept in step: its per-face table is dropped, flipped and
 /// rebuilt with the faces, so it still matches the mesh after the repairs (UsageError if its face count
 /// differs from the mesh's on entry).
