@@ -133,6 +133,19 @@ TEST_CASE("containment replaces a leaf whose thin part crossed itself by the reg
   double tip = -1;
   for (const Vec3& p : leaves[1].vertices) tip = std::max(tip, p.x());
   CHECK(tip == Approx(0.6 + 0.4 / 3).margin(0.02));  // cut where the sides cross
+  // The cut leaves a crease whose vertices have no inward offset direction; flattening it leaves fewer.
+  const auto folds = [](const SurfaceMesh& m) {
+    std::vector<char> fold;
+    offset_directions(m, fold);
+    return std::count(fold.begin(), fold.end(), 1);
+  };
+  std::vector<SurfaceMesh> creased = given;
+  ContainmentOptions keep = o;
+  keep.flatten_untangled = false;
+  REQUIRE(contain_leaves(creased, keep, never)[1].untangled);
+  INFO("fold vertices: " << folds(leaves[1]) << " flattened, " << folds(creased[1]) << " not");
+  CHECK(folds(creased[1]) > 0);
+  CHECK(folds(leaves[1]) < folds(creased[1]));
   CHECK(r[1].distance > 0.1 / bounding_box(given[0]).diagonal());  // the lost tip is reported
 
   // The region's volume differs from the leaf's signed volume by the tip's: beyond the tolerance the leaf is

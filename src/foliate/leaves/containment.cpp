@@ -236,6 +236,17 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
         r.failure = "the leaf intersects itself beyond local folds, and its autorefinement raises its genus or changes its volume";
         continue;
       }
+      // Where the crossed sheets were cut off, the untangled leaf has creases with no inward offset direction,
+      // and its successors' offsets of it cross it there (dino.off stopped at step 9: leaves 3 and 5 stayed
+      // crossed behind untangled leaves with 8 and 12 such vertices). Flattened where that keeps it free of
+      // self-intersections.
+      if (options.flatten_untangled) {
+        SurfaceMesh flattened = raw[k];
+        flatten_folds(flattened);
+        if (flattened.vertices != raw[k].vertices && !PMP::does_self_intersect(to_cgal(flattened))) {
+          raw[k] = std::move(flattened);
+        }
+      }
     }
     r.unfolded = unfold_rounds > 0;
     leaves[k] = raw[k];

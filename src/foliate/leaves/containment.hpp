@@ -26,6 +26,10 @@ struct ContainmentOptions {
   /// encloses once (CGAL's autorefinement) if that does not raise its genus and changes its enclosed volume
   /// by at most this fraction; otherwise it is kept as it is.
   double untangle_volume_tolerance = 0.01;
+  /// Flatten the creases such a replacement leaves where the crossed sheets were cut (mesh/measures.hpp's
+  /// flatten_folds, kept when the leaf stays free of self-intersections): at a crease with no inward offset
+  /// direction the successors' offsets of the leaf cross it.
+  bool flatten_untangled = true;
 };
 
 struct LeafContainment {

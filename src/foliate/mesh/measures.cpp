@@ -158,6 +158,40 @@ std::vector<Vec3> offset_directions(const SurfaceMesh& m, std::vector<char>& fol
   return dir;
 }
 
+int flatten_folds(SurfaceMesh& mesh) {
+  const std::vector<std::vector<int>> ring = vertex_neighbours(mesh);
+  const std::vector<Vec3> given = mesh.vertices;
+  std::vector<double> max_move(mesh.vertices.size(), 0);  // the longest edge at each vertex as given
+  for (std::size_t v = 0; v < ring.size(); ++v) {
+    for (int w : ring[v]) max_move[v] = std::max(max_move[v], (given[w] - given[v]).norm());
+  }
+  std::vector<char> fold;
+  const auto centroid = [&](std::size_t v) {
+    Vec3 c = Vec3::Zero();
+    for (int w : ring[v]) c += mesh.vertices[w];
+    return Vec3(c / double(std::max<std::size_t>(ring[v].size(), 1)));
+  };
+  for (int round = 0; round < 16; ++round) {
+    offset_directions(mesh, fold);
+    std::vector<char> at_centroid(fold.size(), 0);
+    for (std::size_t v = 0; v < fold.size(); ++v) {
+      at_centroid[v] = fold[v] && (centroid(v) - mesh.vertices[v]).norm() <= 1e-6 * max_move[v];
+    }
+    grow_by_one_ring(at_centroid, ring);
+    int moved = 0;
+    for (std::size_t v = 0; v < fold.size(); ++v) {
+      if (!(fold[v] || at_centroid[v]) || ring[v].empty()) continue;
+      const Vec3 c = centroid(v);
+      if (c == mesh.vertices[v] || !((c - given[v]).norm() <= max_move[v])) continue;
+      mesh.vertices[v] = c;
+      ++moved;
+    }
+    if (moved == 0) break;
+  }
+  offset_directions(mesh, fold);
+  return int(std::count(fold.begin(), fold.end(), 1));
+}
+
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* barycentric) {
   Vec3 ignored;
   Vec3& bary = barycentric ? *barycentric : ignored;

@@ -55,6 +55,12 @@ std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh);
 /// such direction was found (a turned-over triangle pair: validate's folded edges).
 std::vector<Vec3> offset_directions(const SurfaceMesh& mesh, std::vector<char>& fold);
 
+/// Moves the vertices that offset_directions marks as folds (a flap turned over into the solid) to the
+/// centroid of their one-ring, round after round (at most 16) while any is left; a fold vertex already at its
+/// centroid brings its ring along (the fold is wider than one vertex: dino.off). No vertex ends further from
+/// where it started than its longest edge. Returns the number of fold vertices left.
+int flatten_folds(SurfaceMesh& mesh);
+
 /// Closest point to p on the triangle (a, b, c) by Voronoi regions (Ericson, Real-Time Collision Detection,
 /// 5.1.5); a degenerate triangle gives the closest point of its edges. `barycentric`, when given, receives the
 /// point's barycentric coordinates with respect to (a, b, c).

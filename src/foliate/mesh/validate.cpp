@@ -343,44 +343,12 @@ int count_folded_edges(const SurfaceMesh& mesh, std::vector<std::string>& warnin
   return folded;
 }
 
-// Vertices with no inward offset direction (mesh/measures.hpp's offset_directions: a flap turned over into
-// the solid) smoothed towards the centroid of their one-ring until none is left. Every inward offset of such a
-// vertex leaves the solid, so without the repair the first leaves cross the input there (hand.off from its
-// second point: 3 crossing pairs at its vertices 1143, 1151 and 1185; docs/fem.md). A fold vertex already at
-// its centroid brings its ring into the smoothing (the fold is wider than one vertex: dino.off).
-// No vertex ends further from where it was given than its longest edge. Returns the largest move.
-double flatten_folds(SurfaceMesh& mesh, ValidationReport& report) {
-  const std::vector<std::vector<int>> ring = vertex_neighbours(mesh);
+// flatten_folds (mesh/measures.hpp) on the input. Every inward offset of a fold vertex leaves the solid, so
+// without the repair the first leaves cross the input there (hand.off from its second point: 3 crossing pairs
+// at its vertices 1143, 1151 and 1185; docs/fem.md). Returns the largest move; counts go to the report.
+double flatten_input_folds(SurfaceMesh& mesh, ValidationReport& report) {
   const std::vector<Vec3> given = mesh.vertices;
-  std::vector<double> cap(mesh.vertices.size(), 0);  // the longest edge at each vertex as given
-  for (std::size_t v = 0; v < ring.size(); ++v) {
-    for (int w : ring[v]) cap[v] = std::max(cap[v], (given[w] - given[v]).norm());
-  }
-  std::vector<char> fold;
-  const auto centroid = [&](std::size_t v) {
-    Vec3 c = Vec3::Zero();
-    for (int w : ring[v]) c += mesh.vertices[w];
-    return Vec3(c / double(std::max<std::size_t>(ring[v].size(), 1)));
-  };
-  for (int round = 0; round < 16; ++round) {
-    offset_directions(mesh, fold);
-    std::vector<char> at_centroid(fold.size(), 0);
-    for (std::size_t v = 0; v < fold.size(); ++v) {
-      at_centroid[v] = fold[v] && (centroid(v) - mesh.vertices[v]).norm() <= 1e-6 * cap[v];
-    }
-    grow_by_one_ring(at_centroid, ring);
-    int moved = 0;
-    for (std::size_t v = 0; v < fold.size(); ++v) {
-      if (!(fold[v] || at_centroid[v]) || ring[v].empty()) continue;
-      const Vec3 c = centroid(v);
-      if (c == mesh.vertices[v] || !((c - given[v]).norm() <= cap[v])) continue;
-      mesh.vertices[v] = c;
-      ++moved;
-    }
-    if (moved == 0) break;
-  }
-  offset_directions(mesh, fold);
-  report.fold_vertices_remaining = int(std::count(fold.begin(), fold.end(), 1));
+  report.fold_vertices_remaining = flatten_folds(mesh);
   double largest = 0;
   for (std::size_t v = 0; v < given.size(); ++v) {
     if (mesh.vertices[v] != given[v]) {
@@ -647,7 +615,7 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options, T
     if (options.flatten_folds) {
       const std::vector<Vec3> given = mesh.vertices;
       const double given_volume = enclosed_volume(mesh);
-      const double largest = flatten_folds(mesh, report);
+      const double largest = flatten_input_folds(mesh, report);
       std::string refused;
       const double change = std::abs(enclosed_volume(mesh) - given_volume) / std::abs(given_volume);
       if (report.fold_vertices_moved > 0) {
