@@ -343,22 +343,6 @@ int count_folded_edges(const SurfaceMesh& mesh, std::vector<std::string>& warnin
   return folded;
 }
 
-// flatten_folds (mesh/measures.hpp) on the input. Every inward offset of a fold vertex leaves the solid, so
-// without the repair the first leaves cross the input there (hand.off from its second point: 3 crossing pairs
-// at its vertices 1143, 1151 and 1185; docs/fem.md). Returns the largest move; counts go to the report.
-double flatten_input_folds(SurfaceMesh& mesh, ValidationReport& report) {
-  const std::vector<Vec3> given = mesh.vertices;
-  report.fold_vertices_remaining = flatten_folds(mesh);
-  double largest = 0;
-  for (std::size_t v = 0; v < given.size(); ++v) {
-    if (mesh.vertices[v] != given[v]) {
-      ++report.fold_vertices_moved;
-      largest = std::max(largest, (mesh.vertices[v] - given[v]).norm());
-    }
-  }
-  return largest;
-}
-
 /// Removes near-zero-area faces of a closed, manifold, consistently oriented mesh where that is safe:
 /// a needle (one very short edge) by collapsing that edge when the link condition holds and no neighbouring
 /// face flips; a cap (a corner on the opposite edge) by flipping its longest edge when the new edge is not
@@ -613,9 +597,18 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options, T
     }
 
     if (options.flatten_folds) {
+      // Every inward offset of a fold vertex leaves the solid, so without the repair the first leaves cross
+      // the input there (hand.off from its second point: 3 crossing pairs at its vertices 1143, 1151 and 1185;
+      // docs/fem.md).
       const std::vector<Vec3> given = mesh.vertices;
       const double given_volume = enclosed_volume(mesh);
-      const double largest = flatten_input_folds(mesh, report);
+      report.fold_vertices_remaining = flatten_folds(mesh);
+      double largest = 0;
+      for (std::size_t v = 0; v < given.size(); ++v) {
+        if (mesh.vertices[v] == given[v]) continue;
+        ++report.fold_vertices_moved;
+        largest = std::max(largest, (mesh.vertices[v] - given[v]).norm());
+      }
       std::string refused;
       const double change = std::abs(enclosed_volume(mesh) - given_volume) / std::abs(given_volume);
       if (report.fold_vertices_moved > 0) {
