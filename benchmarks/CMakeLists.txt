@@ -1,6 +1,7 @@
 # Benchmarks, configured with -DFOLIATE_BUILD_BENCHMARKS=ON (docs/benchmarks.md):
 #   foliate_bench  the harness: runs benchmarks/manifest.json through the foliate tool, one process per run
 #   foliate_micro  Google Benchmark micro-benchmarks of the hot kernels (every benchmarks/micro_*.cpp)
+#   foliate_solver_comparison  the level-set potential solve against OpenVDB's tools::poisson
 #   ctest entry bench_quick (label bench_quick): `foliate_bench --quick --check`
 if(NOT TARGET foliate OR NOT TARGET foliate::pipeline)
   message(STATUS "foliate: benchmarks not built yet (the foliate tool is missing)")
@@ -8,7 +9,7 @@ if(NOT TARGET foliate OR NOT TARGET foliate::pipeline)
 endif()
 
 add_executable(foliate_bench harness.cpp)
-target_link_libraries(foliate_bench PRIVATE foliate::mesh CLI11::CLI11 nlohmann_json::nlohmann_json foliate_warnings)
+target_link_libraries(foliate_bench PRIVATE foliate::input foliate::mesh CLI11::CLI11 nlohmann_json::nlohmann_json foliate_warnings)
 target_compile_definitions(foliate_bench PRIVATE
   FOLIATE_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   FOLIATE_BENCH_TOOL="$<TARGET_FILE:foliate>"
@@ -21,6 +22,11 @@ add_executable(foliate_micro ${micro_sources})
 target_link_libraries(foliate_micro PRIVATE benchmark::benchmark_main foliate::pipeline foliate::fem
                       foliate::levelset foliate::remesh foliate::metrics foliate::inversion foliate::mesh
                       foliate_warnings)
+
+# The potential solve against OpenVDB's stock tools::poisson (docs/levelset.md).
+add_executable(foliate_solver_comparison solver_comparison.cpp)
+target_link_libraries(foliate_solver_comparison PRIVATE foliate::levelset foliate::inversion foliate::mesh
+                      OpenVDB::openvdb CLI11::CLI11 foliate_warnings)
 
 if(FOLIATE_BUILD_TESTS)
   # Two small cases per backend; checks that the results file is complete and that every run converged.

@@ -28,7 +28,7 @@
 #include <thread>
 #include <vector>
 
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/shapes.hpp"
 
 namespace fs = std::filesystem;
@@ -90,6 +90,18 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
+/// An absolute path inside the repository as written into the results: relative to the repository root
+/// (build/apps/foliate/foliate, data/meshes/hand.off), so that committed results name no machine's folders.
+/// Anything else (relative, outside the tree, not a path) is returned as it is.
+std::string shown(const std::string& p) {
+  static const fs::path root = fs::weakly_canonical(fs::path(FOLIATE_BENCH_DIR) / "..");
+  if (p.empty() || !fs::path(p).is_absolute()) return p;
+  std::error_code ec;
+  const fs::path rel = fs::weakly_canonical(p, ec).lexically_relative(root);
+  if (ec || rel.empty() || *rel.begin() == "..") return p;
+  return rel.generic_string();
+}
+
 double loadavg_1min() {
   double l = -1;
   std::ifstream("/proc/loadavg") >> l;
@@ -121,7 +133,7 @@ json tool_info(const Settings& s) {
   json t;
   // "foliate 0.1.0 (abc1234)": the version and the commit the tool was configured from.
   const std::string v = capture(shell_quote(s.foliate.string()) + " --version");
-  t["path"] = fs::absolute(s.foliate).string();
+  t["path"] = shown(fs::absolute(s.foliate).string());
   t["version_line"] = v;
   std::istringstream in(v);
   std::string word, version, commit;
@@ -154,7 +166,7 @@ std::string last_line(const fs::path& file) {
 /// Runs one job in its own process group and fills the record: status, reason, exit code or signal, wall
 /// and CPU time, peak resident memory, and the run's report.json when it wrote one.
 json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
-  json r = {{"case", job.case_name}, {"input", job.input}, {"backend", job.backend}, {"preset", job.preset},
+  json r = {{"case", job.case_name}, {"input", shown(job.input)}, {"backend", job.backend}, {"preset", job.preset},
             {"args", job.args}, {"timeout_s", job.timeout_s}, {"memory_limit_mb", job.memory_mb},
             {"loadavg_before", loadavg_1min()}};
   fs::remove_all(out_dir);
@@ -164,7 +176,7 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
                                    "--out", out_dir.string(), "--verbose"};
   argv.insert(argv.end(), job.args.begin(), job.args.end());
   std::string command;
-  for (const auto& a : argv) command += (command.empty() ? "" : " ") + shell_quote(a);
+  for (const auto& a : argv) command += (command.empty() ? "" : " ") + shell_quote(shown(a));
   r["command"] = command;
 
   const auto begin = std::chrono::steady_clock::now();
@@ -221,7 +233,7 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
   r["wall_s"] = wall;
   r["cpu_s"] = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   r["max_rss_mb"] = usage.ru_maxrss / 1024.0;  // kB on Linux
-  r["stderr_file"] = log.string();
+  r["stderr_file"] = shown(log.string());
   const std::string tail = last_line(log);
   if (WIFEXITED(status)) r["exit_code"] = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r["signal"] = signal_name(WTERMSIG(status));
@@ -231,6 +243,7 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
     std::ifstream in(report_path);
     try {
       json report = json::parse(in);
+      if (report.contains("input") && report["input"].is_string()) report["input"] = shown(report["input"].get<std::string>());
       r["report"] = report;
     } catch (const json::exception& e) {
       r["report_error"] = e.what();
@@ -626,9 +639,9 @@ int main(int argc, char** argv) {
     fs::create_directories(s.work);
 
     std::string command;
-    for (int i = 0; i < argc; ++i) command += (i ? " " : "") + shell_quote(argv[i]);
+    for (int i = 0; i < argc; ++i) command += (i ? " " : "") + shell_quote(shown(argv[i]));
     json results = {{"schema", 1}, {"name", s.name}, {"created", now_utc()}, {"command", command},
-                    {"quick", s.quick}, {"note", s.note}, {"manifest", fs::absolute(s.manifest).string()},
+                    {"quick", s.quick}, {"note", s.note}, {"manifest", shown(fs::absolute(s.manifest).string())},
                     {"machine", machine_info()}, {"tool", tool_info(s)}, {"runs", json::array()}};
     const auto begin = std::chrono::steady_clock::now();
     double load_min = 1e9, load_max = 0;

@@ -2,18 +2,39 @@
 # Each test executable becomes two ctest entries: the fast cases, and the Catch2 cases tagged [slow]
 # under the ctest label "slow" (scripts/test skips them unless FOLIATE_SLOW=1).
 add_library(foliate_test_main STATIC test_main.cpp)
-target_link_libraries(foliate_test_main PUBLIC Catch2::Catch2 foliate::mesh)
+target_link_libraries(foliate_test_main PUBLIC Catch2::Catch2 foliate::input foliate::mesh)
 target_compile_definitions(foliate_test_main PUBLIC FOLIATE_DATA_DIR="${FOLIATE_DATA_DIR}"
+                                                    FOLIATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                     FOLIATE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 target_include_directories(foliate_test_main PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 
+# "-w NoTests" makes an entry whose filter matches no case fail instead of passing on nothing; the _slow entry
+# exists only where a source has a [slow] case.
 function(foliate_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE foliate_test_main ${T_LIBS} foliate_warnings)
-  add_test(NAME ${name} COMMAND ${name} "~[slow]")
-  add_test(NAME ${name}_slow COMMAND ${name} "[slow]")
-  set_tests_properties(${name}_slow PROPERTIES LABELS slow)
+  set(has_fast OFF)
+  set(has_slow OFF)
+  foreach(source IN LISTS T_SOURCES)
+    file(READ "${CMAKE_CURRENT_SOURCE_DIR}/${source}" text)
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${source}")
+    string(REGEX MATCHALL "TEST_CASE\\(\"[^\"]*\"[ \t\r\n]*,[ \t\r\n]*\"[^\"]*\"" cases "${text}")
+    foreach(c IN LISTS cases)
+      if(c MATCHES "\\[slow\\]")
+        set(has_slow ON)
+      else()
+        set(has_fast ON)
+      endif()
+    endforeach()
+  endforeach()
+  if(has_fast)
+    add_test(NAME ${name} COMMAND ${name} "~[slow]" -w NoTests)
+  endif()
+  if(has_slow)
+    add_test(NAME ${name}_slow COMMAND ${name} "[slow]" -w NoTests)
+    set_tests_properties(${name}_slow PROPERTIES LABELS slow)
+  endif()
 endfunction()
 
 file(GLOB stage_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*")

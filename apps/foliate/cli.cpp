@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "foliate/core/errors.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/shapes.hpp"
 
 namespace foliate::cli {

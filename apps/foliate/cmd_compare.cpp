@@ -58,7 +58,7 @@ int compare(CompareArgs& a) {
       const FlowResult& f = r->result.flow;
       std::cerr << "foliate: " << r->backend << ": " << r->result.leaves.size() << " leaves, "
                 << (f.steps.empty() ? 0 : f.steps.back().step) << " steps, "
-                << (f.converged ? "converged" : "not converged: " + f.stop_reason) << ", "
+                << (f.converged ? "converged" : "not converged: " + to_string(f.stop_reason)) << ", "
                 << r->result.metrics.nesting_violations << " nesting violations, " << r->total_seconds << " s\n";
     }
     double max_h = 0;
@@ -67,7 +67,7 @@ int compare(CompareArgs& a) {
               << " of the bounding-box diagonal; report in " << a.out << "/compare.md\n";
   }
   for (const BackendRun* r : {&c.fem, &c.levelset}) {
-    if (r->result.flow.stop_reason == "solver_error") {
+    if (r->result.flow.stop_reason == StopReason::SolverError) {
       std::cerr << "foliate: " << r->backend << " solver failure: " << r->result.flow.error
                 << "; its leaves so far are compared\n";
       return kSoftware;

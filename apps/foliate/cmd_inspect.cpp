@@ -6,9 +6,9 @@
 #include "cli.hpp"
 #include "foliate/core/errors.hpp"
 #include "foliate/inversion/inversion.hpp"
-#include "foliate/mesh/injection.hpp"
+#include "foliate/input/injection.hpp"
 #include "foliate/mesh/measures.hpp"
-#include "foliate/mesh/validate.hpp"
+#include "foliate/input/validate.hpp"
 #include "foliate/metrics/shape.hpp"
 
 namespace foliate::cli {

@@ -17,7 +17,7 @@
 #include "foliate/mapping/point_file.hpp"
 #include "foliate/mapping/same_triangulation.hpp"
 #include "foliate/mapping/volume_map.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/nesting.hpp"
 #include "foliate/pipeline/report.hpp"
@@ -122,7 +122,7 @@ json shape_json(const Shape& s, const Foliation& f, const SameTriangulation& st,
           {"injection_point", {f.injection_point.x(), f.injection_point.y(), f.injection_point.z()}},
           {"flow_steps", int(f.flow.steps.size()) - 1},
           {"converged", f.flow.converged},
-          {"stop_reason", f.flow.stop_reason},
+          {"stop_reason", to_string(f.flow.stop_reason)},
           {"final_sphericity", f.metrics.final_sphericity},
           {"flow_nesting_violations", f.metrics.nesting_violations},
           {"last_volume_fraction", volume_fractions(st.leaves).back()},
@@ -156,7 +156,7 @@ int run_map(MapArgs& a) {
     const StepCallback progress = make_progress(a.verbosity, o.flow, label + " " + o.backend);
     Foliation f = foliate_mesh(s.mesh, o, interrupter(), progress);
     if (progress && !a.verbosity.verbose) std::cerr << "\n";
-    if (f.flow.stop_reason == "interrupted") throw Interrupted("map: interrupted while foliating " + label);
+    if (f.flow.stop_reason == StopReason::Interrupted) throw Interrupted("map: interrupted while foliating " + label);
     if (f.input.faces != s.mesh.faces) {
       throw InvalidInput("map: validation repaired " + label + " and changed its faces; repair it first");
     }
@@ -237,7 +237,7 @@ int run_map(MapArgs& a) {
     for (const auto& [reason, count] : mapped.undefined) std::cerr << ", " << count << " " << reason;
     std::cerr << " (" << total << " s)\n";
   }
-  if (fa.flow.stop_reason == "solver_error" || fb.flow.stop_reason == "solver_error") {
+  if (fa.flow.stop_reason == StopReason::SolverError || fb.flow.stop_reason == StopReason::SolverError) {
     std::cerr << "foliate map: a flow ended on a solver failure; the map uses the leaves computed so far\n";
     return kSoftware;
   }

@@ -9,7 +9,7 @@
 #include "foliate/mapping/leaf_field.hpp"
 #include "foliate/mapping/same_triangulation.hpp"
 #include "foliate/mesh/measures.hpp"
-#include "foliate/mesh/validate.hpp"
+#include "foliate/input/validate.hpp"
 #include "pictures.hpp"
 #include "foliate/core/errors.hpp"
 #include "foliate/pipeline/report.hpp"
@@ -110,14 +110,14 @@ int run(RunArgs& a) {
     for (const std::string& w : result.validation.warnings) std::cerr << "foliate: warning: " << w << "\n";
     for (const std::string& w : result.warnings) std::cerr << "foliate: warning: " << w << "\n";
     std::cerr << "foliate: " << result.leaves.size() << " leaves in " << a.out << " (" << f.steps.back().step
-              << " steps, " << (f.converged ? "converged" : "not converged: " + f.stop_reason) << ", "
+              << " steps, " << (f.converged ? "converged" : "not converged: " + to_string(f.stop_reason)) << ", "
               << result.metrics.nesting_violations << " nesting violations, " << total << " s)\n";
   }
-  if (f.stop_reason == "interrupted") {
+  if (f.stop_reason == StopReason::Interrupted) {
     std::cerr << "foliate: interrupted; the leaves computed so far are written\n";
     return kInterrupted;
   }
-  if (f.stop_reason == "solver_error") {
+  if (f.stop_reason == StopReason::SolverError) {
     std::cerr << "foliate: solver failure: " << f.error << "; the leaves computed so far are written\n";
     return kSoftware;
   }

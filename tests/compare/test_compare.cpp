@@ -5,7 +5,7 @@
 
 #include "foliate/compare/compare.hpp"
 #include "foliate/core/errors.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "test_support.hpp"

@@ -9,8 +9,8 @@
 #include "foliate/flow/driver.hpp"
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/leaves/leaf.hpp"
-#include "foliate/mesh/injection.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/injection.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/distance.hpp"
@@ -85,7 +85,7 @@ FlowResult check_converged_foliation(const SurfaceMesh& normalized_input, const 
   FlowOptions flow;
   Interrupter none;
   const FlowResult result = run_flow(*backend, invert_mesh(normalized_input), flow, none);
-  INFO(name << ": " << result.steps.size() - 1 << " steps, stop: " << result.stop_reason << " " << result.error);
+  INFO(name << ": " << result.steps.size() - 1 << " steps, stop: " << to_string(result.stop_reason) << " " << result.error);
   REQUIRE(result.converged);
   CHECK(result.steps.back().sphericity <= flow.sphericity_tolerance);
   const InvariantReport inv = check_invariants(result);
@@ -216,7 +216,7 @@ void check_real_mesh(const char* name, bool other_point) {
   Interrupter none;
   const Foliation f = foliate_mesh(input, o, none);
   INFO(name << (other_point ? " from the second point" : " from the default point") << ": " << f.flow.steps.size() - 1
-            << " steps, stop: " << f.flow.stop_reason << " " << f.flow.error);
+            << " steps, stop: " << to_string(f.flow.stop_reason) << " " << f.flow.error);
   REQUIRE(f.flow.converged);
   CHECK(f.metrics.nesting_violations == 0);
   for (std::size_t k = 0; k < f.leaves.size(); ++k) {

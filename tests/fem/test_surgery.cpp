@@ -8,7 +8,7 @@
 #include "foliate/core/errors.hpp"
 #include "foliate/fem/surgery.hpp"
 #include "foliate/inversion/inversion.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/pipeline/foliation.hpp"
@@ -164,7 +164,7 @@ void check_surgeries(const SurgeryRun& r, SurgeryCriterion criterion, const char
     events += " [step " + std::to_string(e.step) + " " + e.criterion + " d=" + std::to_string(e.degenerate_faces) +
               " genus " + std::to_string(e.genus_before) + "->" + std::to_string(e.genus_after) + "]";
   }
-  INFO(name << ": " << f.flow.steps.size() - 1 << " steps, stop: " << f.flow.stop_reason << " " << f.flow.error
+  INFO(name << ": " << f.flow.steps.size() - 1 << " steps, stop: " << to_string(f.flow.stop_reason) << " " << f.flow.error
             << ", surgeries:" << events << ", nesting violations " << f.metrics.nesting_violations << " ("
             << f.metrics.nesting_violations_across_surgery << " across a surgery)");
   REQUIRE(f.flow.converged);
@@ -217,7 +217,7 @@ TEST_CASE("a singularity the surgery cannot resolve ends the run with a solver e
   o.fem.surgery.patience = 3;
   Interrupter none;
   const Foliation f = foliate_mesh(test_torus(), o, none);
-  CHECK(f.flow.stop_reason == "solver_error");
+  CHECK(f.flow.stop_reason == StopReason::SolverError);
   CHECK_THAT(f.flow.error, Catch::Contains("fem step 3 (surgery)") && Catch::Contains("cannot resolve"));
   CHECK(f.flow.steps.size() == 3);  // steps 0 to 2
   CHECK(f.leaves.size() >= 2);

@@ -1,1 +1,2 @@
 foliate_add_test(test_flow_driver SOURCES test_driver.cpp LIBS foliate::flow foliate::leaves)
+foliate_add_test(test_flow_option_table SOURCES test_option_table.cpp LIBS foliate::fem foliate::levelset)

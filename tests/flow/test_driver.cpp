@@ -64,7 +64,7 @@ TEST_CASE("a sphere about the source moves its closest point by alpha * rho per 
   o.max_steps = 8;
   Interrupter none;
   const FlowResult r = run_flow(backend, make_sphere(2.0, 3), o, none);
-  REQUIRE(r.stop_reason == "max_steps");
+  REQUIRE(r.stop_reason == StopReason::MaxSteps);
   REQUIRE_FALSE(r.converged);
   REQUIRE(r.steps.size() == 9);
   for (std::size_t k = 1; k < r.steps.size(); ++k) {
@@ -82,7 +82,7 @@ TEST_CASE("the driver stops when the sphericity tolerance is reached", "[flow]")
   int calls = 0;
   const FlowResult r = run_flow(backend, make_sphere(1.0, 3), o, none, [&](const FlowStep&) { ++calls; });
   REQUIRE(r.converged);
-  REQUIRE(r.stop_reason == "sphericity");
+  REQUIRE(r.stop_reason == StopReason::Sphericity);
   REQUIRE(calls == int(r.steps.size()));
   REQUIRE(r.steps.back().sphericity <= o.sphericity_tolerance);
   REQUIRE(r.steps[r.steps.size() - 2].sphericity > o.sphericity_tolerance);
@@ -100,7 +100,7 @@ TEST_CASE("interruptions and solver errors keep the steps computed so far", "[fl
     AnalyticBackend backend(Vec3(0.3, 0, 0), 4);
     Interrupter none;
     const FlowResult r = run_flow(backend, make_sphere(1.0, 2), o, none);
-    REQUIRE(r.stop_reason == "solver_error");
+    REQUIRE(r.stop_reason == StopReason::SolverError);
     REQUIRE(r.steps.size() == 4);
     REQUIRE(r.error.find("planned failure") != std::string::npos);
   }
@@ -108,7 +108,7 @@ TEST_CASE("interruptions and solver errors keep the steps computed so far", "[fl
     AnalyticBackend backend(Vec3(0.3, 0, 0));
     CountdownInterrupter stop_soon(5);
     const FlowResult r = run_flow(backend, make_sphere(1.0, 2), o, stop_soon);
-    REQUIRE(r.stop_reason == "interrupted");
+    REQUIRE(r.stop_reason == StopReason::Interrupted);
     REQUIRE_FALSE(r.converged);
     REQUIRE(r.steps.size() >= 2);
   }

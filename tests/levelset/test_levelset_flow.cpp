@@ -9,8 +9,8 @@
 #include "foliate/flow/driver.hpp"
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/levelset/levelset_backend.hpp"
-#include "foliate/mesh/injection.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/injection.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/moments.hpp"
@@ -56,7 +56,7 @@ void check_sphere_run(const LevelSetOptions& lo, int steps, double tolerance) {
   fo.sphericity_tolerance = 1e-9;  // a sphere is already round: run a fixed number of steps
   fo.max_steps = steps;
   const FlowResult r = run(make_sphere(0.8, 4), lo, fo);
-  REQUIRE(r.stop_reason == "max_steps");
+  REQUIRE(r.stop_reason == StopReason::MaxSteps);
   REQUIRE(int(r.steps.size()) == steps + 1);
   CHECK(sphere_law_error(r) < tolerance);
   // The volume grew by about (1 + alpha)^(3 * steps).
@@ -112,7 +112,7 @@ TEST_CASE("levelset: a grid-scale bump decays when the driver step moves the fro
   fo.sphericity_tolerance = 1e-9;
   fo.max_steps = 3;
   const FlowResult r = run(make_harmonic_sphere(0.7, 12, 0.03, 5), lo, fo);
-  REQUIRE(r.stop_reason == "max_steps");
+  REQUIRE(r.stop_reason == StopReason::MaxSteps);
   CHECK(r.stats.counts.at("front_substeps") >= 3 * 4);
   for (std::size_t k = 1; k < r.steps.size(); ++k) {
     INFO("step " << k << " sphericity " << r.steps[k].sphericity);
@@ -124,7 +124,7 @@ void check_invariants(const SurfaceMesh& shape, int resolution, double volume_to
   LevelSetOptions lo;
   lo.resolution = resolution;
   const FlowResult r = run(shape, lo, FlowOptions{});
-  INFO("steps " << r.steps.size() << " stop " << r.stop_reason << " " << r.error);
+  INFO("steps " << r.steps.size() << " stop " << to_string(r.stop_reason) << " " << r.error);
   REQUIRE(r.converged);
   CHECK(r.steps.back().sphericity <= 0.01);
   CHECK(sphere_law_error(r) < volume_tol);
@@ -179,7 +179,7 @@ TEST_CASE("levelset: a solid torus around the source loses its handle and conver
   LevelSetOptions lo;
   lo.resolution = 64;
   const FlowResult r = run(torus, lo, FlowOptions{});
-  INFO("steps " << r.steps.size() << " stop " << r.stop_reason << " " << r.error);
+  INFO("steps " << r.steps.size() << " stop " << to_string(r.stop_reason) << " " << r.error);
   REQUIRE(r.converged);
   CHECK(genus(r.steps.front().surface) == 1);
   CHECK(genus(r.steps.back().surface) == 0);
@@ -194,7 +194,7 @@ TEST_CASE("levelset: real meshes of genus 1 to 3 converge to genus 0 with nested
     auto backend = make_levelset_backend(LevelSetOptions{});
     Interrupter none;
     const FlowResult r = run_flow(*backend, to_inverted(mesh, frame), FlowOptions{}, none);
-    INFO(name << ": steps " << r.steps.size() << " stop " << r.stop_reason << " " << r.error);
+    INFO(name << ": steps " << r.steps.size() << " stop " << to_string(r.stop_reason) << " " << r.error);
     CHECK(r.converged);
     CHECK(genus(r.steps.back().surface) == 0);
     for (std::size_t k = 1; k < r.steps.size(); ++k) CHECK(genus(r.steps[k].surface) <= genus(r.steps[k - 1].surface));

@@ -81,7 +81,7 @@ TEST_CASE("marching tetrahedra: strictly ordered fields give nested surfaces, ev
   const SurfaceMesh outer = marching_tetrahedra(cubes, psi, 1.0);
   REQUIRE(closed_and_oriented(inner));
   REQUIRE(closed_and_oriented(outer));
-  const NestingCheck c = check_nesting(outer, inner, 1 << 30);
+  const NestingCheck c = check_nesting(outer, inner, kEveryVertex);
   CHECK_FALSE(c.surfaces_intersect);
   CHECK(c.inner_inside);
 }

@@ -5,7 +5,7 @@
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mapping/same_triangulation.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/nesting.hpp"

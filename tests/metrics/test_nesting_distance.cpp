@@ -48,13 +48,13 @@ TEST_CASE("nesting defects: a spike of the outer surface through an inner face",
   // vertex above the spike, so every inner vertex is inside and only the two top triangles cross.
   const SurfaceMesh outer = test::make_cube(1.0, true, 0.5);
   const SurfaceMesh inner = test::make_cube(0.8);
-  const NestingDefects d = nesting_defects(outer, inner);
+  const NestingCheck d = check_nesting(outer, inner, {0, true});
   REQUIRE(d.outside_vertices.empty());
   REQUIRE(d.crossing_faces.size() == 2);
   for (int f : d.crossing_faces) REQUIRE(inner.vertices[inner.faces[f][0]].z() == 0.8);
   REQUIRE_FALSE(check_nesting(outer, inner).nested());
   // Without the dent the inner cube is strictly inside.
-  REQUIRE(nesting_defects(test::make_cube(1.0, true), inner).empty());
+  REQUIRE(check_nesting(test::make_cube(1.0, true), inner, {0, true}).outside_vertices.empty());
   REQUIRE(check_nesting(test::make_cube(1.0, true), inner).nested());
 }
 
@@ -66,10 +66,10 @@ TEST_CASE("nesting defects: zero-area triangles are tested as the segments they 
   REQUIRE(inner.faces[2] == Face{4, 5, 7});
   inner.vertices[5] = 0.5 * (inner.vertices[4] + inner.vertices[7]);
   // The dent's pyramid is 0.6 wide at z = 0.8: the segment crosses its sides.
-  const NestingDefects d = nesting_defects(test::make_cube(1.0, true, 0.5), inner);
+  const NestingCheck d = check_nesting(test::make_cube(1.0, true, 0.5), inner, {0, true});
   REQUIRE(std::count(d.crossing_faces.begin(), d.crossing_faces.end(), 2) == 1);
   REQUIRE_FALSE(check_nesting(test::make_cube(1.0, true, 0.5), inner).nested());
   // Without the dent the segment, like the rest of the inner cube, is strictly inside.
-  REQUIRE(nesting_defects(test::make_cube(1.0, true), inner).empty());
+  REQUIRE(check_nesting(test::make_cube(1.0, true), inner, {0, true}).outside_vertices.empty());
   REQUIRE(check_nesting(test::make_cube(1.0, true), inner).nested());
 }

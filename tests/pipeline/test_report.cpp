@@ -29,7 +29,7 @@ Foliation nested_spheres() {
     f.leaves.push_back(leaf);
   }
   f.flow.converged = true;
-  f.flow.stop_reason = "sphericity";
+  f.flow.stop_reason = StopReason::Sphericity;
   return f;
 }
 

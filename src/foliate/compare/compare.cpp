@@ -45,7 +45,7 @@ BackendRun run_backend(const std::string& name, const SurfaceMesh& input, const 
   run.result = foliate_mesh(input, o, interrupter, progress ? progress(name) : StepCallback{});
   run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   run.peak_rss_mb = peak_rss_mb();
-  if (run.result.flow.stop_reason == "interrupted") throw Interrupted("compare: interrupted during the " + name + " run");
+  if (run.result.flow.stop_reason == StopReason::Interrupted) throw Interrupted("compare: interrupted during the " + name + " run");
   // Step 0 is the input itself, as its leaf 0 is (and as the distances below use it): the level set's first
   // state is its grid surface, whose volume differs from the input's by the grid error (0.5 % on the test's
   // bumpy sphere).
@@ -86,10 +86,9 @@ LeafMatch match_leaf(const Comparison& c, const Leaf& fem_leaf, int levelset_ste
 
 json run_json(const BackendRun& r) {
   const Foliation& f = r.result;
-  const FoliationMetrics& m = f.metrics;
   json j = {{"folder", r.backend},
             {"converged", f.flow.converged},
-            {"stop_reason", f.flow.stop_reason},
+            {"stop_reason", to_string(f.flow.stop_reason)},
             {"steps", f.flow.steps.empty() ? 0 : f.flow.steps.back().step},
             {"leaves", f.leaves.size()},
             {"final_volume_fraction", r.step_volume_fraction.empty() ? 1.0 : r.step_volume_fraction.back()},
@@ -97,13 +96,8 @@ json run_json(const BackendRun& r) {
             {"stages", f.stats.seconds},
             {"counts", f.stats.counts},
             {"peak_rss_mb", r.peak_rss_mb},
-            {"baseline_rss_mb", r.baseline_rss_mb},
-            {"final_sphericity", m.final_sphericity},
-            {"nesting_violations", m.nesting_violations},
-            {"moment_drift", m.moment_drift},
-            {"quadratic_moment_drift", m.quadratic_moment_drift},
-            {"volume_growth_error", m.volume_growth_error},
-            {"genus_sequence", m.genus_sequence}};
+            {"baseline_rss_mb", r.baseline_rss_mb}};
+  j.update(json::parse(metrics_json(f.metrics)));
   if (!f.flow.error.empty()) j["error"] = f.flow.error;
   return j;
 }
@@ -245,7 +239,7 @@ std::string compare_markdown(const Comparison& c) {
     md << "| " << name << " | " << value(*runs[0]) << " | " << value(*runs[1]) << " |\n";
   };
   row("converged", [](const BackendRun& r) {
-    return std::string(r.result.flow.converged ? "yes" : "no") + " (" + r.result.flow.stop_reason + ")";
+    return std::string(r.result.flow.converged ? "yes" : "no") + " (" + to_string(r.result.flow.stop_reason) + ")";
   });
   row("steps", [](const BackendRun& r) {
     return std::to_string(r.result.flow.steps.empty() ? 0 : r.result.flow.steps.back().step);

@@ -66,35 +66,8 @@ bool eq16_negligible(const detail::SpMat& l, const std::vector<Vec3>& vertices, 
 }
 
 void check_options(const FemOptions& o) {
-  if (!(o.eps1 > 0) || !std::isfinite(o.eps1)) throw UsageError("fem: eps1 must be positive");
-  if (!(o.eps2 >= 0) || !std::isfinite(o.eps2)) throw UsageError("fem: eps2 cannot be negative");
-  if (o.remesh_every < 0) throw UsageError("fem: remesh_every cannot be negative");
-  if (o.surface_faces < 0) throw UsageError("fem: surface_faces cannot be negative");
-  if (!(o.refine_input >= 0) || !std::isfinite(o.refine_input)) throw UsageError("fem: refine_input cannot be negative");
-  if (o.remesh_iterations < 1) throw UsageError("fem: remesh_iterations must be at least 1");
-  if (o.regenerate_every < 1) throw UsageError("fem: regenerate_every must be at least 1");
-  if (!(o.tet_facet_size > 0)) throw UsageError("fem: tet_facet_size must be positive");
-  if (!(o.tet_facet_distance > 0)) throw UsageError("fem: tet_facet_distance must be positive");
-  if (!(o.tet_facet_angle > 0 && o.tet_facet_angle <= 30)) {
-    throw UsageError("fem: tet_facet_angle must lie in (0, 30] degrees (Mesh_3 terminates only up to 30)");
-  }
-  if (!(o.tet_cell_size >= 0)) throw UsageError("fem: tet_cell_size cannot be negative");
-  if (!(o.tet_cell_radius_edge_ratio >= 2)) throw UsageError("fem: tet_cell_radius_edge_ratio must be at least 2");
-  if (o.evolution_substeps < 1) throw UsageError("fem: evolution_substeps must be at least 1");
-  if (!(o.max_move > 0) || !std::isfinite(o.max_move)) throw UsageError("fem: max_move must be positive");
-  if (o.tet_max_vertices < 1000) throw UsageError("fem: tet_max_vertices must be at least 1000");
-  if (o.max_substeps < 1) throw UsageError("fem: max_substeps must be at least 1");
-  if (!(o.thin_relax >= 0) || !std::isfinite(o.thin_relax)) throw UsageError("fem: thin_relax cannot be negative");
-  if (o.thin_relax_iterations < 1) throw UsageError("fem: thin_relax_iterations must be at least 1");
-  const SurgeryOptions& s = o.surgery;
-  if (!(s.theta > 0 && s.theta < 1)) throw UsageError("fem: the surgery area threshold theta must lie in (0, 1)");
-  if (!(s.mu > 0 && s.mu < 1)) throw UsageError("fem: the surgery SDF threshold mu must lie in (0, 1)");
-  if (s.t1 < 0 || s.t2 <= s.t1) throw UsageError("fem: the surgery thresholds need 0 <= t1 < t2");
-  if (s.sdf_rays < 1) throw UsageError("fem: sdf_rays must be at least 1");
-  if (s.patience < 1) throw UsageError("fem: the surgery patience must be at least 1");
-  if (!(s.sdf_cone_angle > 0 && s.sdf_cone_angle < M_PI)) {
-    throw UsageError("fem: sdf_cone_angle must lie in (0, pi) radians");
-  }
+  check_option_table("fem", o);
+  if (o.surgery.t2 <= o.surgery.t1) throw UsageError("fem: the surgery thresholds need t1 < t2");
 }
 
 class FemBackend final : public FlowBackend {
@@ -192,40 +165,7 @@ class FemBackend final : public FlowBackend {
   std::vector<SurgeryEvent> surgeries() const override { return surgeries_; }
   std::vector<std::string> warnings() const override { return warnings_; }
 
-  std::map<std::string, double> option_values() const override {
-    const FemOptions& o = options_;
-    return {{"eps1", o.eps1},
-            {"eps2", o.eps2},
-            {"remesh_every", o.remesh_every},
-            {"surface_faces", o.surface_faces},
-            {"remesh_iterations", o.remesh_iterations},
-            {"regenerate_every", o.regenerate_every},
-            {"tet_facet_size", o.tet_facet_size},
-            {"tet_facet_distance", o.tet_facet_distance},
-            {"tet_facet_angle", o.tet_facet_angle},
-            {"tet_cell_radius_edge_ratio", o.tet_cell_radius_edge_ratio},
-            {"tet_cell_size", o.tet_cell_size},
-            {"mesh_seed", double(o.mesh_seed)},
-            {"tet_max_vertices", double(o.tet_max_vertices)},
-            {"use_cholmod", o.use_cholmod ? 1.0 : 0.0},
-            {"evolution_substeps", o.evolution_substeps},
-            {"corrector", o.corrector ? 1.0 : 0.0},
-            {"max_move", o.max_move},
-            {"max_substeps", o.max_substeps},
-            {"transfer_lumped", o.transfer_lumped ? 1.0 : 0.0},
-            {"thin_relax", o.thin_relax},
-            {"refine_input", o.refine_input},
-            {"thin_relax_iterations", o.thin_relax_iterations},
-            // 0 off, 1 area, 2 sdf (the report's options are numbers; docs/report.md)
-            {"surgery_criterion", double(int(o.surgery.criterion))},
-            {"surgery_theta", o.surgery.theta},
-            {"surgery_mu", o.surgery.mu},
-            {"surgery_t1", o.surgery.t1},
-            {"surgery_t2", o.surgery.t2},
-            {"surgery_patience", o.surgery.patience},
-            {"surgery_sdf_rays", o.surgery.sdf_rays},
-            {"surgery_sdf_cone_angle", o.surgery.sdf_cone_angle}};
-  }
+  std::map<std::string, double> option_values() const override { return option_table_values(options_); }
 
  private:
   /// One explicit update over h: predictor with grad_g0 (computed on the current surface; `samples` holds

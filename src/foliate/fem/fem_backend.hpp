@@ -5,9 +5,11 @@
 // regenerations. docs/fem.md describes every option and the discretization.
 #include <cstddef>
 #include <memory>
+#include <type_traits>
 
 #include "foliate/fem/surgery.hpp"
 #include "foliate/flow/backend.hpp"
+#include "foliate/flow/option_table.hpp"
 
 namespace foliate {
 
@@ -21,9 +23,9 @@ struct FemOptions {
   bool transfer_lumped = true;
   /// Refine the inverted input towards its exact image (refine_inverted) until no edge midpoint departs from
   /// it by more than this fraction of the mean inverted edge length, before the first tet meshing; 0 uses
-  /// the plain vertex-wise inverted input. Remeshing keeps the input's face count either way. The default
-  /// since the seventh session: without it dino.off from a point inside its body folds at step 1, and the
-  /// volume error and moment drift are lower with it (docs/fem.md, "Initial surface").
+  /// the plain vertex-wise inverted input. Remeshing keeps the input's face count either way. Without it
+  /// dino.off from a point inside its body folds at step 1, and the volume error and moment drift are
+  /// higher (docs/fem.md, "Initial surface").
   double refine_input = 0.1;
   /// Eq. 16 / Section 3.3.2: weight of the Laplacian term of the position update, times mu, the smallest
   /// non-zero eigenvalue of the surface's cotangent Laplacian.
@@ -89,6 +91,108 @@ struct FemOptions {
   /// area or SDF, the t1/t2 rule, removal when the genus drops, hole filling); fem/surgery.hpp, docs/fem.md.
   SurgeryOptions surgery;
 };
+
+/// The FEM options' table (flow/option_table.hpp): key, flag, help and allowed range of each.
+template <class O, class V>
+std::enable_if_t<std::is_same_v<std::remove_const_t<O>, FemOptions>> visit_options(O& o, V&& v) {
+  using R = OptionRange;
+  v(OptionSpec{"eps1", "--fem-eps1", "Smoothness weight of the velocity transfer (Eq. 15)", R::positive()}, o.eps1);
+  v(OptionSpec{"eps2", "--fem-eps2", "Laplacian weight of the position update, times mu (Eq. 16)", R::at_least(0)},
+    o.eps2);
+  v(OptionSpec{"remesh_every", "--fem-remesh-every", "Remesh the free surface every N steps (0: never)",
+               R::at_least(0)},
+    o.remesh_every);
+  v(OptionSpec{"surface_faces", "--fem-surface-faces", "Face count of the remeshed free surface (0: the input's)",
+               R::at_least(0)},
+    o.surface_faces);
+  v(OptionSpec{"remesh_iterations", "--fem-remesh-iterations", "Isotropic remeshing rounds per remesh",
+               R::at_least(1)},
+    o.remesh_iterations);
+  v(OptionSpec{"regenerate_every", "--fem-regenerate-every", "Regenerate the tets every N steps (Section 3.2)",
+               R::at_least(1)},
+    o.regenerate_every);
+  v(OptionSpec{"tet_facet_size", "--fem-facet-size", "Mesh_3 facet size, relative to the local inverted edge length",
+               R::positive()},
+    o.tet_facet_size);
+  v(OptionSpec{"tet_facet_distance", "--fem-facet-distance",
+               "Mesh_3 facet distance, relative to the local inverted edge length", R::positive()},
+    o.tet_facet_distance);
+  v(OptionSpec{"tet_facet_angle", "--fem-facet-angle", "Mesh_3 facet angle bound, degrees", R{0, 30, true, false},
+               "(Mesh_3 terminates only up to 30)"},
+    o.tet_facet_angle);
+  v(OptionSpec{"tet_cell_radius_edge_ratio", "--fem-radius-edge", "Mesh_3 cell radius-edge ratio bound",
+               R::at_least(2)},
+    o.tet_cell_radius_edge_ratio);
+  v(OptionSpec{"tet_cell_size", "--fem-cell-size",
+               "Mesh_3 cell size bound, relative to the local inverted edge length (0: cells bounded by shape only)",
+               R::at_least(0)},
+    o.tet_cell_size);
+  v(OptionSpec{"mesh_seed", "--fem-seed", "Seed of Mesh_3's random generator"}, o.mesh_seed);
+  v(OptionSpec{"tet_max_vertices", "--fem-max-tet-vertices",
+               "Mesh_3 stops with a solver error at this many vertices (bounded memory)", R::at_least(1000)},
+    o.tet_max_vertices);
+  v(OptionSpec{"use_cholmod", "--fem-cholmod", "Factor with CHOLMOD supernodal (1) or Eigen SimplicialLDLT (0)"},
+    o.use_cholmod);
+  v(OptionSpec{"evolution_substeps", "--fem-substeps", "Runge-Kutta sub-steps per step of the surface motion",
+               R::at_least(1)},
+    o.evolution_substeps);
+  v(OptionSpec{"corrector", "--fem-corrector", "Heun corrector: a second FEM solve per step (1) or not (0)"},
+    o.corrector);
+  v(OptionSpec{"max_move", "--fem-max-move",
+               "Largest move of a vertex per FEM update, in its edge lengths; steps are split into sub-steps to keep it",
+               R::positive()},
+    o.max_move);
+  v(OptionSpec{"max_substeps", "--fem-max-substeps",
+               "Cap on the sub-steps of one step (past it the fastest vertices move more than --fem-max-move)",
+               R::at_least(1)},
+    o.max_substeps);
+  v(OptionSpec{"refine_input", "--fem-refine-input",
+               "Refine the inverted input towards its exact image to this fraction of its mean edge before the first "
+               "step (0: off, the plain vertex-wise inverted input)",
+               R::at_least(0)},
+    o.refine_input);
+  v(OptionSpec{"transfer_lumped", "--fem-transfer-lumped",
+               "Lumped Eq. 15: vertex values are convex combinations of the samples (1) or the plain least squares (0)"},
+    o.transfer_lumped);
+  v(OptionSpec{"thin_relax", "--fem-thin-relax",
+               "Relax surface parts thinner than this many edge lengths (threads, folds) after every update (0: off)",
+               R::at_least(0)},
+    o.thin_relax);
+  v(OptionSpec{"thin_relax_iterations", "--fem-thin-relax-iterations", "Smoothing rounds of that relaxation per update",
+               R::at_least(1)},
+    o.thin_relax_iterations);
+  v(OptionSpec{"surgery_criterion", "--fem-surgery",
+               "Surgery past flow singularities while the genus is above 0 (Section 2.9): degenerate faces by sdf "
+               "(shape diameter), area, or off"},
+    o.surgery.criterion,
+    OptionChoices<SurgeryCriterion>{
+        {"off", SurgeryCriterion::Off}, {"area", SurgeryCriterion::Area}, {"sdf", SurgeryCriterion::Sdf}});
+  v(OptionSpec{"surgery_theta", "--fem-surgery-theta",
+               "Area criterion: degenerate below this fraction of the leaf's total area (paper: 1e-7 to 1e-5)",
+               R::open(0, 1)},
+    o.surgery.theta);
+  v(OptionSpec{"surgery_mu", "--fem-surgery-mu",
+               "SDF criterion: degenerate below this fraction of the leaf's bounding-box diagonal (paper: 5e-3 to 2e-2)",
+               R::open(0, 1)},
+    o.surgery.mu);
+  v(OptionSpec{"surgery_t1", "--fem-surgery-t1",
+               "Surgery acts only on more than t1 degenerate faces (the least removed at once)", R::at_least(0)},
+    o.surgery.t1);
+  v(OptionSpec{"surgery_t2", "--fem-surgery-t2",
+               "More than t2 degenerate faces are removed at once (the most left unhandled; above t1)", R::at_least(1)},
+    o.surgery.t2);
+  v(OptionSpec{"surgery_patience", "--fem-surgery-patience",
+               "End the run with a solver error after this many steps in a row with more than t2 degenerate faces "
+               "whose removal would not lower the genus",
+               R::at_least(1)},
+    o.surgery.patience);
+  v(OptionSpec{"surgery_sdf_rays", "--fem-surgery-sdf-rays", "Rays per face of the shape diameter function",
+               R::at_least(1)},
+    o.surgery.sdf_rays);
+  v(OptionSpec{"surgery_sdf_cone_angle", "--fem-surgery-sdf-cone", "Opening angle of the SDF's ray cone, radians",
+               R::open(0, 3.14159265358979323846)},
+    o.surgery.sdf_cone_angle);
+}
 
 /// The FEM backend. Throws UsageError for invalid options.
 std::unique_ptr<FlowBackend> make_fem_backend(const FemOptions& options = {});

@@ -3,11 +3,9 @@
 // hole filling.
 #include "foliate/fem/surgery.hpp"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/repair.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
-#include <CGAL/Surface_mesh.h>
 #include <CGAL/mesh_segmentation.h>
 
 #include <algorithm>
@@ -19,13 +17,14 @@
 
 #include "foliate/core/errors.hpp"
 #include "foliate/inversion/inversion.hpp"
+#include "foliate/mesh/cgal_bridge.hpp"
 #include "foliate/mesh/measures.hpp"
 
 namespace foliate {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using Kernel = CgalKernel;
+using Mesh = CgalMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 double face_area(const SurfaceMesh& m, const Face& f) {
@@ -52,13 +51,10 @@ std::vector<int> small_faces(const SurfaceMesh& surface, double theta) {
 /// A CGAL mesh of `faces` (a subset of m.faces, or all); returns false when a face cannot be added (not an
 /// oriented manifold).
 bool build(const SurfaceMesh& m, const std::vector<Face>& faces, Mesh& out) {
-  out.clear();
-  for (const Vec3& p : m.vertices) out.add_vertex(Kernel::Point_3(p.x(), p.y(), p.z()));
-  for (const Face& f : faces) {
-    if (out.add_face(Mesh::Vertex_index(f[0]), Mesh::Vertex_index(f[1]), Mesh::Vertex_index(f[2])) ==
-        Mesh::null_face()) {
-      return false;
-    }
+  try {
+    out = to_cgal_mesh(m.vertices, faces, "surgery");
+  } catch (const InvalidInput&) {
+    return false;
   }
   return true;
 }
@@ -277,22 +273,7 @@ SurgeryResult remove_and_fill(const SurfaceMesh& surface, const std::vector<int>
   }
   if (!CGAL::is_closed(mesh)) throw SolverError("surgery: the surface is not closed after hole filling");
   mesh.collect_garbage();
-  SurfaceMesh out;
-  out.vertices.reserve(mesh.number_of_vertices());
-  for (const auto v : mesh.vertices()) {
-    const auto& p = mesh.point(v);
-    out.vertices.emplace_back(p.x(), p.y(), p.z());
-  }
-  for (const auto f : mesh.faces()) {
-    Face face;
-    int k = 0;
-    for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      if (k < 3) face[k] = int(v.idx());
-      ++k;
-    }
-    if (k != 3) throw SolverError("surgery: hole filling returned a non-triangular face");
-    out.faces.push_back(face);
-  }
+  SurfaceMesh out = from_cgal_mesh(mesh, "surgery: hole filling");
   if (genus(out) != r.genus_after || connected_components(out) != 1) {
     throw SolverError("surgery: the filled surface does not have the expected topology");
   }

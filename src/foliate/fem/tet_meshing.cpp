@@ -1,11 +1,9 @@
 // The only translation unit that includes CGAL Mesh_3: it compiles slowly.
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Mesh_complex_3_in_triangulation_3.h>
 #include <CGAL/Mesh_criteria_3.h>
 #include <CGAL/Mesh_triangulation_3.h>
 #include <CGAL/Polyhedral_mesh_domain_3.h>
 #include <CGAL/Random.h>
-#include <CGAL/Surface_mesh.h>
 #include <CGAL/make_mesh_3.h>
 
 #include <algorithm>
@@ -20,13 +18,14 @@
 #include "foliate/core/errors.hpp"
 #include "foliate/core/progress.hpp"
 #include "foliate/fem/detail/tet_mesh.hpp"
+#include "foliate/mesh/cgal_bridge.hpp"
 
 namespace foliate::detail {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Kernel = CgalKernel;
 using Point = Kernel::Point_3;
-using Mesh = CGAL::Surface_mesh<Point>;
+using Mesh = CgalMesh;
 using Domain = CGAL::Polyhedral_mesh_domain_3<Mesh, Kernel>;
 using Tr = CGAL::Mesh_triangulation_3<Domain, CGAL::Default, CGAL::Sequential_tag>::type;
 using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<Tr>;
@@ -45,12 +44,10 @@ struct LocalSize {
 
 Mesh to_cgal(const SurfaceMesh& mesh) {
   Mesh sm;
-  for (const Vec3& p : mesh.vertices) sm.add_vertex(Point(p.x(), p.y(), p.z()));
-  for (const Face& f : mesh.faces) {
-    if (sm.add_face(Mesh::Vertex_index(f[0]), Mesh::Vertex_index(f[1]), Mesh::Vertex_index(f[2])) ==
-        Mesh::null_face()) {
-      throw SolverError("tet meshing: the free surface is not an oriented 2-manifold");
-    }
+  try {
+    sm = to_cgal_mesh(mesh, "tet meshing: the free surface");
+  } catch (const InvalidInput& e) {
+    throw SolverError(e.what());  // the flow made it so: a solver failure, not bad input
   }
   if (!CGAL::is_closed(sm)) throw SolverError("tet meshing: the free surface is not closed");
   return sm;

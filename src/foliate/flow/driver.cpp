@@ -40,6 +40,24 @@ double sphere_injection_rate(double rho, double alpha, double dtau) {
   return 4.0 * M_PI * (std::pow(1.0 + alpha, 3) - 1.0) * rho * rho * rho / (3.0 * dtau);
 }
 
+std::string to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::None:
+      return "";
+    case StopReason::Sphericity:
+      return "sphericity";
+    case StopReason::MaxSteps:
+      return "max_steps";
+    case StopReason::TimeBudget:
+      return "time_budget";
+    case StopReason::Interrupted:
+      return "interrupted";
+    case StopReason::SolverError:
+      return "solver_error";
+  }
+  return "";
+}
+
 FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, const FlowOptions& options,
                     Interrupter& interrupter, const StepCallback& on_step) {
   check_options(options);
@@ -59,15 +77,15 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
       const FlowStep& last = result.steps.back();
       if (last.sphericity <= options.sphericity_tolerance) {
         result.converged = true;
-        result.stop_reason = "sphericity";
+        result.stop_reason = StopReason::Sphericity;
         break;
       }
       if (last.step >= options.max_steps) {
-        result.stop_reason = "max_steps";
+        result.stop_reason = StopReason::MaxSteps;
         break;
       }
       if (options.time_budget_s > 0 && elapsed() > options.time_budget_s) {
-        result.stop_reason = "time_budget";
+        result.stop_reason = StopReason::TimeBudget;
         break;
       }
       check_interrupt(interrupter, "the flow");
@@ -89,15 +107,15 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
       if (on_step) on_step(result.steps.back());
     }
   } catch (const Interrupted& e) {
-    result.stop_reason = "interrupted";
+    result.stop_reason = StopReason::Interrupted;
     result.error = e.what();
   } catch (const SolverError& e) {
-    result.stop_reason = "solver_error";
+    result.stop_reason = StopReason::SolverError;
     result.error = e.what();
   }
   if (result.steps.empty() && !result.error.empty()) {
     // Nothing to keep: the failure happened while setting up, so report it as the error it is.
-    if (result.stop_reason == "interrupted") throw Interrupted(result.error);
+    if (result.stop_reason == StopReason::Interrupted) throw Interrupted(result.error);
     throw SolverError(result.error);
   }
   result.stats = backend.stats();

@@ -38,11 +38,23 @@ struct FlowStep {
   std::vector<SurgeryEvent> surgeries;  ///< topology changes made during the step that produced this state
 };
 
+/// Why the flow stopped; report.json writes to_string() of it.
+enum class StopReason {
+  None,         ///< not stopped yet
+  Sphericity,   ///< converged: the free surface is a sphere within FlowOptions::sphericity_tolerance
+  MaxSteps,     ///< FlowOptions::max_steps reached
+  TimeBudget,   ///< FlowOptions::time_budget_s exceeded
+  Interrupted,  ///< the interrupter asked to stop
+  SolverError,  ///< a backend stage failed (FlowResult::error says which)
+};
+
+/// "sphericity", "max_steps", "time_budget", "interrupted", "solver_error" ("" for None).
+std::string to_string(StopReason reason);
+
 struct FlowResult {
   std::vector<FlowStep> steps;
   bool converged = false;
-  /// "sphericity", "max_steps", "time_budget", "interrupted" or "solver_error".
-  std::string stop_reason;
+  StopReason stop_reason = StopReason::None;
   /// The message of the error that ended the run early ("interrupted", "solver_error"), else empty.
   std::string error;
   Stats stats;  ///< the backend's stage timings plus the driver's own

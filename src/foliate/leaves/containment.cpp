@@ -9,7 +9,7 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 
 #include "foliate/core/errors.hpp"
-#include "foliate/mesh/detail/cgal_mesh.hpp"
+#include "foliate/mesh/cgal_bridge.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/nesting.hpp"
@@ -17,10 +17,10 @@
 namespace foliate {
 namespace {
 
-using Mesh = detail::CgalMesh;
+using Mesh = CgalMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
-Mesh to_cgal(const SurfaceMesh& m) { return detail::to_cgal_mesh(m, "leaf containment"); }
+Mesh to_cgal(const SurfaceMesh& m) { return to_cgal_mesh(m, "leaf containment"); }
 
 /// `leaf` with every vertex moved `distance` against its offset direction (mesh/measures.hpp: positive
 /// against every incident face, so that the offset lies inside the leaf also at creases).
@@ -49,7 +49,7 @@ OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps) {
   for (int attempt = 0; attempt < 7 && u.strict == 0; ++attempt, gap /= 4) {
     if (PMP::does_self_intersect(to_cgal(inward_offset(leaf, u.direction, steps * gap)))) continue;
     if (u.loose == 0) u.loose = gap;
-    if (check_nesting(leaf, inward_offset(leaf, u.direction, gap), 1 << 30).nested()) u.strict = gap;
+    if (check_nesting(leaf, inward_offset(leaf, u.direction, gap), kEveryVertex).nested()) u.strict = gap;
   }
   return u;
 }
@@ -125,7 +125,7 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
   PMP::duplicate_non_manifold_vertices(m, PMP::parameters::output_iterator(std::back_inserter(pinches)));
   for (const auto& copies : pinches) {
     for (const Mesh::Vertex_index v : copies) {
-      detail::CgalKernel::Vector_3 sum(0, 0, 0);
+      CgalKernel::Vector_3 sum(0, 0, 0);
       int ring = 0;
       for (const Mesh::Vertex_index w : CGAL::vertices_around_target(m.halfedge(v), m)) {
         sum += m.point(w) - CGAL::ORIGIN;
@@ -135,7 +135,7 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
     }
   }
   if (PMP::does_self_intersect(m)) return std::nullopt;
-  SurfaceMesh result = detail::from_cgal_mesh(m, "leaf containment");
+  SurfaceMesh result = from_cgal_mesh(m, "leaf containment");
   if (reversed) flip_orientation(result);
   if (genus(result) > genus(leaf) ||
       !(std::abs(enclosed_volume(result) - volume) <= volume_tolerance * std::abs(volume))) {
@@ -182,7 +182,7 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
       continue;
     }
     const SurfaceMesh offset = inward_offset(raw[j], units[j].direction, double(k - j) * unit);
-    if (check_nesting(offset, out.mesh, 1 << 30).nested()) continue;
+    if (check_nesting(offset, out.mesh, kEveryVertex).nested()) continue;
     Mesh a = to_cgal(offset), b = to_cgal(out.mesh), result;
     bool ok = false;
     try {
@@ -194,7 +194,7 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
       out.failure = "the intersection with leaf " + std::to_string(j) + " failed";
       continue;
     }
-    out.mesh = detail::from_cgal_mesh(result, "leaf containment");
+    out.mesh = from_cgal_mesh(result, "leaf containment");
     ++out.cuts;
   }
   return out;
@@ -226,7 +226,7 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
   std::vector<char> units_ready(n, 0);  // computed when a successor first needs them
   for (int k = 1; k < n; ++k) {
     LeafContainment& r = result[k];
-    if (check_nesting(leaves[k - 1], leaves[k], 1 << 30).nested()) continue;
+    if (check_nesting(leaves[k - 1], leaves[k], kEveryVertex).nested()) continue;
     if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
     const int unfold_rounds = unfold(raw[k], options.unfold_rounds);
     if (unfold_rounds < 0) {
@@ -258,10 +258,10 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     // clipped leaves can inherit that crossing from each other (hand.off), and then the strict offsets,
     // which skip such a predecessor, are tried instead.
     Clipped c = clip(raw[k], k, raw, units, false, interrupter);
-    bool nested = check_nesting(leaves[k - 1], c.mesh, 1 << 30).nested();
+    bool nested = check_nesting(leaves[k - 1], c.mesh, kEveryVertex).nested();
     if (!nested) {
       Clipped s = clip(raw[k], k, raw, units, true, interrupter);
-      nested = check_nesting(leaves[k - 1], s.mesh, 1 << 30).nested();
+      nested = check_nesting(leaves[k - 1], s.mesh, kEveryVertex).nested();
       if (nested) c = std::move(s);
     }
     r.cuts = c.cuts;

@@ -333,22 +333,7 @@ class LevelSetBackend final : public FlowBackend {
   SurfaceMesh free_surface() const override { return surface_; }
   const Stats& stats() const override { return stats_; }
 
-  std::map<std::string, double> option_values() const override {
-    return {{"resolution", options_.resolution},
-            {"coarsen_to", options_.coarsen_to},
-            {"band_half_width", options_.band_half_width},
-            {"time_order", options_.time_order},
-            {"scheme", double(static_cast<int>(options_.scheme))},
-            {"solver_tolerance", options_.solver_tolerance},
-            {"solver_max_iterations", options_.solver_max_iterations},
-            {"theta_min", options_.theta_min},
-            {"mesh_adaptivity", options_.mesh_adaptivity},
-            {"extraction", double(static_cast<int>(options_.extraction))},
-            {"min_front_move", options_.min_front_move},
-            {"leaf_separation", options_.leaf_separation},
-            {"input_containment", options_.input_containment},
-            {"max_front_move", options_.max_front_move}};
-  }
+  std::map<std::string, double> option_values() const override { return option_table_values(options_); }
 
  private:
   struct Velocity {
@@ -768,19 +753,8 @@ class LevelSetBackend final : public FlowBackend {
 };
 
 void check_options(const LevelSetOptions& o) {
-  if (o.resolution < 16) throw UsageError("levelset: resolution must be at least 16 voxels");
-  if (!(o.coarsen_to > 0.5 && o.coarsen_to < 1.0)) throw UsageError("levelset: coarsen_to must lie in (0.5, 1)");
-  if (!(o.band_half_width >= 3.0)) throw UsageError("levelset: band_half_width must be at least 3 voxels");
-  if (o.time_order != 1 && o.time_order != 2) throw UsageError("levelset: time_order must be 1 or 2");
+  check_option_table("levelset", o);
   spatial_scheme(o.scheme);
-  if (!(o.solver_tolerance > 0 && o.solver_tolerance < 1)) throw UsageError("levelset: solver_tolerance in (0, 1)");
-  if (o.solver_max_iterations < 1) throw UsageError("levelset: solver_max_iterations must be positive");
-  if (!(o.theta_min > 0 && o.theta_min < 0.5)) throw UsageError("levelset: theta_min must lie in (0, 0.5)");
-  if (!(o.max_front_move > 0)) throw UsageError("levelset: max_front_move must be positive");
-  if (!(o.min_front_move >= 0 && o.min_front_move < 0.1)) throw UsageError("levelset: min_front_move in [0, 0.1)");
-  if (!(o.leaf_separation >= 0 && o.leaf_separation <= 10)) throw UsageError("levelset: leaf_separation in [0, 10]");
-  if (!(o.input_containment >= 0 && o.input_containment <= 2)) throw UsageError("levelset: input_containment in [0, 2]");
-  if (!(o.mesh_adaptivity >= 0 && o.mesh_adaptivity <= 1)) throw UsageError("levelset: mesh_adaptivity in [0, 1]");
 }
 
 }  // namespace

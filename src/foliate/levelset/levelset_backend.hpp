@@ -3,12 +3,15 @@
 // distance grid; Phi = Q G + g with g harmonic, solved on the interior voxels (multigrid-preconditioned CG,
 // levelset/potential_solver.hpp); the normal speed u_n = -dPhi/dn at the interface, extended into the band
 // from each voxel's closest interface point; upwind advection phi_t + u_n |grad phi| = 0 with CFL sub-steps; renormalization;
-// coarsening as the domain grows; the free surface by volumeToMesh. Topology changes need no surgery.
+// coarsening as the domain grows; the free surface by marching tetrahedra (or volumeToMesh). Topology
+// changes need no surgery.
 // docs/levelset.md describes the discretization and the measured cost of each option.
 #include <memory>
 #include <string>
+#include <type_traits>
 
 #include "foliate/flow/backend.hpp"
+#include "foliate/flow/option_table.hpp"
 
 namespace foliate {
 
@@ -76,6 +79,60 @@ struct LevelSetOptions {
   /// volumeToMesh adaptivity in [0, 1] (extraction VolumeToMesh only): 0 keeps one vertex per boundary voxel.
   double mesh_adaptivity = 0.0;
 };
+
+/// The level-set options' table (flow/option_table.hpp): key, flag, help and allowed range of each.
+template <class O, class V>
+std::enable_if_t<std::is_same_v<std::remove_const_t<O>, LevelSetOptions>> visit_options(O& o, V&& v) {
+  using R = OptionRange;
+  v(OptionSpec{"resolution", "--ls-resolution", "Voxels across the inverted domain's largest extent", R::at_least(16)},
+    o.resolution);
+  v(OptionSpec{"coarsen_to", "--ls-coarsen-to", "Fraction of the resolution the domain spans after a coarsening",
+               R::open(0.5, 1)},
+    o.coarsen_to);
+  v(OptionSpec{"band_half_width", "--ls-band", "Narrow-band half width in voxels", R::at_least(3)},
+    o.band_half_width);
+  v(OptionSpec{"time_order", "--ls-time-order", "1: forward Euler, 2: Heun (two potential solves per step)",
+               R::closed(1, 2)},
+    o.time_order);
+  v(OptionSpec{"scheme", "--ls-scheme", "Upwind scheme of the advection: first (Godunov) or weno5 (HJ-WENO5)"},
+    o.scheme,
+    OptionChoices<AdvectionScheme>{{"first", AdvectionScheme::FirstOrder}, {"weno5", AdvectionScheme::Weno5}});
+  v(OptionSpec{"solver_tolerance", "--ls-tolerance", "Relative residual of the potential solve", R::open(0, 1)},
+    o.solver_tolerance);
+  v(OptionSpec{"solver_max_iterations", "--ls-max-iterations", "Iteration cap of one potential solve",
+               R::at_least(1)},
+    o.solver_max_iterations);
+  v(OptionSpec{"max_front_move", "--ls-max-front-move",
+               "Largest front move per velocity evaluation, in voxels; steps are split into sub-steps to keep it",
+               R::positive()},
+    o.max_front_move);
+  v(OptionSpec{"theta_min", "--ls-theta-min", "Lower bound of the interface fraction in the Dirichlet stencil",
+               R::open(0, 0.5)},
+    o.theta_min);
+  v(OptionSpec{"min_front_move", "--ls-min-front-move",
+               "Smallest front move per sub-step, in voxels (keeps consecutive fronts strictly ordered)",
+               R{0, 0.1, false, true}},
+    o.min_front_move);
+  v(OptionSpec{"leaf_separation", "--ls-leaf-separation",
+               "Smallest gap between consecutive fronts per step, in units of h^2/R (keeps vertex-wise inverted "
+               "leaves from crossing; 0 turns it off)",
+               R::closed(0, 10)},
+    o.leaf_separation);
+  v(OptionSpec{"input_containment", "--ls-input-containment",
+               "After the first step the front encloses the input's image, except where the input lies farther "
+               "outside it than this many voxels (a feature the grid lost); 0 turns it off",
+               R::closed(0, 2)},
+    o.input_containment);
+  v(OptionSpec{"extraction", "--ls-extraction",
+               "Free-surface extraction: tets (marching tetrahedra: fronts ordered on one grid give leaves that do "
+               "not cross) or vdb (volumeToMesh, about a third of the triangles)"},
+    o.extraction,
+    OptionChoices<SurfaceExtraction>{{"tets", SurfaceExtraction::MarchingTetrahedra},
+                                     {"vdb", SurfaceExtraction::VolumeToMesh}});
+  v(OptionSpec{"mesh_adaptivity", "--ls-adaptivity", "volumeToMesh adaptivity in [0, 1] (--ls-extraction vdb)",
+               R::closed(0, 1)},
+    o.mesh_adaptivity);
+}
 
 /// The backend with `options`; throws UsageError when an option is out of range.
 std::unique_ptr<FlowBackend> make_levelset_backend(const LevelSetOptions& options = {});

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/leaves/pull_back.hpp"
 #include "foliate/mapping/detail/triangle_bvh.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
@@ -172,62 +173,12 @@ int untangle(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vec
   return int(std::count(moved.begin(), moved.end(), 1));
 }
 
-// The projected leaf's triangles are chords of the leaf it was projected on, and so are the previous
-// projected leaf's: where two leaves are closer than a chord's sag (slow regions such as the crevices between
-// hand.off's fingers, where the early leaves hug the input) the coarse meshes cross although the leaves nest.
-// Each vertex involved in a crossing (outside the previous mesh, or on a triangle that meets it) is pulled
-// back from its projection x_raw towards y = p - depth dir, just inside its previous position p:
-// x = s x_raw + (1 - s) y, s halved each round it is involved and 0 from the last round on, after which the
-// rings around the remaining crossings follow. At s = 0 a whole neighbourhood is a small offset of the
-// previous mesh, which lies inside it. Pulling back never reaches through thin parts, unlike pushes along the
-// normal (measured on hand.off: pushes deep enough to clear the crevices went through the fingers, and were
-// undone). The price is fit: a pulled-back region lags behind its leaf (reported as the fit distance). At a
-// fold of the previous mesh (a vertex with no valid direction: hand.off's own sliver pair at vertex 1185) no
-// offset is inside it, and pulling the vertex back would copy the fold into this leaf, where it makes the next
-// pair cross as well; such a vertex keeps its projection. (Moving it onto a neighbour's offset instead was
-// tried and crossed more.) The state with the fewest defects is kept.
+// Pulls the vertices of the projected leaf that cross the previous one back inside it (leaves/pull_back.hpp).
 void contain(SurfaceMesh& inner, const SurfaceMesh& outer, const std::vector<std::vector<int>>& nb,
              const SameTriangulationOptions& o, double diag, LeafFit& fit) {
-  // Past the last round (everything involved already at s = 0) the rings around the crossings follow.
-  constexpr int kRingRounds = 3;
-  const SurfaceMesh raw = inner;
-  std::vector<char> fold;
-  const std::vector<Vec3> dir = offset_directions(outer, fold);
-  const double depth = o.containment_depth * diag;
-  std::vector<double> s(inner.vertices.size(), 1.0);
-  // The state with the fewest defects: where a fold of the previous mesh cannot be cleared, spreading the
-  // pull-back over more rings only costs fit.
-  std::vector<Vec3> best = inner.vertices;
-  size_t best_count = std::numeric_limits<size_t>::max();
-  for (int round = 0; round <= o.containment_rounds + kRingRounds; ++round) {
-    const NestingDefects d = nesting_defects(outer, inner);
-    const size_t count = d.outside_vertices.size() + d.crossing_faces.size();
-    if (count < best_count) {
-      best_count = count;
-      best = inner.vertices;
-    }
-    if (count == 0) break;
-    std::vector<char> involved(inner.vertices.size(), 0);
-    for (int f : d.crossing_faces)
-      for (int v : inner.faces[f]) involved[v] = 1;
-    for (int v : d.outside_vertices) involved[v] = 1;
-    for (int ring = 0; ring < round - o.containment_rounds; ++ring) grow_by_one_ring(involved, nb);
-    for (size_t v = 0; v < inner.vertices.size(); ++v) {
-      if (!involved[v] || fold[v]) continue;
-      s[v] = round + 1 >= o.containment_rounds ? 0.0 : 0.5 * s[v];
-      inner.vertices[v] = s[v] * raw.vertices[v] + (1 - s[v]) * (outer.vertices[v] - depth * dir[v]);
-    }
-  }
-  inner.vertices = best;
-  double largest = 0.0;
-  int moved = 0;
-  for (size_t v = 0; v < inner.vertices.size(); ++v) {
-    if (inner.vertices[v] == raw.vertices[v]) continue;
-    ++moved;
-    largest = std::max(largest, (inner.vertices[v] - raw.vertices[v]).norm() / diag);
-  }
-  fit.contained_vertices = moved;
-  fit.containment_move = largest;
+  const PullBack p = pull_back_inside(inner, outer, nb, o.containment_rounds, o.containment_depth * diag);
+  fit.contained_vertices = p.moved_vertices;
+  fit.containment_move = p.largest_move / diag;
 }
 
 SurfaceMesh blend(const SurfaceMesh& a, const SurfaceMesh& b, double s) {

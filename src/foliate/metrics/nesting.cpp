@@ -10,13 +10,13 @@
 #include <cmath>
 
 #include "foliate/core/errors.hpp"
-#include "foliate/mesh/detail/cgal_mesh.hpp"
+#include "foliate/mesh/cgal_bridge.hpp"
 
 namespace foliate {
 namespace {
 
-using K = detail::CgalKernel;
-using Mesh = detail::CgalMesh;
+using K = CgalKernel;
+using Mesh = CgalMesh;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<Mesh>>>;
 
 K::Point_3 point(const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); }
@@ -83,36 +83,28 @@ std::vector<int> meeting_faces(const SurfaceMesh& outer, const SurfaceMesh& inne
 
 }  // namespace
 
-NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, int max_samples) {
-  const Mesh a = detail::to_cgal_mesh(outer, "nesting check");
+NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, const NestingOptions& options) {
+  const Mesh a = to_cgal_mesh(outer, "nesting check");
   NestingCheck result;
   // Surfaces only: containment is tested below with the exact side-of-mesh predicate.
-  result.surfaces_intersect = !meeting_faces(outer, inner).empty();
+  std::vector<int> crossing = meeting_faces(outer, inner);
+  result.surfaces_intersect = !crossing.empty();
+  if (options.list_defects) result.crossing_faces = std::move(crossing);
   const Tree tree(faces(a).first, faces(a).second, a);
   CGAL::Side_of_triangle_mesh<Mesh, K> side(tree);
   const std::size_t n = inner.vertices.size();
-  const std::size_t stride = std::max<std::size_t>(1, n / std::max(1, max_samples));
+  const std::size_t stride =
+      options.max_samples > 0 ? std::max<std::size_t>(1, n / std::size_t(options.max_samples)) : 1;
   for (std::size_t i = 0; i < n; i += stride) {
     const K::Point_3 p = point(inner.vertices[i]);
     if (side(p) != CGAL::ON_BOUNDED_SIDE) {
       result.inner_inside = false;
       ++result.outside_samples;
       result.outside_depth = std::max(result.outside_depth, std::sqrt(tree.squared_distance(p)));
+      if (options.list_defects) result.outside_vertices.push_back(int(i));
     }
   }
   return result;
-}
-
-NestingDefects nesting_defects(const SurfaceMesh& outer, const SurfaceMesh& inner) {
-  const Mesh a = detail::to_cgal_mesh(outer, "nesting check");
-  const Tree tree(faces(a).first, faces(a).second, a);
-  CGAL::Side_of_triangle_mesh<Mesh, K> side(tree);
-  NestingDefects d;
-  for (int v = 0; v < int(inner.vertices.size()); ++v) {
-    if (side(point(inner.vertices[v])) != CGAL::ON_BOUNDED_SIDE) d.outside_vertices.push_back(v);
-  }
-  d.crossing_faces = meeting_faces(outer, inner);
-  return d;
 }
 
 std::vector<NestingCheck> check_consecutive_nesting(const std::vector<SurfaceMesh>& outer_to_inner) {

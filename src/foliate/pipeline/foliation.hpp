@@ -11,8 +11,8 @@
 #include "foliate/leaves/containment.hpp"
 #include "foliate/leaves/leaf.hpp"
 #include "foliate/levelset/levelset_backend.hpp"
-#include "foliate/mesh/injection.hpp"
-#include "foliate/mesh/validate.hpp"
+#include "foliate/input/injection.hpp"
+#include "foliate/input/validate.hpp"
 #include "foliate/metrics/nesting.hpp"
 
 namespace foliate {

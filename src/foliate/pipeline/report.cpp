@@ -9,7 +9,7 @@
 #include "foliate/core/errors.hpp"
 #include "foliate/core/stats.hpp"
 #include "foliate/core/version.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 
 namespace foliate {
@@ -17,6 +17,17 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
 namespace {
+
+json metrics_object(const FoliationMetrics& m) {
+  return {{"final_sphericity", m.final_sphericity},
+          {"nesting_violations", m.nesting_violations},
+          {"nesting_violations_across_surgery", m.nesting_violations_across_surgery},
+          {"moment_drift", m.moment_drift},
+          {"quadratic_moment_drift", m.quadratic_moment_drift},
+          {"volume_growth_error", m.volume_growth_error},
+          {"genus_sequence", m.genus_sequence},
+          {"initial_surface_error", m.initial_surface_error}};
+}
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
@@ -52,6 +63,8 @@ std::string leaf_file_name(int k, const std::string& format) {
   return s.str();
 }
 
+std::string metrics_json(const FoliationMetrics& metrics) { return metrics_object(metrics).dump(); }
+
 std::string report_json(const Foliation& run, const FoliationOptions& options, const RunOutputOptions& out,
                         double total_seconds) {
   json j;
@@ -68,7 +81,7 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   warnings.insert(warnings.end(), run.warnings.begin(), run.warnings.end());
   j["warnings"] = warnings;
   j["converged"] = run.flow.converged;
-  j["stop_reason"] = run.flow.stop_reason;
+  j["stop_reason"] = to_string(run.flow.stop_reason);
   if (!run.flow.error.empty()) j["error"] = run.flow.error;
   j["steps"] = run.flow.steps.empty() ? 0 : run.flow.steps.back().step;
   json leaves = json::array();
@@ -103,15 +116,7 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
     leaves.push_back(entry);
   }
   j["leaves"] = leaves;
-  const FoliationMetrics& m = run.metrics;
-  j["metrics"] = {{"final_sphericity", m.final_sphericity},
-                  {"nesting_violations", m.nesting_violations},
-                  {"nesting_violations_across_surgery", m.nesting_violations_across_surgery},
-                  {"moment_drift", m.moment_drift},
-                  {"quadratic_moment_drift", m.quadratic_moment_drift},
-                  {"volume_growth_error", m.volume_growth_error},
-                  {"genus_sequence", m.genus_sequence},
-                  {"initial_surface_error", m.initial_surface_error}};
+  j["metrics"] = metrics_object(run.metrics);
   json steps = json::array();
   for (const FlowStep& s : run.flow.steps) {
     steps.push_back({{"step", s.step},

@@ -23,6 +23,10 @@ struct RunOutputOptions {
   std::string extra_report_json;
 };
 
+/// The "metrics" object of report.json, as text: the one list of the run's quality figures, which
+/// foliate compare writes too.
+std::string metrics_json(const FoliationMetrics& metrics);
+
 /// The report.json document of a run, as text.
 std::string report_json(const Foliation& run, const FoliationOptions& options, const RunOutputOptions& out,
                         double total_seconds);

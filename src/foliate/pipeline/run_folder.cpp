@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "foliate/core/errors.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 
 namespace foliate {
 

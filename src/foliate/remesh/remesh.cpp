@@ -7,14 +7,14 @@
 #include <string>
 
 #include "foliate/core/errors.hpp"
-#include "foliate/mesh/detail/cgal_mesh.hpp"
+#include "foliate/mesh/cgal_bridge.hpp"
 #include "foliate/mesh/measures.hpp"
 
 namespace foliate {
 namespace {
 
-using Kernel = detail::CgalKernel;
-using Mesh = detail::CgalMesh;
+using Kernel = CgalKernel;
+using Mesh = CgalMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 void check_options(const RemeshOptions& o) {
@@ -39,7 +39,7 @@ Mesh to_cgal(const SurfaceMesh& mesh) {
       if (f[k] < 0 || f[k] >= n) throw InvalidInput("remesh: a face refers to a missing vertex");
     }
   }
-  Mesh sm = detail::to_cgal_mesh(mesh, "remesh");
+  Mesh sm = to_cgal_mesh(mesh, "remesh");
   if (!CGAL::is_closed(sm)) throw InvalidInput("remesh: the mesh is not closed");
   return sm;
 }
@@ -71,7 +71,7 @@ SurfaceMesh isotropic_remesh(const SurfaceMesh& mesh, const RemeshOptions& optio
   if (sm.number_of_faces() == 0 || !CGAL::is_closed(sm)) {
     throw SolverError("remesh: the remesher returned an empty or open mesh");
   }
-  SurfaceMesh out = detail::from_cgal_mesh(sm, "remesh");
+  SurfaceMesh out = from_cgal_mesh(sm, "remesh");
   for (const Vec3& p : out.vertices) {
     if (!p.allFinite()) throw SolverError("remesh: the remesher returned a non-finite vertex");
   }

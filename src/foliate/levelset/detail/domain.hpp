@@ -1,6 +1,6 @@
 #pragma once
-// Internal to src/foliate/levelset (OpenVDB types allowed): the pieces the backend and the solver
-// comparison share. Included only by this folder's .cpp files.
+// Internal to src/foliate/levelset (OpenVDB types allowed): the pieces the backend shares with
+// benchmarks/solver_comparison.cpp. Included by no public header.
 #include <openvdb/openvdb.h>
 #include <openvdb/util/NullInterrupter.h>
 

@@ -4,7 +4,7 @@
 
 #include <boost/iterator/function_output_iterator.hpp>
 
-#include "foliate/mesh/detail/cgal_mesh.hpp"
+#include "foliate/mesh/cgal_bridge.hpp"
 
 namespace foliate::detail {
 

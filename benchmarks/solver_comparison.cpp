@@ -1,18 +1,38 @@
-#include "foliate/levelset/solver_comparison.hpp"
-
+// The level-set backend's potential solve against OpenVDB's stock tools::poisson (incomplete-Cholesky PCG,
+// 7-point staggered stencil) on the same grid and the same Dirichlet treatment, on the inverted embedded
+// default shape. docs/levelset.md quotes its table; run build/benchmarks/foliate_solver_comparison --help.
 #include <openvdb/tools/PoissonSolver.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/inversion/inversion.hpp"
 #include "foliate/levelset/detail/domain.hpp"
 #include "foliate/mesh/measures.hpp"
+#include "foliate/mesh/shapes.hpp"
 
 namespace foliate {
 namespace {
 
 using detail::DenseDomain;
+
+struct SolverTiming {
+  double seconds = 0.0;
+  int iterations = 0;
+  double relative_residual = 0.0;
+  /// max |g - g_ref| / max |g_ref| over the unknowns; g_ref is our solve at a 1e-10 tolerance.
+  double relative_error = 0.0;
+};
+
+struct PotentialSolverComparison {
+  double interior_voxels = 0.0;
+  SolverTiming stock;       ///< tools::poisson PCG with incomplete Cholesky, cold start
+  SolverTiming ours_cold;   ///< multigrid-preconditioned CG from the boundary data
+  SolverTiming ours_warm;   ///< the same, warm-started from the solution on the domain shrunk by one voxel
+};
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -41,8 +61,6 @@ struct DirichletBoundary {
     source -= gb / theta;
   }
 };
-
-}  // namespace
 
 PotentialSolverComparison compare_potential_solvers(const SurfaceMesh& boundary, int resolution, double tolerance) {
   openvdb::initialize();
@@ -143,4 +161,28 @@ PotentialSolverComparison compare_potential_solvers(const SurfaceMesh& boundary,
   return out;
 }
 
+}  // namespace
 }  // namespace foliate
+
+int main(int argc, char** argv) {
+  using namespace foliate;
+  CLI::App app{"Times the level-set potential solve against OpenVDB's tools::poisson on the inverted default shape"};
+  int resolution = 96;
+  double tolerance = 1e-6;
+  app.add_option("--resolution", resolution, "Voxels across the inverted domain's largest extent")->capture_default_str();
+  app.add_option("--tolerance", tolerance, "Relative residual of the timed solves")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  const SurfaceMesh shape = make_default_shape(4);
+  const PotentialSolverComparison c = compare_potential_solvers(to_inverted(shape, make_frame(shape, Vec3::Zero())),
+                                                                resolution, tolerance);
+  std::printf("resolution %d, %.0f unknowns, tolerance %g\n", resolution, c.interior_voxels, tolerance);
+  std::printf("| solve | iterations | seconds | relative residual | error |\n| --- | --- | --- | --- | --- |\n");
+  const std::pair<const char*, const SolverTiming*> rows[] = {
+      {"stock tools::poisson", &c.stock}, {"ours, cold", &c.ours_cold}, {"ours, warm", &c.ours_warm}};
+  for (const auto& [name, t] : rows) {
+    std::printf("| %s | %d | %.3f | %.2e | %.2e |\n", name, t->iterations, t->seconds, t->relative_residual,
+                t->relative_error);
+  }
+  std::printf("stock / ours (cold): %.2f\n", c.stock.seconds / c.ours_cold.seconds);
+  return 0;
+}

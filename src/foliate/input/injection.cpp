@@ -1,4 +1,4 @@
-#include "foliate/mesh/injection.hpp"
+#include "foliate/input/injection.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>

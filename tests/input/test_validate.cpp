@@ -4,10 +4,10 @@
 #include <cmath>
 
 #include "foliate/core/errors.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
-#include "foliate/mesh/validate.hpp"
+#include "foliate/input/validate.hpp"
 #include "test_support.hpp"
 
 using namespace foliate;

@@ -9,7 +9,7 @@
 
 #include "foliate/core/errors.hpp"
 #include "foliate/core/stats.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "test_support.hpp"

@@ -4,8 +4,8 @@
 #include <random>
 
 #include "foliate/core/errors.hpp"
-#include "foliate/mesh/injection.hpp"
-#include "foliate/mesh/io.hpp"
+#include "foliate/input/injection.hpp"
+#include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "test_support.hpp"

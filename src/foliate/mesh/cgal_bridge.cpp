@@ -1,18 +1,22 @@
-#include "foliate/mesh/detail/cgal_mesh.hpp"
+#include "foliate/mesh/cgal_bridge.hpp"
 
 #include <vector>
 
 #include "foliate/core/errors.hpp"
 
-namespace foliate::detail {
+namespace foliate {
 
 CgalMesh to_cgal_mesh(const SurfaceMesh& mesh, const std::string& what) {
+  return to_cgal_mesh(mesh.vertices, mesh.faces, what);
+}
+
+CgalMesh to_cgal_mesh(const std::vector<Vec3>& vertices, const std::vector<Face>& faces, const std::string& what) {
   CgalMesh sm;
-  sm.reserve(CgalMesh::size_type(mesh.vertices.size()), CgalMesh::size_type(3 * mesh.faces.size() / 2),
-             CgalMesh::size_type(mesh.faces.size()));
-  for (const Vec3& p : mesh.vertices) sm.add_vertex(CgalKernel::Point_3(p.x(), p.y(), p.z()));
-  for (std::size_t i = 0; i < mesh.faces.size(); ++i) {
-    const Face& f = mesh.faces[i];
+  sm.reserve(CgalMesh::size_type(vertices.size()), CgalMesh::size_type(3 * faces.size() / 2),
+             CgalMesh::size_type(faces.size()));
+  for (const Vec3& p : vertices) sm.add_vertex(CgalKernel::Point_3(p.x(), p.y(), p.z()));
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const Face& f = faces[i];
     if (sm.add_face(CgalMesh::Vertex_index(f[0]), CgalMesh::Vertex_index(f[1]), CgalMesh::Vertex_index(f[2])) ==
         CgalMesh::null_face()) {
       throw InvalidInput(what + ": face " + std::to_string(i) +
@@ -45,4 +49,4 @@ SurfaceMesh from_cgal_mesh(const CgalMesh& sm, const std::string& what) {
   return out;
 }
 
-}  // namespace foliate::detail
+}  // namespace foliate
