@@ -34,8 +34,12 @@ inline SurfaceMesh make_cube(double s, bool centres = false, double dent = 0.0) 
 }
 
 /// Path of a real CGAL mesh unpacked by scripts/setup (data/meshes/NAME).
+/// Fails the test with a message naming scripts/setup when the meshes are not there.
 inline std::filesystem::path real_mesh(const std::string& name) {
-  return std::filesystem::path(FOLIATE_DATA_DIR) / "meshes" / name;
+  const std::filesystem::path p = std::filesystem::path(FOLIATE_DATA_DIR) / "meshes" / name;
+  INFO(p.string() << " is missing: scripts/setup unpacks the real meshes into data/meshes/");
+  REQUIRE(std::filesystem::is_regular_file(p));
+  return p;
 }
 
 /// A fresh empty scratch folder for one test.

@@ -182,52 +182,52 @@ int run_map(MapArgs& a) {
   const MapResult mapped = map_points(map.a, map.b, points);
 
   const fs::path out(a.out);
-  const fs::path staging = out.parent_path() / (out.filename().string() + ".partial");
-  fs::remove_all(staging);
-  fs::create_directories(staging);
-  write_leaves(staging / "a", out / "a", map.a, sa);
-  write_leaves(staging / "b", out / "b", map.b, sb);
-  if (probing) {
-    write_points_xyz(staging / "probe_a.xyz", points);
-    write_points_xyz(staging / "probe_b.xyz", mapped.points);
-  } else {
-    write_points_xyz(staging / "mapped.xyz", mapped.points);
-  }
-  json fields = json::object();
-  if (a.field_voxel > 0) {
-    LeafFieldGridOptions g;
-    g.voxel_size = a.field_voxel;
-    const Stats fa_stats = write_leaf_field_vdb(staging / "a" / "field.vdb", LeafField(map.a.leaves(), fa.injection_point), g);
-    const Stats fb_stats = write_leaf_field_vdb(staging / "b" / "field.vdb", LeafField(map.b.leaves(), fb.injection_point), g);
-    fields = {{"voxel_size", a.field_voxel},
-              {"a_active_voxels", fa_stats.counts.at("field_active_voxels")},
-              {"b_active_voxels", fb_stats.counts.at("field_active_voxels")}};
-  }
   const int defined = int(points.size()) - [&] {
     int n = 0;
     for (const auto& [reason, count] : mapped.undefined) n += count;
     return n;
   }();
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  const json report = {
-      {"schema", 1},
-      {"command", "map"},
-      {"backend", options.backend},
-      {"leaves", a.leaves},
-      {"volume_fractions", map.fractions},
-      {"a", shape_json(sa, fa, sta, map.a)},
-      {"b", shape_json(sb, fb, stb, map.b)},
-      {"points", {{"source", probing ? "probe" : a.points},
-                  {"count", points.size()},
-                  {"defined", defined},
-                  {"undefined", mapped.undefined},
-                  {"ambiguous", mapped.ambiguous},
-                  {"outside_target", mapped.outside_target}}},
-      {"field", fields},
-      {"seconds", total}};
-  write_file_atomically(staging / "map.json", [&](std::ostream& os) { os << report.dump(2) << "\n"; });
-  if (fs::exists(out)) fs::remove_all(out);  // check_output_dir allowed it: empty, or --force
-  fs::rename(staging, out);
+  json report;
+  double total = 0.0;
+  // Everything goes to a staging folder that replaces `out` only once complete (core/atomic_file.hpp).
+  write_folder_atomically(out, [&](const fs::path& staging) {
+    write_leaves(staging / "a", out / "a", map.a, sa);
+    write_leaves(staging / "b", out / "b", map.b, sb);
+    if (probing) {
+      write_points_xyz(staging / "probe_a.xyz", points);
+      write_points_xyz(staging / "probe_b.xyz", mapped.points);
+    } else {
+      write_points_xyz(staging / "mapped.xyz", mapped.points);
+    }
+    json fields = json::object();
+    if (a.field_voxel > 0) {
+      LeafFieldGridOptions g;
+      g.voxel_size = a.field_voxel;
+      const Stats fa_stats = write_leaf_field_vdb(staging / "a" / "field.vdb", LeafField(map.a.leaves(), fa.injection_point), g);
+      const Stats fb_stats = write_leaf_field_vdb(staging / "b" / "field.vdb", LeafField(map.b.leaves(), fb.injection_point), g);
+      fields = {{"voxel_size", a.field_voxel},
+                {"a_active_voxels", fa_stats.counts.at("field_active_voxels")},
+                {"b_active_voxels", fb_stats.counts.at("field_active_voxels")}};
+    }
+    total = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    report = {
+        {"schema", 1},
+        {"command", "map"},
+        {"backend", options.backend},
+        {"leaves", a.leaves},
+        {"volume_fractions", map.fractions},
+        {"a", shape_json(sa, fa, sta, map.a)},
+        {"b", shape_json(sb, fb, stb, map.b)},
+        {"points", {{"source", probing ? "probe" : a.points},
+                    {"count", points.size()},
+                    {"defined", defined},
+                    {"undefined", mapped.undefined},
+                    {"ambiguous", mapped.ambiguous},
+                    {"outside_target", mapped.outside_target}}},
+        {"field", fields},
+        {"seconds", total}};
+    write_file_atomically(staging / "map.json", [&](std::ostream& os) { os << report.dump(2) << "\n"; });
+  });
 
   if (!a.verbosity.quiet) {
     std::cerr << "foliate map: " << a.leaves << " matched leaves in " << a.out << "; A " << fa.flow.steps.size() - 1

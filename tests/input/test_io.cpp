@@ -1,7 +1,6 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -35,10 +34,9 @@ void put(std::string& s, T v, bool big_endian = false) {
 }
 
 /// Reads `path` expecting exception type E; checks the message is one line naming the file and containing
-/// `fragment`, and that rejecting took well under 2 s.
+/// `fragment`. (How fast the rejection is, benchmarks measure; the lying-header cases check the memory.)
 template <class E>
 std::string expect_error(const fs::path& path, const std::string& fragment) {
-  const auto begin = std::chrono::steady_clock::now();
   std::string message;
   try {
     read_mesh(path);
@@ -46,9 +44,7 @@ std::string expect_error(const fs::path& path, const std::string& fragment) {
   } catch (const E& e) {
     message = e.what();
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   INFO(message);
-  CHECK(seconds < 1.0);
   CHECK(message.find('\n') == std::string::npos);
   CHECK(message.find(path.string()) != std::string::npos);
   CHECK(message.find(fragment) != std::string::npos);

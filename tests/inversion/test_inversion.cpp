@@ -104,8 +104,8 @@ TEST_CASE("frames reject meshes without extent and bad margins", "[inversion]") 
   SurfaceMesh point;
   point.vertices = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   point.faces = {{0, 1, 2}};
-  REQUIRE_THROWS(make_frame(point, Vec3::Zero()));
-  REQUIRE_THROWS(make_frame(make_sphere(1, 1), Vec3::Zero(), FrameOptions{0.9}));
+  REQUIRE_THROWS_AS(make_frame(point, Vec3::Zero()), InvalidInput);
+  REQUIRE_THROWS_AS(make_frame(make_sphere(1, 1), Vec3::Zero(), FrameOptions{0.9}), UsageError);
 }
 
 TEST_CASE("refining an inverted mesh brings its flat triangles to the exact image", "[inversion]") {

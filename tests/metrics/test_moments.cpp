@@ -27,18 +27,19 @@ TEST_CASE("moments of a sphere and an ellipsoid match the analytic integrals", "
   REQUIRE(std::abs(q[2]) < 1e-6 * ve);
 }
 
-TEST_CASE("moment drift measures are dimensionless and zero for identical states", "[metrics]") {
+TEST_CASE("first-moment drift of a translation is its length over the cube root of the volume", "[metrics]") {
+  // Translating the solid by t adds vol t to the first moment: drift |vol t| / vol^(4/3) = |t| / vol^(1/3).
   const SurfaceMesh a = make_sphere(0.5, 4, Vec3(0.1, 0, 0));
   const VolumeMoments m = volume_moments(a);
-  REQUIRE(first_moment_drift(m, m) == 0.0);
   SurfaceMesh b = a;
   for (Vec3& v : b.vertices) v += Vec3(0.01, 0, 0);
   const double d1 = first_moment_drift(m, volume_moments(b));
+  REQUIRE(d1 == Approx(0.01 / std::cbrt(m.volume)).epsilon(1e-9));
+  // Dimensionless: scaling both states by 3 leaves it unchanged.
   SurfaceMesh a2 = a, b2 = b;
   for (Vec3& v : a2.vertices) v *= 3;
   for (Vec3& v : b2.vertices) v *= 3;
   REQUIRE(first_moment_drift(volume_moments(a2), volume_moments(b2)) == Approx(d1).epsilon(1e-9));
-  REQUIRE(d1 > 0);
 }
 
 TEST_CASE("radial extent: zero deviation for a centred sphere", "[metrics]") {

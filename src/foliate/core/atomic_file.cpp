@@ -32,7 +32,9 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
 void write_folder_atomically(const std::filesystem::path& target_dir,
                              const std::function<void(const std::filesystem::path& staging)>& fill) {
   namespace fs = std::filesystem;
-  const fs::path target = fs::absolute(target_dir).lexically_normal();
+  // "out/" names the folder out: lexically_normal keeps the trailing separator as an empty file name.
+  fs::path target = fs::absolute(target_dir).lexically_normal();
+  if (target.filename().empty()) target = target.parent_path();
   std::random_device rd;
   const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".staging" + std::to_string(rd()));
   std::error_code ec;

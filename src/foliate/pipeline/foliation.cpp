@@ -133,7 +133,10 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
       out.leaves.push_back(std::move(leaf));
     }
   }
-  if (options.contain_leaves) {
+  if (options.contain_leaves && out.flow.stop_reason == StopReason::Interrupted) {
+    // The interrupter stays raised: the containment would stop at its first check and lose the leaves.
+    out.warnings.push_back("the leaves are not contained (the run was interrupted): consecutive leaves may cross");
+  } else if (options.contain_leaves) {
     ScopedTimer t(out.stats, "leaf_containment");
     std::vector<SurfaceMesh> meshes;
     for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);

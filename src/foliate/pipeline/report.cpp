@@ -157,7 +157,9 @@ void check_output_dir(const fs::path& dir, bool force) {
       throw OutputError(dir.string() + " exists and is not empty (use --force to replace it)");
     }
   }
-  const fs::path parent = fs::absolute(dir).parent_path();
+  fs::path folder = fs::absolute(dir).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();  // "out/" is the folder out
+  const fs::path parent = folder.parent_path();
   if (!fs::is_directory(parent, ec)) throw OutputError("the folder " + parent.string() + " does not exist");
 }
 

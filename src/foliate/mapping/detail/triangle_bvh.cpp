@@ -102,65 +102,31 @@ TriangleBvh::Closest TriangleBvh::closest(const Vec3& p) const {
   Closest best;
   if (tree_.empty()) return best;
   double best_d2 = std::numeric_limits<double>::infinity();
-  const auto& nodes = tree_.nodes();
-  const auto& order = tree_.order();
-  // Depth-first, nearer child first, pruned by the best squared distance so far.
-  int stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const BoxTree::Node& n = nodes[stack[--top]];
-    if (n.box.squared_distance(p) >= best_d2) continue;
-    if (n.count > 0) {
-      for (int i = n.first; i < n.first + n.count; ++i) {
-        const int f = order[i];
-        const Face& t = mesh_.faces[f];
-        Vec3 bary = Vec3::Zero();
-        const Vec3 q = closest_point_on_triangle(p, mesh_.vertices[t[0]], mesh_.vertices[t[1]],
-                                                 mesh_.vertices[t[2]], &bary);
-        const double d2 = (q - p).squaredNorm();
-        if (d2 < best_d2) {
-          best_d2 = d2;
-          best.face = f;
-          best.point = q;
-          best.barycentric = bary;
-        }
-      }
-    } else {
-      const double dl = nodes[n.first].box.squared_distance(p);
-      const double dr = nodes[n.first + 1].box.squared_distance(p);
-      if (dl < dr) {
-        stack[top++] = n.first + 1;
-        stack[top++] = n.first;
-      } else {
-        stack[top++] = n.first;
-        stack[top++] = n.first + 1;
-      }
-    }
-  }
+  // Nearer child first, pruned by the best squared distance so far.
+  tree_.descend([&](const Box& b) { return b.squared_distance(p) < best_d2; },
+                [&](int f) {
+                  const Face& t = mesh_.faces[f];
+                  Vec3 bary = Vec3::Zero();
+                  const Vec3 q = closest_point_on_triangle(p, mesh_.vertices[t[0]], mesh_.vertices[t[1]],
+                                                           mesh_.vertices[t[2]], &bary);
+                  const double d2 = (q - p).squaredNorm();
+                  if (d2 < best_d2) {
+                    best_d2 = d2;
+                    best.face = f;
+                    best.point = q;
+                    best.barycentric = bary;
+                  }
+                },
+                [&](const Box& l, const Box& r) { return l.squared_distance(p) < r.squared_distance(p); });
   best.distance = std::sqrt(best_d2);
   return best;
 }
 
 template <class F>
 void TriangleBvh::visit_ray(const Vec3& origin, const Vec3& direction, double t_max, F&& f) const {
-  if (tree_.empty()) return;
   const Vec3 inv_d = direction.cwiseInverse();
-  const auto& nodes = tree_.nodes();
-  const auto& order = tree_.order();
-  int stack[128];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const BoxTree::Node& n = nodes[stack[--top]];
-    if (!ray_hits_box(origin, inv_d, n.box, t_max)) continue;
-    if (n.count > 0) {
-      for (int i = n.first; i < n.first + n.count; ++i) f(order[i]);
-    } else {
-      stack[top++] = n.first;
-      stack[top++] = n.first + 1;
-    }
-  }
+  tree_.descend([&](const Box& b) { return ray_hits_box(origin, inv_d, b, t_max); }, f,
+                [](const Box&, const Box&) { return false; });
 }
 
 TriangleBvh::Hit TriangleBvh::first_hit(const Vec3& origin, const Vec3& direction, double t_min,

@@ -43,23 +43,33 @@ class BoxTree {
   const std::vector<int>& order() const { return order_; }
   bool empty() const { return nodes_.empty(); }
 
-  /// Calls `f(index)` for every box that contains `p`.
-  template <class F>
-  void visit_containing(const Vec3& p, F&& f) const {
+  /// Depth first: a node whose box fails `enter(box)` is skipped, `visit(index)` is called for every box of
+  /// a leaf entered, and of two children the left one is entered first where `left_first(left, right)`.
+  template <class Enter, class Visit, class LeftFirst>
+  void descend(Enter&& enter, Visit&& visit, LeftFirst&& left_first) const {
     if (nodes_.empty()) return;
     int stack[128];
     int top = 0;
     stack[top++] = 0;
     while (top > 0) {
       const Node& n = nodes_[stack[--top]];
-      if (!n.box.contains(p)) continue;
+      if (!enter(n.box)) continue;
       if (n.count > 0) {
-        for (int i = n.first; i < n.first + n.count; ++i) f(order_[i]);
+        for (int i = n.first; i < n.first + n.count; ++i) visit(order_[i]);
+      } else if (left_first(nodes_[n.first].box, nodes_[n.first + 1].box)) {
+        stack[top++] = n.first + 1;
+        stack[top++] = n.first;
       } else {
         stack[top++] = n.first;
         stack[top++] = n.first + 1;
       }
     }
+  }
+
+  /// Calls `f(index)` for every box that contains `p`.
+  template <class F>
+  void visit_containing(const Vec3& p, F&& f) const {
+    descend([&](const Box& b) { return b.contains(p); }, f, [](const Box&, const Box&) { return false; });
   }
 
  private:
