@@ -17,6 +17,12 @@ void add_flow_flags(CLI::App& cmd, FoliationOptions& o) {
       ->capture_default_str();
   cmd.add_option("--time-budget", o.flow.time_budget_s, "Stop the flow after this many seconds (0: no limit)")
       ->capture_default_str();
+  cmd.add_option("--max-moment-drift", o.flow.max_moment_drift,
+                 "A round last front counts as converged only if the first-moment drift stayed within this")
+      ->capture_default_str();
+  cmd.add_option("--max-volume-error", o.flow.max_volume_error,
+                 "... and the volume law's relative error within this")
+      ->capture_default_str();
   cmd.add_option("--margin", o.frame.margin,
                  "Normalization scale = margin * max distance from the injection point to the input (> 1)")
       ->capture_default_str();

@@ -127,3 +127,76 @@ TEST_CASE("the sphere injection rate follows the radius law", "[flow]") {
   const double r1 = std::cbrt(rho * rho * rho + 3 * q * dtau / (4 * M_PI));
   REQUIRE(r1 == Approx((1 + alpha) * rho).epsilon(1e-12));
 }
+
+namespace {
+
+// A front that ends round about the source but took a detour, grew by the wrong volume, or is not a sphere:
+// the cases where "round" alone would call a run converged.
+class EndsRoundBackend : public FlowBackend {
+ public:
+  enum class Fault { Detour, Overgrowth, Torus };
+  explicit EndsRoundBackend(Fault fault) : fault_(fault) {}
+  std::string name() const override { return "ends-round"; }
+  void initialize(const SurfaceMesh& boundary, Interrupter&) override {
+    boundary_ = boundary;
+    r_ = std::cbrt(3 * enclosed_volume(boundary) / (4 * M_PI));
+  }
+  void advance(double q, double dtau, Interrupter&) override {
+    ++steps_;
+    const double growth = fault_ == Fault::Overgrowth ? 2.0 : 1.0;  // twice the volume injected
+    r_ = std::cbrt(r_ * r_ * r_ + growth * 3 * std::abs(q) * dtau / (4 * M_PI));
+  }
+  SurfaceMesh free_surface() const override {
+    if (steps_ == 0) return boundary_;
+    if (fault_ == Fault::Torus) return make_torus(r_, 0.01 * r_, 64, 8);
+    // The detour: step 1 is the sphere moved by a fifth of its radius.
+    const Vec3 c = fault_ == Fault::Detour && steps_ == 1 ? Vec3(0.2 * r_, 0, 0) : Vec3::Zero();
+    return make_sphere(r_, 3, c);
+  }
+  const Stats& stats() const override { return stats_; }
+  std::map<std::string, double> option_values() const override { return {}; }
+
+ private:
+  Fault fault_;
+  SurfaceMesh boundary_;
+  double r_ = 1;
+  int steps_ = 0;
+  Stats stats_;
+};
+
+}  // namespace
+
+TEST_CASE("a round last front is not converged when the flow broke its invariants", "[flow]") {
+  Interrupter never;
+  const SurfaceMesh start = make_ellipsoid(Vec3(3, 1, 1), 3);  // far from round: no stop at step 0
+  FlowOptions o;
+  o.max_steps = 5;
+  o.sphericity_tolerance = 0.05;  // the icosphere's own deviation is about 0.02
+  {
+    EndsRoundBackend b(EndsRoundBackend::Fault::Detour);
+    const FlowResult r = run_flow(b, start, o, never);
+    // Drift of a shift by d is d / vol^(1/3) (tests/metrics): 0.2 / (4 pi / 3)^(1/3) = 0.12 > 0.02.
+    CHECK_FALSE(r.converged);
+    CHECK(r.stop_reason == StopReason::MomentDrift);
+    REQUIRE(r.warnings.size() == 1);
+    CHECK(r.warnings[0].find("first-moment drift") != std::string::npos);
+  }
+  {
+    EndsRoundBackend b(EndsRoundBackend::Fault::Overgrowth);
+    const FlowResult r = run_flow(b, start, o, never);
+    CHECK_FALSE(r.converged);
+    CHECK(r.stop_reason == StopReason::VolumeLaw);
+    FlowOptions loose = o;
+    loose.max_volume_error = 2.0;  // the error of about 1 (plus the meshes' own volume deficits) is within it
+    EndsRoundBackend again(EndsRoundBackend::Fault::Overgrowth);
+    CHECK(run_flow(again, start, loose, never).converged);
+  }
+  {
+    FlowOptions any_shape = o;
+    any_shape.sphericity_tolerance = 0.5;  // a thin torus about the source is "round" to this
+    EndsRoundBackend b(EndsRoundBackend::Fault::Torus);
+    const FlowResult r = run_flow(b, start, any_shape, never);
+    CHECK_FALSE(r.converged);
+    CHECK(r.stop_reason == StopReason::Genus);
+  }
+}

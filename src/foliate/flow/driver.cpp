@@ -6,6 +6,7 @@
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/measures.hpp"
+#include "foliate/metrics/moments.hpp"
 #include "foliate/metrics/shape.hpp"
 
 namespace foliate {
@@ -31,7 +32,43 @@ void check_options(const FlowOptions& o) {
   if (!(o.sphericity_tolerance > 0)) throw UsageError("flow: the sphericity tolerance must be positive");
   if (o.max_steps < 1) throw UsageError("flow: max_steps must be at least 1");
   if (o.time_budget_s < 0) throw UsageError("flow: the time budget cannot be negative");
+  if (!(o.max_moment_drift > 0)) throw UsageError("flow: max_moment_drift must be positive");
+  if (!(o.max_volume_error > 0)) throw UsageError("flow: max_volume_error must be positive");
   if (!(o.max_gain_change > 1)) throw UsageError("flow: max_gain_change must be greater than 1");
+}
+
+/// The checks a round last front must pass to count as converged (FlowOptions::max_moment_drift, ...):
+/// StopReason::Sphericity when all hold, else the first that fails, with a message saying by how much.
+StopReason check_converged(const std::vector<FlowStep>& steps, const FlowOptions& o, std::string& why) {
+  const FlowStep& first = steps.front();
+  const FlowStep& last = steps.back();
+  const int g = genus(last.surface), c = connected_components(last.surface);
+  if (c != 1) {
+    why = "the last front is round but has " + std::to_string(c) + " components";
+    return StopReason::Components;
+  }
+  if (g != 0) {
+    why = "the last front is round but has genus " + std::to_string(g);
+    return StopReason::Genus;
+  }
+  const VolumeMoments m0 = volume_moments(first.surface);
+  double drift = 0.0;
+  for (const FlowStep& s : steps) drift = std::max(drift, first_moment_drift(m0, volume_moments(s.surface)));
+  if (!(drift <= o.max_moment_drift)) {
+    why = "the last front is round but the first-moment drift reached " + std::to_string(drift) + " (bound " +
+          std::to_string(o.max_moment_drift) + ")";
+    return StopReason::MomentDrift;
+  }
+  if (last.injected_volume > 0) {
+    const double error =
+        std::abs((last.inverted_volume - first.inverted_volume) - last.injected_volume) / last.injected_volume;
+    if (!(error <= o.max_volume_error)) {
+      why = "the last front is round but the volume law is off by " + std::to_string(error) + " (bound " +
+            std::to_string(o.max_volume_error) + ")";
+      return StopReason::VolumeLaw;
+    }
+  }
+  return StopReason::Sphericity;
 }
 
 }  // namespace
@@ -54,6 +91,14 @@ std::string to_string(StopReason reason) {
       return "interrupted";
     case StopReason::SolverError:
       return "solver_error";
+    case StopReason::Genus:
+      return "genus";
+    case StopReason::Components:
+      return "components";
+    case StopReason::MomentDrift:
+      return "moment_drift";
+    case StopReason::VolumeLaw:
+      return "volume_law";
   }
   return "";
 }
@@ -76,8 +121,10 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
     while (true) {
       const FlowStep& last = result.steps.back();
       if (last.sphericity <= options.sphericity_tolerance) {
-        result.converged = true;
-        result.stop_reason = StopReason::Sphericity;
+        std::string why;
+        result.stop_reason = check_converged(result.steps, options, why);
+        result.converged = result.stop_reason == StopReason::Sphericity;
+        if (!why.empty()) result.warnings.push_back("not converged: " + why);
         break;
       }
       if (last.step >= options.max_steps) {
@@ -120,7 +167,8 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
   }
   result.stats = backend.stats();
   result.surgeries = backend.surgeries();
-  result.warnings = backend.warnings();
+  const std::vector<std::string> backend_warnings = backend.warnings();
+  result.warnings.insert(result.warnings.begin(), backend_warnings.begin(), backend_warnings.end());
   result.stats.add_seconds("flow_total", elapsed());
   return result;
 }

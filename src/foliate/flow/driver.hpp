@@ -23,6 +23,12 @@ struct FlowOptions {
   double time_budget_s = 0.0;
   /// Bounds of the per-step correction of the injection gain (Section 3.1's "constant factor").
   double max_gain_change = 2.0;
+  /// A round last front counts as converged only while the flow kept Richardson's invariants (method notes,
+  /// section 3): the largest first-moment drift |m1(t) - m1(0)| / vol(t)^(4/3) over the steps stays within
+  /// this, and so does the volume law's error |vol(T) - vol(0) - injected| / injected. Both are 0 for the
+  /// exact flow; the reference runs of both backends reach at most 0.011 and 0.010 (docs/benchmarks.md).
+  double max_moment_drift = 0.02;
+  double max_volume_error = 0.02;
 };
 
 /// One state of the flow. Step 0 is the initial boundary.
@@ -46,9 +52,15 @@ enum class StopReason {
   TimeBudget,   ///< FlowOptions::time_budget_s exceeded
   Interrupted,  ///< the interrupter asked to stop
   SolverError,  ///< a backend stage failed (FlowResult::error says which)
+  // The last front is round, but the run is not converged because:
+  Genus,        ///< the last front's genus is not 0
+  Components,   ///< the last front has more than one connected component
+  MomentDrift,  ///< the first-moment drift exceeded FlowOptions::max_moment_drift
+  VolumeLaw,    ///< the volume law's error exceeded FlowOptions::max_volume_error
 };
 
-/// "sphericity", "max_steps", "time_budget", "interrupted", "solver_error" ("" for None).
+/// "sphericity", "max_steps", "time_budget", "interrupted", "solver_error", "genus", "components",
+/// "moment_drift", "volume_law" ("" for None).
 std::string to_string(StopReason reason);
 
 struct FlowResult {
@@ -64,7 +76,9 @@ struct FlowResult {
 
 using StepCallback = std::function<void(const FlowStep&)>;
 
-/// Runs the flow from `inverted_boundary` until the stopping test holds. A solver error or an
+/// Runs the flow from `inverted_boundary` until the stopping test holds: the last front is round and
+/// (converged) it has genus 0, one component and the invariants within their bounds, or (not converged)
+/// stop_reason names the check that failed and `warnings` says by how much. A solver error or an
 /// interruption during a step does not throw: the steps so far are returned with stop_reason set, so
 /// the caller can keep the leaves computed so far. Invalid options throw UsageError.
 FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, const FlowOptions& options,

@@ -47,7 +47,9 @@ json options_json(const FoliationOptions& o, const std::map<std::string, double>
                {"sphericity_tolerance", o.flow.sphericity_tolerance},
                {"max_steps", o.flow.max_steps},
                {"time_budget_s", o.flow.time_budget_s},
-               {"max_gain_change", o.flow.max_gain_change}};
+               {"max_gain_change", o.flow.max_gain_change},
+               {"max_moment_drift", o.flow.max_moment_drift},
+               {"max_volume_error", o.flow.max_volume_error}};
   j["validation"] = {{"check_self_intersections", o.validation.check_self_intersections},
                      {"allow_multiple_components", o.validation.allow_multiple_components},
                      {"flatten_folds", o.validation.flatten_folds}};
