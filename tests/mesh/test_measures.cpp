@@ -55,3 +55,21 @@ TEST_CASE("default shape is genus 0, star-shaped and non-convex", "[mesh]") {
   }
   REQUIRE(concave_edges > 50);
 }
+
+TEST_CASE("edge-connected components count sheets that touch at a vertex apart", "[mesh]") {
+  // Two tetrahedra sharing vertex 0 only: one piece through vertices, two through edges.
+  SurfaceMesh m;
+  m.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1),
+                Vec3(-1, 0, 0), Vec3(0, -1, 0), Vec3(0, 0, -1)};
+  m.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {0, 4, 5}, {0, 6, 4}, {0, 5, 6}, {4, 6, 5}};
+  CHECK(connected_components(m) == 1);
+  CHECK(edge_connected_components(m) == 2);
+  CHECK(edge_connected_components(make_sphere(1.0, 2)) == 1);
+  SurfaceMesh apart = make_sphere(1.0, 1);
+  const SurfaceMesh other = make_sphere(1.0, 1, Vec3(3, 0, 0));
+  const int n = int(apart.vertices.size());
+  apart.vertices.insert(apart.vertices.end(), other.vertices.begin(), other.vertices.end());
+  for (Face f : other.faces) apart.faces.push_back({f[0] + n, f[1] + n, f[2] + n});
+  CHECK(connected_components(apart) == 2);
+  CHECK(edge_connected_components(apart) == 2);
+}

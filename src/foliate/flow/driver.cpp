@@ -42,7 +42,7 @@ void check_options(const FlowOptions& o) {
 StopReason check_converged(const std::vector<FlowStep>& steps, const FlowOptions& o, std::string& why) {
   const FlowStep& first = steps.front();
   const FlowStep& last = steps.back();
-  const int g = genus(last.surface), c = connected_components(last.surface);
+  const int g = genus(last.surface), c = edge_connected_components(last.surface);
   if (c != 1) {
     why = "the last front is round but has " + std::to_string(c) + " components";
     return StopReason::Components;

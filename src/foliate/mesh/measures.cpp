@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace foliate {
@@ -71,6 +72,25 @@ int connected_components(const SurfaceMesh& mesh) {
   for (std::size_t i = 0; i < parent.size(); ++i) {
     if (used[i] && find_root(parent, int(i)) == int(i)) ++count;
   }
+  return count;
+}
+
+int edge_connected_components(const SurfaceMesh& mesh) {
+  std::vector<int> parent(mesh.faces.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  std::unordered_map<std::uint64_t, int> first_face;
+  first_face.reserve(mesh.faces.size() * 2);
+  for (int f = 0; f < int(mesh.faces.size()); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      int a = mesh.faces[f][k], b = mesh.faces[f][(k + 1) % 3];
+      if (a > b) std::swap(a, b);
+      const std::uint64_t key = (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+      const auto [it, inserted] = first_face.emplace(key, f);
+      if (!inserted) parent[find_root(parent, f)] = find_root(parent, it->second);
+    }
+  }
+  int count = 0;
+  for (int f = 0; f < int(parent.size()); ++f) count += find_root(parent, f) == f;
   return count;
 }
 

@@ -28,6 +28,10 @@ double mean_edge_length(const SurfaceMesh& mesh);
 /// Number of connected components of the face graph (faces sharing a vertex are connected).
 int connected_components(const SurfaceMesh& mesh);
 
+/// Number of pieces when only faces sharing an edge are connected: two sheets that touch at a vertex count
+/// twice, as a surface should (and as CGAL's connected_components on a mesh read from the file counts).
+int edge_connected_components(const SurfaceMesh& mesh);
+
 /// V - E + F, counting each undirected edge once.
 int euler_characteristic(const SurfaceMesh& mesh);
 

@@ -97,6 +97,7 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
                       {"inverted_volume", leaf.inverted_volume},
                       {"volume", leaf.volume},
                       {"genus", leaf.genus},
+                      {"components", edge_connected_components(leaf.mesh)},
                       {"vertices", leaf.mesh.vertices.size()},
                       {"faces", leaf.mesh.faces.size()}};
     // How this leaf sits in the previous one (metrics/nesting.hpp), depth relative to the input's diagonal.
@@ -127,7 +128,10 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
                      {"injected_volume", s.injected_volume},
                      {"inverted_volume", s.inverted_volume},
                      {"rho", s.rho},
-                     {"sphericity", s.sphericity}});
+                     {"sphericity", s.sphericity},
+                     // The driver's convergence check counts the same way (mesh/measures.hpp).
+                     {"genus", genus(s.surface)},
+                     {"components", edge_connected_components(s.surface)}});
   }
   j["flow_steps"] = steps;
   json surgeries = json::array();
