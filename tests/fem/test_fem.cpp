@@ -216,7 +216,8 @@ void check_real_mesh(const char* name, bool other_point) {
   Interrupter none;
   const Foliation f = foliate_mesh(input, o, none);
   INFO(name << (other_point ? " from the second point" : " from the default point") << ": " << f.flow.steps.size() - 1
-            << " steps, stop: " << to_string(f.flow.stop_reason) << " " << f.flow.error);
+            << " steps, stop: " << to_string(f.flow.stop_reason) << " " << f.flow.error << " "
+            << (f.warnings.empty() ? std::string() : f.warnings.back()));
   REQUIRE(f.flow.converged);
   CHECK(f.metrics.nesting_violations == 0);
   for (std::size_t k = 0; k < f.leaves.size(); ++k) {

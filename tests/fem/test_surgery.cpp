@@ -166,7 +166,8 @@ void check_surgeries(const SurgeryRun& r, SurgeryCriterion criterion, const char
   }
   INFO(name << ": " << f.flow.steps.size() - 1 << " steps, stop: " << to_string(f.flow.stop_reason) << " " << f.flow.error
             << ", surgeries:" << events << ", nesting violations " << f.metrics.nesting_violations << " ("
-            << f.metrics.nesting_violations_across_surgery << " across a surgery)");
+            << f.metrics.nesting_violations_across_surgery << " across a surgery) "
+            << (f.warnings.empty() ? std::string() : f.warnings.back()));
   REQUIRE(f.flow.converged);
   CHECK(f.metrics.final_sphericity <= FlowOptions{}.sphericity_tolerance);
   CHECK(genus(f.flow.steps.back().surface) == 0);
