@@ -3,6 +3,7 @@ project(foliate VERSION 0.1.0 LANGUAGES CXX)
 
 option(FOLIATE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(FOLIATE_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" OFF)
+# FOLIATE_BUILD_PYTHON (the Python module) is declared in FoliateDependencies.cmake: it is ON when pybind11 is found.
 set(FOLIATE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH
     "Folder holding the real test meshes unpacked by scripts/setup (data/meshes/*.off)")
 
@@ -24,14 +25,20 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(FoliateDependencies)
+include(GNUInstallDirs)
 # Static stage libraries: one self-contained binary, and no rpath games in CI.
 set(BUILD_SHARED_LIBS OFF)
 
+# Linked by the stage libraries as $<BUILD_INTERFACE:foliate_warnings>: the installed package has no such target.
 add_library(foliate_warnings INTERFACE)
 target_compile_options(foliate_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(src/foliate)
 add_subdirectory(apps/foliate)
+if(FOLIATE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+include(FoliatePackage)
 
 if(FOLIATE_BUILD_TESTS)
   enable_testing()

@@ -37,20 +37,25 @@ foliate_require(nlohmann_json_FOUND nlohmann-json3-dev)
 find_package(PNG QUIET)
 foliate_require(PNG_FOUND libpng-dev)
 
-# SuiteSparse 5.12 has no CMake config: find CHOLMOD by hand for Eigen's CholmodSupport.
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
-find_library(CHOLMOD_LIBRARY cholmod)
+include(FoliateCholmod)
 foliate_require(CHOLMOD_INCLUDE_DIR libsuitesparse-dev)
 foliate_require(CHOLMOD_LIBRARY libsuitesparse-dev)
-if(NOT TARGET foliate_cholmod)
-  add_library(foliate_cholmod INTERFACE)
-  target_include_directories(foliate_cholmod SYSTEM INTERFACE "${CHOLMOD_INCLUDE_DIR}")
-  target_link_libraries(foliate_cholmod INTERFACE "${CHOLMOD_LIBRARY}")
-endif()
 
 # Spectra is header-only and installs a CMake config.
 find_package(Spectra QUIET CONFIG)
 foliate_require(Spectra_FOUND libspectra-dev)
+
+# The Python module (python/) is built for Debian's interpreter: python3-numpy and python3-pytest are installed
+# for it, not for an interpreter that comes first on PATH (pyenv).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the foliate module is built for")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 QUIET CONFIG)
+option(FOLIATE_BUILD_PYTHON "Build the Python module foliate (pybind11)" ${pybind11_FOUND})
+if(FOLIATE_BUILD_PYTHON)
+  foliate_require(pybind11_FOUND "python3-pybind11 pybind11-dev python3-dev")
+endif()
 
 if(FOLIATE_BUILD_TESTS)
   find_package(Catch2 2 QUIET CONFIG)

@@ -1,15 +1,10 @@
 // foliate inspect: validation, repairs, counts, genus, volume, bounding box, injection point and the
 // inverted domain's extent, as JSON on stdout.
 #include <iostream>
-#include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "foliate/core/errors.hpp"
-#include "foliate/inversion/inversion.hpp"
-#include "foliate/input/injection.hpp"
-#include "foliate/mesh/measures.hpp"
-#include "foliate/input/validate.hpp"
-#include "foliate/metrics/shape.hpp"
+#include "foliate/pipeline/inspect.hpp"
 
 namespace foliate::cli {
 namespace {
@@ -20,53 +15,17 @@ struct InspectArgs {
   bool no_flatten_folds = false;
 };
 
-nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
 int inspect(const InspectArgs& a) {
   LoadedInput in = load_input(a.input);
-  ValidationOptions vopt;
-  vopt.check_self_intersections = !a.no_self_intersection;
-  vopt.flatten_folds = !a.no_flatten_folds;
-  ValidationReport report;
-  Vec3 c;
+  InspectOptions options;
+  options.validation.check_self_intersections = !a.no_self_intersection;
+  options.validation.flatten_folds = !a.no_flatten_folds;
+  if (!a.injection.empty()) options.injection_point = parse_point(a.injection);
   try {
-    report = validate(in.mesh, vopt);
-    if (!a.injection.empty()) {
-      c = parse_point(a.injection);
-      check_injection_point(in.mesh, c);
-    } else {
-      c = default_injection_point(in.mesh);
-    }
+    std::cout << inspect_json(std::move(in.mesh), options, in.name) << "\n";
   } catch (const InvalidInput& e) {
     throw InvalidInput(in.name + ": " + e.what());  // validation does not know the file's name
   }
-  const Frame frame = make_frame(in.mesh, c);
-  const SurfaceMesh inv = to_inverted(in.mesh, frame);
-  const BoundingBox ib = bounding_box(inv);
-  const RadialExtent r = radial_extent(inv, Vec3::Zero());
-
-  nlohmann::ordered_json j;
-  j["input"] = in.name;
-  j["valid"] = true;
-  j["repairs"] = report.repairs;
-  j["warnings"] = report.warnings;
-  j["vertices"] = report.vertices;
-  j["faces"] = report.faces;
-  j["components"] = report.components;
-  j["genus"] = report.genus;
-  j["volume"] = report.volume;
-  j["area"] = report.area;
-  j["bounding_box"] = {{"min", vec(report.bbox.min)}, {"max", vec(report.bbox.max)},
-                       {"diagonal", report.bbox.diagonal()}};
-  j["injection_point"] = vec(c);
-  j["injection_depth"] = distance_to_surface(in.mesh, c);
-  j["frame"] = {{"center", vec(frame.center)}, {"scale", frame.scale}};
-  j["inverted_domain"] = {{"bounding_box", {{"min", vec(ib.min)}, {"max", vec(ib.max)}}},
-                          {"diameter", ib.diagonal()},
-                          {"min_radius", r.min},
-                          {"max_radius", r.max},
-                          {"volume", enclosed_volume(inv)}};
-  std::cout << j.dump(2) << "\n";
   return kOk;
 }
 

@@ -4,5 +4,5 @@ add_library(foliate_fem fem_backend.cpp tet_meshing.cpp tet_potential.cpp surfac
                         surgery.cpp)
 add_library(foliate::fem ALIAS foliate_fem)
 target_link_libraries(foliate_fem PUBLIC foliate::flow
-                      PRIVATE foliate::inversion foliate::remesh CGAL::CGAL foliate_cholmod Spectra::Spectra
-                              foliate_warnings)
+                      PRIVATE foliate::inversion foliate::remesh CGAL::CGAL foliate::cholmod Spectra::Spectra
+                              $<BUILD_INTERFACE:foliate_warnings>)

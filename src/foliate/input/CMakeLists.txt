@@ -2,4 +2,4 @@
 # repairs, and the injection point.
 add_library(foliate_input io.cpp off.cpp obj.cpp ply.cpp stl.cpp validate.cpp repair.cpp injection.cpp)
 add_library(foliate::input ALIAS foliate_input)
-target_link_libraries(foliate_input PUBLIC foliate::mesh foliate::core PRIVATE foliate_warnings)
+target_link_libraries(foliate_input PUBLIC foliate::mesh foliate::core PRIVATE $<BUILD_INTERFACE:foliate_warnings>)

@@ -2,4 +2,4 @@
 # vertices of same-connectivity leaves.
 add_library(foliate_leaves leaf.cpp containment.cpp pull_back.cpp)
 add_library(foliate::leaves ALIAS foliate_leaves)
-target_link_libraries(foliate_leaves PUBLIC foliate::flow foliate::inversion PRIVATE foliate::metrics CGAL::CGAL foliate_warnings)
+target_link_libraries(foliate_leaves PUBLIC foliate::flow foliate::inversion PRIVATE foliate::metrics CGAL::CGAL $<BUILD_INTERFACE:foliate_warnings>)

@@ -3,4 +3,4 @@
 add_library(foliate_levelset levelset_backend.cpp marching_tetrahedra.cpp potential_solver.cpp)
 add_library(foliate::levelset ALIAS foliate_levelset)
 target_link_libraries(foliate_levelset PUBLIC foliate::flow foliate::mesh foliate::inversion
-                      PRIVATE OpenVDB::openvdb TBB::tbb foliate_warnings)
+                      PRIVATE OpenVDB::openvdb TBB::tbb $<BUILD_INTERFACE:foliate_warnings>)

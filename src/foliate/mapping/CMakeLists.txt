@@ -2,4 +2,4 @@ add_library(foliate_mapping detail/triangle_bvh.cpp same_triangulation.cpp volum
             leaf_field_vdb.cpp)
 add_library(foliate::mapping ALIAS foliate_mapping)
 target_link_libraries(foliate_mapping PUBLIC foliate::mesh foliate::core foliate::leaves
-                      PRIVATE foliate::metrics OpenVDB::openvdb TBB::tbb foliate_warnings)
+                      PRIVATE foliate::metrics OpenVDB::openvdb TBB::tbb $<BUILD_INTERFACE:foliate_warnings>)

@@ -1,3 +1,3 @@
 add_library(foliate_remesh remesh.cpp)
 add_library(foliate::remesh ALIAS foliate_remesh)
-target_link_libraries(foliate_remesh PUBLIC foliate::mesh PRIVATE CGAL::CGAL foliate_warnings)
+target_link_libraries(foliate_remesh PUBLIC foliate::mesh PRIVATE CGAL::CGAL $<BUILD_INTERFACE:foliate_warnings>)

@@ -38,5 +38,5 @@ endforeach()
 add_library(foliate_render render_input.cpp cross_section.cpp viewer.cpp paraview.cpp detail/canvas.cpp
                            detail/bitmap_font.cpp detail/base64.cpp ${embedded_sources})
 add_library(foliate::render ALIAS foliate_render)
-target_link_libraries(foliate_render PUBLIC foliate::mesh foliate::core PRIVATE PNG::PNG foliate_warnings)
+target_link_libraries(foliate_render PUBLIC foliate::mesh foliate::core PRIVATE PNG::PNG $<BUILD_INTERFACE:foliate_warnings>)
 target_compile_definitions(foliate_render PRIVATE FOLIATE_THREE_VERSION="${three_found}")
