@@ -30,8 +30,6 @@ namespace py = pybind11;
 namespace foliate::python {
 namespace {
 
-// ---- exceptions ------------------------------------------------------------------------------------------
-
 /// The Python classes of the library's errors, created once at import; the module keeps them alive.
 struct ErrorClasses {
   PyObject* error = nullptr;
@@ -63,8 +61,6 @@ PyObject* add_error_class(py::module_& m, const char* name, PyObject* bases, int
   throw py::error_already_set();
 }
 
-// ---- Ctrl-C ------------------------------------------------------------------------------------------------
-
 /// Lets Ctrl-C stop a run that holds no GIL. Python's C-level SIGINT handler only marks the signal; the
 /// Python-level handler (KeyboardInterrupt by default) runs when the main thread calls PyErr_CheckSignals.
 /// So polls from the thread that started the run take the GIL briefly and call it; an exception the handler
@@ -94,7 +90,9 @@ class PythonInterrupter : public Interrupter {
     py::error_already_set e = std::move(*pending_);
     pending_.reset();
     if (e.matches(PyExc_KeyboardInterrupt)) {
-      raise_with_result(errors.interrupted, "interrupted (Ctrl-C); the exception's result holds the leaves so far",
+      raise_with_result(errors.interrupted,
+                        result.is_none() ? "interrupted (Ctrl-C) before the flow started"
+                                         : "interrupted (Ctrl-C); the exception's result holds the leaves so far",
                         result);
     }
     throw e;
@@ -106,8 +104,6 @@ class PythonInterrupter : public Interrupter {
   std::atomic<bool> stop_{false};
   std::optional<py::error_already_set> pending_;
 };
-
-// ---- arrays ------------------------------------------------------------------------------------------------
 
 py::array_t<double> vertices_array(const std::vector<Vec3>& vertices) {
   py::array_t<double> a({py::ssize_t(vertices.size()), py::ssize_t(3)});
@@ -168,8 +164,6 @@ std::optional<Vec3> to_point(const py::object& point) {
   const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(p.attr("reshape")(3));
   return Vec3(c.at(0), c.at(1), c.at(2));
 }
-
-// ---- options -----------------------------------------------------------------------------------------------
 
 using Setter = std::function<void(const py::handle&)>;
 
@@ -273,8 +267,8 @@ void apply_options(FoliationOptions& o, const py::kwargs& kwargs) {
   }
 }
 
-// ---- results -----------------------------------------------------------------------------------------------
-
+/// What foliate() returns, as plain holders: their arrays and dicts are made once, so every attribute access
+/// gives the same object (a numpy view into a C++ mesh would die with the Foliation).
 struct PyLeaf {
   int index = 0, step = 0, genus = 0;
   double time = 0, volume = 0, inverted_volume = 0, injected_volume = 0;
@@ -312,8 +306,6 @@ py::object to_python(const Foliation& f, const FoliationOptions& options, double
   r.injection_point = vertices_array({f.injection_point}).attr("reshape")(3);
   return py::cast(std::move(r));
 }
-
-// ---- functions ---------------------------------------------------------------------------------------------
 
 py::object run(const py::handle& vertices, const py::handle& faces, const std::string& backend, int leaves,
                const py::object& injection, const py::kwargs& kwargs) {

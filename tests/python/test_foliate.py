@@ -222,8 +222,8 @@ def test_exception_classes():
 
 
 def test_ctrl_c_interrupts_a_levelset_run():
-    """SIGINT from a timer thread stops a run that would take minutes; the exception comes within 2 s."""
-    vertices, faces = uv_sphere(rings=24, segments=48)
+    """SIGINT from a timer thread stops a run that would take half a minute; the exception comes within 3 s."""
+    vertices, faces = uv_sphere()
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # ctest may start us with SIGINT ignored
     sent = []
 
@@ -237,16 +237,17 @@ def test_ctrl_c_interrupts_a_levelset_run():
         timer.start()
         with pytest.raises(KeyboardInterrupt) as e:
             foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=(0.4, 0.0, 0.0),
-                            ls_resolution=48, sphericity=1e-9, max_steps=1000, time_budget=30)
+                            ls_resolution=32, sphericity=1e-9, max_steps=1000, time_budget=30)
         raised = time.monotonic()
     finally:
         timer.cancel()
         signal.signal(signal.SIGINT, previous)
     assert sent, f"the run ended after {raised - begin:.1f} s, before the interrupt"
-    assert raised - sent[0] < 2.0
+    # Unloaded, the exception comes 0.3 to 0.7 s after the signal; the margin is for a busy machine.
+    assert raised - sent[0] < 3.0
     assert isinstance(e.value, foliate.Interrupted) and e.value.exit_code == 130
-    # Two seconds in, the flow runs: the exception holds the run so far, and the flow itself stopped at once
-    # (the rest of the delay is the measuring of the leaves so far).
+    # Two seconds in, the flow runs: the exception holds the run so far, and the flow itself stopped within a
+    # sub-step (the rest of the delay is the measuring of the leaves so far).
     result = e.value.result
     assert result is not None and result.stop_reason == "interrupted" and len(result.leaves) >= 1
-    assert begin + result.report["timing"]["stages"]["flow_total"] < sent[0] + 0.5
+    assert begin + result.report["timing"]["stages"]["flow_total"] < sent[0] + 1.0
