@@ -6,6 +6,7 @@ pybind11_add_module(foliate_python MODULE NO_EXTRAS foliate_module.cpp)
 set_target_properties(foliate_python PROPERTIES OUTPUT_NAME foliate LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(foliate_python PRIVATE foliate::pipeline foliate::input foliate::mesh foliate_warnings)
 
-set(FOLIATE_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE PATH
+# Debian's python3 searches /usr/local/lib/python3.X/dist-packages, so a prefix of /usr/local needs no PYTHONPATH.
+set(FOLIATE_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages" CACHE PATH
     "Folder, relative to the install prefix, that receives the Python module")
 install(TARGETS foliate_python LIBRARY DESTINATION "${FOLIATE_PYTHON_INSTALL_DIR}")

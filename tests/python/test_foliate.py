@@ -45,7 +45,8 @@ def winding_numbers(vertices, faces, points):
 
 @pytest.fixture(scope="module")
 def fem_run():
-    """Four FEM steps from an off-centre point, with a Python thread counting while the run holds no GIL."""
+    """Four FEM steps from an off-centre point, with a Python thread counting while the run holds no GIL, and
+    two backend options (a numpy integer, a bool) that report.json must show."""
     vertices, faces = uv_sphere()
     counts = [0]
     done = threading.Event()
@@ -58,7 +59,8 @@ def fem_run():
     counter = threading.Thread(target=count)
     counter.start()
     try:
-        result = foliate.foliate(vertices, faces, backend="fem", leaves=4, injection=(0.3, 0.1, 0.0), max_steps=4)
+        result = foliate.foliate(vertices, faces, backend="fem", leaves=4, injection=(0.3, 0.1, 0.0), max_steps=4,
+                                 fem_seed=np.uint8(3), fem_cholmod=False)
     finally:
         done.set()
         counter.join()
@@ -95,6 +97,7 @@ def test_report_is_report_json(fem_run):
     assert report["schema"] == 1
     assert report["backend"] == "fem"
     assert report["options"]["flow"]["max_steps"] == 4
+    assert (report["options"]["fem"]["mesh_seed"], report["options"]["fem"]["use_cholmod"]) == (3, 0)
     assert report["stop_reason"] == result.stop_reason
     assert [leaf["volume"] for leaf in report["leaves"]] == pytest.approx([leaf.volume for leaf in result.leaves])
     assert report["metrics"]["genus_sequence"] == [leaf.genus for leaf in result.leaves]
