@@ -75,6 +75,7 @@ TEST_CASE("compare runs both backends from the same frame and matches leaves by 
   REQUIRE(c.matches.size() + 1 == c.fem.result.leaves.size());
   REQUIRE(c.matches.size() >= 2);
   const std::vector<double>& g = c.levelset.step_volume_fraction;
+  // Round-off: step 0's volume over the input's own volume.
   REQUIRE(g.front() == Approx(1.0).epsilon(1e-12));
   for (const LeafMatch& m : c.matches) {
     const double gap = std::abs(m.levelset_volume_fraction - m.fem_volume_fraction);
@@ -82,6 +83,7 @@ TEST_CASE("compare runs both backends from the same frame and matches leaves by 
     REQUIRE(m.fem_volume_fraction < 1.0);
     // Both backends approximate the same flow on a smooth shape: matched leaves agree to a few percent of
     // the size of the input.
+    // 0.1 of the diagonal: this test's own bound; no documented or measured figure (docs promise none).
     REQUIRE(m.hausdorff < 0.1);
     REQUIRE(m.mean <= m.hausdorff);
   }
@@ -95,6 +97,7 @@ TEST_CASE("compare runs both backends from the same frame and matches leaves by 
     const SurfaceMesh a = read_mesh(dir / "fem" / leaf_file_name(m.fem_leaf, "ply"));
     const SurfaceMesh b = read_mesh(dir / "levelset" / leaf_file_name(m.levelset_leaf, "ply"));
     const SurfaceDistance d = surface_distance(a, b, options.distance);
+    // Round-off: the same distance computed on the files written (shortest round-trip decimals).
     REQUIRE(d.hausdorff / diag == Approx(m.hausdorff).epsilon(1e-9));
     REQUIRE(d.mean / diag == Approx(m.mean).epsilon(1e-9));
     checked = true;

@@ -40,6 +40,7 @@ TEST_CASE("a centred sphere stays a centred sphere and follows R^3 = R0^3 + 3|Q|
     const RadialExtent r = radial_extent(s.surface, Vec3::Zero());
     const double expected = std::cbrt(r0 * r0 * r0 + 3.0 * s.injected_volume / (4.0 * M_PI));
     INFO("step " << s.step << " radius " << r.mean << " expected " << expected << " sphericity " << r.deviation());
+    // Spec: docs/fem.md Tests, the sphere law within 1 % for 20 steps; sphericity below the driver's 0.01.
     CHECK(std::pow(r.mean / expected, 3) == Approx(1.0).epsilon(0.01));
     CHECK(r.deviation() < 0.01);
   }
@@ -94,6 +95,7 @@ FlowResult check_converged_foliation(const SurfaceMesh& normalized_input, const 
   // Issue 3 asks for 1%; the bumpy sphere (l = 3, 3 subdivisions) measures 1.2% (worst step) at the
   // default options, the off-centre sphere 0.7%.
   CHECK(inv.worst_volume_error < 0.015);
+  // Spec: docs/fem.md Tests, moment drifts < 1e-2.
   CHECK(inv.worst_first_drift < 1e-2);
   CHECK(inv.worst_quadratic_drift < 1e-2);
   CHECK(result.stats.counts.at("outward_violations") == 0);
@@ -158,6 +160,7 @@ TEST_CASE("translating and scaling the input moves the leaves by the same simila
     SurfaceMesh mapped = l1.mesh;
     for (Vec3& v : mapped.vertices) v = a * v + t;
     INFO("step " << k);
+    // 1e-3 (both checks): docs/fem.md Tests; this test's own bound since acc0c47, not measured.
     CHECK(l2.volume == Approx(a * a * a * l1.volume).epsilon(1e-3));
     const SurfaceDistance d = surface_distance(mapped, l2.mesh, DistanceOptions{2000});
     CHECK(d.hausdorff < 1e-3 * a);
@@ -223,8 +226,9 @@ void check_real_mesh(const char* name, bool other_point) {
     INFO("leaf " << k << ": " << f.containment[k].failure);
     CHECK(f.leaves[k].genus == 0);
     CHECK(f.containment[k].failure.empty());
-    // A leaf only clipped stays near the flow's (measured: at most 1.9 %, hand.off); one replaced by the region
-    // it encloses lost crossed sheets of near-zero volume (dino.off's limbs: up to 19 %), its volume kept.
+    // A leaf only clipped stays near the flow's (spec: docs/fem.md Tests, within 3 %; measured at most 2.8 %,
+    // hand.off, docs/fem.md Measurements); one replaced by the region it encloses lost crossed sheets of near-zero
+    // volume (dino.off's limbs: up to 19 %), its volume kept.
     if (!f.containment[k].untangled) CHECK(f.containment[k].distance < 0.03);
   }
 }
@@ -259,6 +263,7 @@ TEST_CASE("the lumped transfer (Eq. 15) gives convex combinations of the samples
   }
   const detail::SpMat c = detail::cotan_laplacian(sphere);
   const Eigen::MatrixXd lumped = detail::transfer_to_vertices(sphere, c, samples, values, 0.09, true, "test");
+  // Spec: docs/fem.md Tests, the lumped transfer keeps the samples' range and constants; 1e-12 is round-off.
   CHECK(lumped.col(0).minCoeff() >= 0.01 - 1e-12);
   CHECK(lumped.col(0).maxCoeff() <= 5.0 + 1e-12);
   CHECK((lumped.col(1).array() - 0.7).abs().maxCoeff() < 1e-12);
@@ -293,6 +298,7 @@ TEST_CASE("thin parts of the free surface are relaxed, smooth parts are left alo
     const int thin = detail::relax_thin_parts(needle, 1.0, 5);
     if (round == 0) thin_first = thin;
     const double v = enclosed_volume(needle);
+    // Round-off (below: never against the outward normal).
     CHECK(v >= volume - 1e-12);  // never against the outward normal: the domain does not shrink
     volume = v;
   }
@@ -300,5 +306,6 @@ TEST_CASE("thin parts of the free surface are relaxed, smooth parts are left alo
   CHECK(thin_first > 0);
   CHECK(needle.vertices[0].norm() > 0.8);  // the needle retracted (from 0.4; measured 0.88)
   const RadialExtent r = radial_extent(needle, Vec3::Zero());
+  // Analytic: the sphere is left alone (radius 1); 1e-9 is round-off.
   CHECK(r.max <= 1.0 + 1e-9);
 }

@@ -68,6 +68,7 @@ TEST_CASE("a sphere about the source moves its closest point by alpha * rho per 
   REQUIRE_FALSE(r.converged);
   REQUIRE(r.steps.size() == 9);
   for (std::size_t k = 1; k < r.steps.size(); ++k) {
+    // Round-off: the analytic backend moves rho by exactly 1 + alpha; time and injected volume are sums of dtau.
     REQUIRE(r.steps[k].rho == Approx((1 + o.alpha) * r.steps[k - 1].rho).epsilon(1e-9));
     REQUIRE(r.steps[k].injected_volume - r.steps[k - 1].injected_volume ==
             Approx(std::abs(r.steps[k].injection_rate) * o.dtau));
@@ -89,6 +90,7 @@ TEST_CASE("the driver stops when the sphericity tolerance is reached", "[flow]")
   // The gain control keeps the achieved move of the closest point near the requested one.
   for (std::size_t k = 2; k < r.steps.size(); ++k) {
     const double achieved = r.steps[k].rho / r.steps[k - 1].rho - 1;
+    // 0.25 of alpha: this test's own bound on the gain control (driver.cpp); no documented figure.
     REQUIRE(achieved == Approx(o.alpha).epsilon(0.25));
   }
   REQUIRE(r.stats.counts.at("advance") == r.steps.size() - 1);
@@ -125,6 +127,7 @@ TEST_CASE("the sphere injection rate follows the radius law", "[flow]") {
   const double rho = 1.7, alpha = 0.2, dtau = 0.1;
   const double q = sphere_injection_rate(rho, alpha, dtau);
   const double r1 = std::cbrt(rho * rho * rho + 3 * q * dtau / (4 * M_PI));
+  // Round-off: the analytic step is exact.
   REQUIRE(r1 == Approx((1 + alpha) * rho).epsilon(1e-12));
 }
 

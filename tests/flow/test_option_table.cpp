@@ -81,6 +81,7 @@ bool row_states(const std::string& row, const Entry& e) {
   const std::regex number(R"([-+]?[0-9]*\.?[0-9]+(e[-+]?[0-9]+)?)");
   for (auto it = std::sregex_iterator(lower.begin(), lower.end(), number); it != std::sregex_iterator(); ++it) {
     const double v = std::stod(it->str());
+    // 1e-4: the docs print defaults to at most 4 significant digits (e.g. 2.0944 for 2 pi / 3).
     if (std::abs(v - value) <= 1e-4 * std::max(1.0, std::abs(value))) return true;
   }
   return false;

@@ -28,6 +28,7 @@ TEST_CASE("is_inside agrees with the analytic test on a sphere and a torus", "[m
   const double r = 1.5;
   const SurfaceMesh sphere = make_sphere(r, 4, c);
   // The mesh is inscribed in the sphere: points within a thin shell of the surface are ambiguous.
+  // Analytic: the subdivision-4 icosphere's sagitta is 1.1e-3 r, so 2e-3 r covers the polygon.
   const double shell = 2e-3 * r;
   int tested = 0;
   for (int i = 0; i < 300; ++i) {
@@ -44,6 +45,7 @@ TEST_CASE("is_inside agrees with the analytic test on a sphere and a torus", "[m
   for (int i = 0; i < 300; ++i) {
     const Vec3 p(1.6 * u(rng), 1.6 * u(rng), 0.6 * u(rng));
     const double d = torus_signed_distance(p, 1.0, 0.4);
+    // Analytic: the 96 x 48 torus's chords sag at most 1.4 (1 - cos(pi/96)) + 0.4 (1 - cos(pi/48)) = 1.6e-3.
     if (std::abs(d) < 5e-3) continue;
     ++tested;
     inside += d < 0;
@@ -61,11 +63,13 @@ TEST_CASE("distance_to_surface is the exact point-triangle distance", "[mesh][in
   SurfaceMesh tet;
   tet.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
   tet.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  // Exact distances (Approx: round-off only).
   REQUIRE(distance_to_surface(tet, Vec3(0.1, 0.1, 0.1)) == Approx(0.1));
   REQUIRE(distance_to_surface(tet, Vec3(-1, -1, -1)) == Approx(std::sqrt(3.0)));   // a vertex
   REQUIRE(distance_to_surface(tet, Vec3(0.5, -1, -1)) == Approx(std::sqrt(2.0)));  // an edge
   REQUIRE(distance_to_surface(tet, Vec3(1, 1, 1)) == Approx(2 / std::sqrt(3.0)));  // the slanted face
   const SurfaceMesh sphere = make_sphere(2.0, 5);
+  // Analytic: the subdivision-5 polygon lies within 3e-4 r = 6e-4 of the sphere, 4e-4 of 1.5.
   REQUIRE(distance_to_surface(sphere, Vec3(0.5, 0, 0)) == Approx(1.5).epsilon(1e-3));
 }
 
@@ -74,10 +78,14 @@ TEST_CASE("default point: centre of spheres and ellipsoids", "[mesh][injection]"
   const double r = 0.7;
   const SurfaceMesh sphere = make_sphere(r, 4, c);
   const Vec3 p = default_injection_point(sphere);
+  // 0.02 r: this test's own bound (a grid cell is 1/32 of r here, the compass search refines within it); no documented
+  // figure.
   REQUIRE((p - c).norm() < 0.02 * r);
   const SurfaceMesh ellipsoid = make_ellipsoid(Vec3(2.0, 1.0, 0.5), 4, c);
   const Vec3 q = default_injection_point(ellipsoid);
   // The deepest point of an ellipsoid is its centre, at depth equal to the smallest semi-axis.
+  // Analytic: depth 0.5 at the centre less the polygon (sagitta 1.1e-3 of 2.0); the depth is flat along x, so q moves
+  // more there (0.1).
   REQUIRE(distance_to_surface(ellipsoid, q) > 0.98 * 0.5);
   REQUIRE(std::abs(q.z() - c.z()) < 0.02);
   REQUIRE((q - c).norm() < 0.1);
@@ -99,12 +107,15 @@ TEST_CASE("default point on the default shape and a torus is deep inside", "[mes
     if (is_inside(shape, q)) sampled = std::max(sampled, distance_to_surface(shape, q));
   }
   INFO("default point depth " << depth << ", best of 3000 random inside points " << sampled);
+  // 0.999: the compass search ends at a local maximum; this test's own bound against 3000 samples.
   REQUIRE(depth >= 0.999 * sampled);
   REQUIRE_NOTHROW(check_injection_point(shape, p));
 
   // A torus: the deepest points form the core circle, at depth = the tube radius.
   const SurfaceMesh torus = make_torus(1.0, 0.3, 96, 48);
   const Vec3 t = default_injection_point(torus);
+  // Analytic: depth 0.3 on the core circle less the 96 x 48 chords (1.3e-3); 0.97 and 0.03: within a grid cell (2.6 /
+  // 64 = 0.04), refined by the compass search; this test's own bounds.
   REQUIRE(distance_to_surface(torus, t) > 0.97 * 0.3);
   REQUIRE(std::abs(std::hypot(t.x(), t.y()) - 1.0) < 0.03);
   REQUIRE(std::abs(t.z()) < 0.03);
@@ -146,6 +157,8 @@ TEST_CASE("default point on real meshes is inside and deep", "[mesh][injection][
     INFO(name << ": " << m.faces.size() << " faces, depth " << depth
               << ", bbox diagonal " << bounding_box(m).diagonal());
     REQUIRE(is_inside(m, p));
+    // 1e-3: above the 1e-6 x diagonal an injection point must keep from the surface (docs/input.md); this test's own
+    // margin.
     REQUIRE(depth > 1e-3 * bounding_box(m).diagonal());
     // No grid centre one cell away is deeper: the refinement found a local maximum.
     const double h = bounding_box(m).diagonal() / 64;

@@ -94,9 +94,11 @@ TEST_CASE("round trip through every format keeps geometry and faces", "[mesh][io
   REQUIRE(back.faces.size() == sphere.faces.size());
   for (std::size_t i = 0; i < sphere.faces.size(); ++i) {
     for (int k = 0; k < 3; ++k) {
+      // float32 rounding: 6e-8 relative of |x| < 0.5, under 1e-7 for all three coordinates.
       REQUIRE((back.vertices[back.faces[i][k]] - sphere.vertices[sphere.faces[i][k]]).norm() < 1e-7);
     }
   }
+  // 1e-7 / 1e-6: binary STL rounds coordinates to float32 (6e-8 relative, |x| < 0.5 here).
   REQUIRE(enclosed_volume(back) == Approx(enclosed_volume(sphere)).epsilon(1e-6));
   // Writing is atomic: no temporary files stay behind.
   int files = 0;
@@ -264,6 +266,7 @@ TEST_CASE("lying headers are rejected before allocating", "[mesh][io]") {
       "more than the line holds");
   const double rss_after = peak_rss_mb();
   INFO("peak RSS before " << rss_before << " MB, after " << rss_after << " MB");
+  // docs/input.md: the lying headers raise peak RSS by less than 64 MB (one billion vertices would need 24 GB).
   REQUIRE(rss_after < 1024);
   REQUIRE(rss_after - rss_before < 64);
 }

@@ -55,6 +55,8 @@ TEST_CASE("clean shapes pass with the right genus and measures", "[mesh][validat
   REQUIRE(r.components == 1);
   REQUIRE(r.self_intersections_checked);
   REQUIRE(r.faces == int(sphere.faces.size()));
+  // Analytic: the polygon's volume and area fall short of the sphere's by its chords (icosphere: 0.86 % / 0.48 % at 3
+  // subdivisions, 0.22 % / 0.12 % at 4, 0.05 % / 0.03 % at 5).
   REQUIRE(r.volume == Approx(4.0 / 3.0 * M_PI * 8).epsilon(5e-3));
   REQUIRE(r.area == Approx(4 * M_PI * 4).epsilon(5e-3));
   REQUIRE(r.bbox.diagonal() == Approx(std::sqrt(3.0) * 4).epsilon(1e-3));
@@ -147,6 +149,7 @@ TEST_CASE("texture coordinates follow the faces through the repairs", "[mesh][va
   for (std::size_t f = 0; f < m.faces.size(); ++f) {
     for (int k = 0; k < 3; ++k) {
       const Vec3& p = m.vertices[m.faces[f][k]];
+      // Round-off: the texture coordinates are carried, not recomputed.
       REQUIRE((uv.uv[uv.face[f][k]] - Eigen::Vector2d(p.x() + 2 * p.z(), p.y() - p.z())).norm() < 1e-12);
     }
   }
@@ -266,6 +269,7 @@ TEST_CASE("near-zero-area needles and caps are removed safely", "[mesh][validate
   REQUIRE(r.degenerate_faces_remaining == 0);
   REQUIRE(r.faces == int(sphere.faces.size()));
   REQUIRE(r.genus == 0);
+  // Round-off: removing needles 1e-14 long changes the volume by about that.
   REQUIRE(r.volume == Approx(enclosed_volume(sphere)).epsilon(1e-12));
 
   // A cap: move a corner onto the midpoint of its opposite edge; flipping that edge removes it.
@@ -360,12 +364,14 @@ TEST_CASE("a flap folded into the solid is flattened: its vertex moves to its ri
   REQUIRE(has_text(r.repairs, "moved 1 vertices to flatten flaps folded into the solid"));
   REQUIRE(r.warnings.empty());
   REQUIRE(r.folded_edges == 0);
+  // Round-off: the flattened vertex is placed at the centroid.
   REQUIRE((m.vertices[top] - centroid).norm() < 1e-12);
   for (std::size_t v = 0; v < m.vertices.size(); ++v) {
     if (int(v) != top) REQUIRE(m.vertices[v] == given.vertices[v]);
   }
   offset_directions(m, fold);
   REQUIRE(std::count(fold.begin(), fold.end(), 1) == 0);
+  // Spec: docs/input.md flatten_folds_volume_change 1e-3.
   REQUIRE(std::abs(enclosed_volume(m) - volume) < 1e-3 * volume);
 }
 

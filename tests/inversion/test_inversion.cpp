@@ -21,6 +21,7 @@ TEST_CASE("inversion is an involution", "[inversion]") {
   for (int i = 0; i < 1000; ++i) {
     const Vec3 x = random_point(rng, -3, 3);
     if (x.norm() < 1e-3) continue;
+    // Round-off: inversion is an involution; the sphere images below are exact (1e-12 / 1e-14 are round-off).
     REQUIRE((invert(invert(x)) - x).norm() <= 1e-12 * x.norm());
   }
 }
@@ -29,6 +30,7 @@ TEST_CASE("the unit sphere is fixed and the inside goes outside", "[inversion]")
   std::mt19937 rng(2);
   for (int i = 0; i < 100; ++i) {
     const Vec3 u = random_point(rng, -1, 1).normalized();
+    // Round-off: the unit sphere is fixed, |x| = 1/4 maps to |x| = 4 exactly.
     REQUIRE((invert(u) - u).norm() < 1e-14);
     REQUIRE(invert(0.25 * u).norm() == Approx(4.0));
   }
@@ -39,6 +41,7 @@ TEST_CASE("a sphere not through the origin maps to the predicted sphere", "[inve
   const Sphere t = invert_sphere(s);
   const SurfaceMesh mesh = make_sphere(s.radius, 3, s.center);
   for (const Vec3& v : mesh.vertices) {
+    // Round-off: spheres map to spheres exactly (invert_sphere).
     REQUIRE((invert(v) - t.center).norm() == Approx(t.radius).epsilon(1e-12));
   }
   // A sphere enclosing the origin too.
@@ -58,11 +61,13 @@ TEST_CASE("the Jacobian preserves angles and matches finite differences", "[inve
     const Vec3 ja = invert_vector(x, a), jb = invert_vector(x, b);
     const double cos0 = a.dot(b) / (a.norm() * b.norm());
     const double cos1 = ja.dot(jb) / (ja.norm() * jb.norm());
+    // Round-off: the Jacobian is conformal (angles kept) with factor 1/|x|^2, exactly.
     REQUIRE(cos1 == Approx(cos0).margin(1e-12));
     // Conformal factor 1/|x|^2.
     REQUIRE(ja.norm() == Approx(a.norm() / x.squaredNorm()).epsilon(1e-12));
     const double h = 1e-6;
     const Vec3 fd = (invert(x + h * a) - invert(x - h * a)) / (2 * h);
+    // Analytic: central differences with h = 1e-6 err by O(h^2) plus round-off eps / h = 2e-10.
     REQUIRE((fd - ja).norm() <= 1e-6 * ja.norm());
   }
 }
@@ -72,6 +77,7 @@ TEST_CASE("inverted meshes are closed, outward and enclose the unit ball", "[inv
   for (Vec3& v : shape.vertices) v = 2.0 * v + Vec3(5, -1, 3);
   const Vec3 center(5, -1, 3);
   const Frame frame = make_frame(shape, center);
+  // 0.1: the expression is a rough estimate of the shape's nearest-point distance; this test's own bound.
   REQUIRE(frame.scale == Approx(1.05 * 2.0 * 0.5 * 1.55).epsilon(0.1));
 
   const SurfaceMesh inv = to_inverted(shape, frame);
@@ -88,6 +94,7 @@ TEST_CASE("inverted meshes are closed, outward and enclose the unit ball", "[inv
 
   const SurfaceMesh back = from_inverted(inv, frame);
   for (std::size_t i = 0; i < back.vertices.size(); ++i) {
+    // Round-off: inverting back is exact.
     REQUIRE((back.vertices[i] - shape.vertices[i]).norm() < 1e-12);
   }
   REQUIRE(back.faces == shape.faces);
@@ -97,6 +104,7 @@ TEST_CASE("a centred sphere inverts to a centred sphere of reciprocal radius", "
   const SurfaceMesh s = make_sphere(0.5, 3);
   const SurfaceMesh inv = invert_mesh(s);
   for (const Vec3& v : inv.vertices) REQUIRE(v.norm() == Approx(2.0));
+  // Round-off: the unit-ball sphere of radius 1/2 inverts exactly to radius 2, volume times 64.
   REQUIRE(enclosed_volume(inv) == Approx(enclosed_volume(s) * 64.0).epsilon(1e-12));
 }
 

@@ -41,6 +41,8 @@ TEST_CASE("containment clips a leaf that pokes out of its predecessor to its ins
   // Only the cap went: the volume is the ellipsoid's, less a little.
   const double ellipsoid = 4.0 / 3.0 * M_PI * 1.02 * 0.9 * 0.9;
   CHECK(enclosed_volume(leaves[1]) < ellipsoid);
+  // Analytic: the cap beyond the sphere (0.02 deep) holds well under 1 % of the ellipsoid, plus the polygon's 0.86 % (3
+  // subdivisions).
   CHECK(enclosed_volume(leaves[1]) > 0.98 * ellipsoid);
 }
 
@@ -60,6 +62,8 @@ TEST_CASE("containment nests a chain strictly and leaves nested leaves alone", "
   CHECK(leaves[3].vertices == last.vertices);
   for (int k = 1; k < 3; ++k) {
     CHECK(r[k].failure.empty());
+    // Analytic: a cut moves a leaf by about the chords' sagitta (4.5e-3 at 3 subdivisions) plus the shrink 4e-3: 0.0025
+    // of the diagonal 2 sqrt 3; 0.02 is slack.
     CHECK(r[k].distance < 0.02);
   }
 }
@@ -132,6 +136,8 @@ TEST_CASE("containment replaces a leaf whose thin part crossed itself by the reg
   CHECK(connected_components(leaves[1]) == 1);
   double tip = -1;
   for (const Vec3& p : leaves[1].vertices) tip = std::max(tip, p.x());
+  // Analytic: the crossing is at x = 0.6 + 0.4 / 3; 0.02, a quarter of the subdivision-4 fin's largest edge (0.08), is
+  // this test's own bound.
   CHECK(tip == Approx(0.6 + 0.4 / 3).margin(0.02));  // cut where the sides cross
   // The cut leaves a crease whose vertices have no inward offset direction; flattening it leaves fewer.
   const auto folds = [](const SurfaceMesh& m) {

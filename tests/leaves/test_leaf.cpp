@@ -31,6 +31,7 @@ TEST_CASE("a leaf is the free surface inverted back and un-normalized", "[leaves
   const auto steps = sphere_steps({0.5});
   const Leaf leaf = extract_leaf(steps[0], frame);
   for (const Vec3& v : leaf.mesh.vertices) REQUIRE((v - frame.center).norm() == Approx(1.0));
+  // Analytic: the subdivision-3 polygon's volume is 0.86 % below the ball's.
   REQUIRE(leaf.volume == Approx(4.0 / 3.0 * M_PI).epsilon(0.02));
   REQUIRE(leaf.volume > 0);  // outward after inversion back
   REQUIRE(leaf.genus == 0);
@@ -52,6 +53,8 @@ TEST_CASE("leaves are chosen evenly by enclosed original volume, first and last 
     const double target = v0 + (v1 - v0) * k / 4;
     // The chosen step is the closest available one to the target volume.
     const double got = std::pow(radii[chosen[k]], 3);
+    // 1e-3: slack for ties (neighbouring r^3 differ by 9 % here); the polygons' volumes are one constant times r^3, so
+    // the choice is r^3's.
     for (int i = 1; i < 40; ++i) REQUIRE(std::abs(got - target) <= std::abs(std::pow(radii[i], 3) - target) + 1e-3);
   }
   REQUIRE(select_leaf_steps(steps, frame, 0).size() == steps.size());

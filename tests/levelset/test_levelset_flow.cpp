@@ -62,6 +62,7 @@ void check_sphere_run(const LevelSetOptions& lo, int steps, double tolerance) {
   // The volume grew by about (1 + alpha)^(3 * steps).
   CHECK(r.steps.back().inverted_volume > std::pow(1.25, steps) * r.steps.front().inverted_volume);
   for (const FlowStep& s : r.steps) {
+    // The driver's default sphericity tolerance (FlowOptions, 0.01).
     CHECK(s.sphericity < 0.01);
     CHECK(genus(s.surface) == 0);
     CHECK(connected_components(s.surface) == 1);
@@ -77,10 +78,13 @@ void check_sphere_run(const LevelSetOptions& lo, int steps, double tolerance) {
 TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi), coarse", "[levelset]") {
   LevelSetOptions lo;
   lo.resolution = 40;
+  // Spec: docs/levelset.md Tests, the sphere law within 4 % over 4 steps at resolution 40 (measured 1.0 % at
+  // 2473d2f; sphericity at most 0.0023 against the driver's 0.01).
   check_sphere_run(lo, 4, 0.04);
 }
 
 TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi) within 1 %", "[levelset][slow]") {
+  // Spec: docs/levelset.md Tests, the sphere law within 1 % over 6 steps at 96.
   check_sphere_run(LevelSetOptions{}, 6, 0.01);
 }
 
@@ -116,6 +120,7 @@ TEST_CASE("levelset: a grid-scale bump decays when the driver step moves the fro
   CHECK(r.stats.counts.at("front_substeps") >= 3 * 4);
   for (std::size_t k = 1; k < r.steps.size(); ++k) {
     INFO("step " << k << " sphericity " << r.steps[k].sphericity);
+    // Spec: docs/levelset.md Tests, below 1 % sphericity at 5 voxels per step (measured at most 0.0023, 2473d2f).
     CHECK(r.steps[k].sphericity < 0.01);
   }
 }
@@ -126,6 +131,7 @@ void check_invariants(const SurfaceMesh& shape, int resolution, double volume_to
   const FlowResult r = run(shape, lo, FlowOptions{});
   INFO("steps " << r.steps.size() << " stop " << to_string(r.stop_reason) << " " << r.error);
   REQUIRE(r.converged);
+  // Converged: at most the driver's sphericity tolerance (FlowOptions, 0.01).
   CHECK(r.steps.back().sphericity <= 0.01);
   CHECK(sphere_law_error(r) < volume_tol);
   const VolumeMoments m0 = volume_moments(r.steps.front().surface);
@@ -164,11 +170,14 @@ TEST_CASE("levelset: leaf 1 lies inside the input although the grid's first fron
 }
 
 TEST_CASE("levelset: an off-centre sphere keeps its volume law and moments, converges round", "[levelset]") {
-  // Resolution 32 keeps this fast; the volume-law error measured there is 5.5% (it falls with resolution).
-  check_invariants(make_sphere(0.5, 4, Vec3(0.15, 0, 0)), 32, 0.07, 0.05);
+  // Resolution 32 keeps this fast. Spec: the driver's bounds, volume law 0.02 and moment drift 0.02 (FlowOptions,
+  // docs/cli.md), as for the bumpy sphere below; measured at 2473d2f: volume law 1.7 %, first-moment drift
+  // 0.0023, quadratic 0.00014 (was 0.07 and 0.05, after a 5.5 % measured on older code).
+  check_invariants(make_sphere(0.5, 4, Vec3(0.15, 0, 0)), 32, 0.02, 0.02);
 }
 
 TEST_CASE("levelset: a bumpy sphere keeps its volume law and moments, converges round", "[levelset][slow]") {
+  // Spec: docs/levelset.md Tests, volume law 2 %, moment drift 0.02.
   check_invariants(make_harmonic_sphere(0.7, 3, 0.15, 4), 64, 0.02, 0.02);
 }
 

@@ -54,6 +54,7 @@ TEST_CASE("marching tetrahedra: a sphere comes out closed, oriented, of genus 0 
   REQUIRE(genus(m) == 0);
   // The chords lie inside the sphere: a little less than the exact volume.
   const double exact = 4.0 / 3.0 * M_PI * std::pow(r * h, 3);
+  // Spec: docs/levelset.md Tests, within 1 % of (and below) the exact volume (measured 0.58 % below, 2473d2f).
   REQUIRE(enclosed_volume(m) == Approx(exact).epsilon(0.01));
   REQUIRE(enclosed_volume(m) < exact);
 }
@@ -89,6 +90,7 @@ TEST_CASE("marching tetrahedra: strictly ordered fields give nested surfaces, ev
 TEST_CASE("marching tetrahedra: kuhn_interpolate is the interpolant whose zero set is extracted", "[levelset]") {
   const auto phi = [&](int i, int j, int k) { return float(Vec3(i, j, k).norm() - 4.3) + 0.33f * noise(i, j, k); };
   // The samples at lattice points, and linear functions reproduced exactly anywhere.
+  // Analytic: exact at lattice points and for linear fields; 1e-6 / 1e-5 are float round-off (the grid is float).
   CHECK(kuhn_interpolate(phi, Vec3(2, -1, 3)) == Approx(phi(2, -1, 3)).margin(1e-6));
   const auto linear = [](int i, int j, int k) { return float(0.5 * i - 2.0 * j + 0.25 * k + 1.0); };
   for (const Vec3& x : {Vec3(0.3, 0.9, 0.1), Vec3(-2.7, 1.05, 3.5), Vec3(0.99, 0.5, 0.01)}) {
@@ -104,5 +106,6 @@ TEST_CASE("marching tetrahedra: kuhn_interpolate is the interpolant whose zero s
     const Vec3 c = (m.vertices[f[0]] + m.vertices[f[1]] + m.vertices[f[2]]) / 3.0;
     worst = std::max(worst, std::abs(kuhn_interpolate(phi, c)));
   }
+  // Analytic: the interpolant is 0 on the extracted surface (linear on each Kuhn tet); 1e-5 is float round-off.
   CHECK(worst < 1e-5);
 }

@@ -76,6 +76,7 @@ TEST_CASE("multigrid CG solves the off-centre ball to second order", "[levelset]
     std::vector<double> x(b.problem.size(), 0.0);
     const PotentialSolveResult r = solve_dirichlet(b.problem, x, {});
     REQUIRE(r.converged);
+    // Spec: the solver_tolerance default 1e-6 (docs/levelset.md); the recomputed residual within 2x of it.
     CHECK(r.relative_residual <= 1e-6);
     CHECK(r.levels >= 2);
     // The residual reported is the true one.
@@ -86,8 +87,11 @@ TEST_CASE("multigrid CG solves the off-centre ball to second order", "[levelset]
       res += std::pow(b.problem.rhs[i] - ax[i], 2);
       bn += std::pow(b.problem.rhs[i], 2);
     }
+    // 2e-6: the recomputed residual within 2x of the 1e-6 reported (measured equal, 2473d2f).
     CHECK(std::sqrt(res / bn) <= 2e-6);
     const double err = max_error(b, x);
+    // 0.02: this test's own bound (measured 1.9e-3 at 16 cells, 5.2e-4 at 32, 2473d2f); the order (error / 4,
+    // checked < / 3) is the spec, docs/levelset.md Tests.
     CHECK(err < 0.02);
     if (previous > 0) CHECK(err < previous / 3.0);  // second order: about a quarter
     previous = err;
@@ -107,6 +111,8 @@ TEST_CASE("multigrid preconditioning beats Jacobi and a warm start saves iterati
   CHECK(rm.iterations * 4 < rj.iterations);
   double diff = 0;
   for (std::size_t i = 0; i < mg.size(); ++i) diff = std::max(diff, std::abs(mg[i] - jacobi[i]));
+  // Both solves stop at the 1e-6 relative residual: they agree to 1e-4 of the potential's size (about 0.1 here);
+  // this test's own bound (measured 1.8e-6, 2473d2f).
   CHECK(diff < 1e-4 * 0.1);
   // Warm start from a nearby solution (the same problem perturbed by 1 %).
   for (double& v : mg) v *= 1.01;

@@ -35,6 +35,7 @@ TEST_CASE("the leaf parameter is k on leaf k and monotone along rays from the in
   for (int k = 1; k < n; ++k) {
     const SurfaceMesh& leaf = field.leaves()[k];
     for (size_t v = 0; v < leaf.vertices.size(); v += 37) {
+      // 1e-4: a point 1e-7 inside leaf k lies that close to it; the field is linear between leaves.
       REQUIRE(field.leaf_parameter(leaf.vertices[v] * (1 - 1e-7)) == Approx(double(k)).margin(1e-4));
     }
   }
@@ -75,6 +76,7 @@ TEST_CASE("the foliation field is written as an OpenVDB grid that reads back", "
   const double h = grid->voxelSize()[0];
   REQUIRE(h == Approx(0.04 * bounding_box(input).diagonal()));
   const double box_volume = enclosed_volume(input) / (h * h * h);
+  // 0.05: voxel-centre counting of a solid of about 1e4 voxels errs by its boundary voxels; this test's own bound.
   REQUIRE(double(grid->activeVoxelCount()) == Approx(box_volume).epsilon(0.05));
   int checked = 0;
   for (auto it = grid->cbeginValueOn(); it; ++it) {
@@ -122,6 +124,7 @@ TEST_CASE("the field file holds the arrival time of the front beside the leaf pa
     REQUIRE(acc.isValueOn(it.getCoord()) == !std::isnan(t));
     if (std::isnan(t)) continue;
     ++expected;
+    // Float storage of the field (6e-8 relative).
     REQUIRE(acc.getValue(it.getCoord()) == Approx(t).margin(1e-6));
   }
   REQUIRE(expected == long(arrival->activeVoxelCount()));

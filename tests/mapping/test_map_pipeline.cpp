@@ -33,6 +33,7 @@ TEST_CASE("map between two poses of the default shape through FEM leaves", "[map
     for (size_t k = 0; k < st->leaves.size(); ++k) {
       INFO("leaf " << k);
       REQUIRE(st->leaves[k].faces == a.faces);
+      // 0.01 of the diagonal: this test's own bound (docs/mapping.md measures 0.038 on hand.off, not this shape).
       REQUIRE(st->fit[k].max_distance < 0.01);
       REQUIRE(st->fit[k].flipped == 0);
     }
@@ -46,6 +47,7 @@ TEST_CASE("map between two poses of the default shape through FEM leaves", "[map
     const MapResult r = map_points(map.a, map.b, map.a.leaves()[k].vertices);
     for (size_t v = 0; v < r.points.size(); ++v) {
       REQUIRE(r.undefined_reason[v].empty());
+      // Round-off: a vertex of leaf k maps to the same vertex of B's leaf k.
       REQUIRE((r.points[v] - map.b.leaves()[k].vertices[v]).norm() < 1e-9 * diag);
     }
   }

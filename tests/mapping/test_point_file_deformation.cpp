@@ -32,10 +32,12 @@ TEST_CASE("point files round-trip exactly and name the bad line", "[mapping]") {
 TEST_CASE("the smooth deformation keeps orientation and scales volume by its Jacobian", "[mapping]") {
   const SurfaceMesh m = make_default_shape(5);
   const SurfaceMesh same = smooth_deformation(m, 0.0);
+  // Round-off: amount 0 is the identity.
   for (size_t i = 0; i < m.vertices.size(); ++i) REQUIRE((same.vertices[i] - m.vertices[i]).norm() < 1e-15);
   const SurfaceMesh d = smooth_deformation(m, 0.3);
   REQUIRE(d.faces == m.faces);
   // Jacobian determinant 1 + 0.2 amount everywhere: the enclosed volume scales by it (up to the polygon).
+  // Analytic: Jacobian 1.06 exactly; the polygon's chords change under the map by O(edge^2), 2e-3 at 5 subdivisions.
   REQUIRE(enclosed_volume(d) / enclosed_volume(m) == Approx(1.06).epsilon(2e-3));
   REQUIRE((d.vertices[10] - m.vertices[10]).norm() > 1e-3);
   REQUIRE_THROWS_AS(smooth_deformation(m, 0.8), UsageError);

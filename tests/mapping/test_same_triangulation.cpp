@@ -25,12 +25,15 @@ TEST_CASE("same-triangulation leaves keep the input's faces, fit their leaves an
     REQUIRE(st.fit[k].flipped == 0);
     REQUIRE(st.fit[k].degenerate == 0);
     // The projected mesh is a coarser polygon of the same surface: its distance is the chord error.
+    // Analytic: the chord error of the subdivision-4 input's polygon against the fine leaves (sagitta 1.1e-3 of the
+    // radius); 5e-3 / 1e-3 are slack.
     REQUIRE(st.fit[k].max_distance < 5e-3);
     REQUIRE(st.fit[k].mean_distance < 1e-3);
   }
   REQUIRE(st.nesting_violations == 0);
   REQUIRE(nesting_violations(st.leaves) == 0);
   // The last leaf is a sphere of radius 0.15: every projected vertex lies on its polygon.
+  // Analytic: a projected vertex lies on the fine leaf's polygon, within its sagitta of the sphere.
   for (const Vec3& v : st.leaves.back().vertices) REQUIRE(v.norm() == Approx(0.15).epsilon(2e-3));
 }
 
@@ -112,6 +115,7 @@ TEST_CASE("resampling by volume fraction hits the requested fractions between ne
   const std::vector<double> want = even_fractions(7, have.back());
   const std::vector<SurfaceMesh> r = resample_by_volume_fraction(st.leaves, want);
   const std::vector<double> got = volume_fractions(r);
+  // Round-off.
   for (size_t i = 0; i < want.size(); ++i) REQUIRE(got[i] == Approx(want[i]).epsilon(1e-9));
   REQUIRE(nesting_violations(r) == 0);
   REQUIRE_THROWS_AS(resample_by_volume_fraction(st.leaves, {0.5 * have.back()}), UsageError);

@@ -41,6 +41,7 @@ TEST_CASE("mapping a shape to itself returns every interior point", "[mapping]")
     }
     ++inside;
     REQUIRE(r.undefined_reason[i].empty());
+    // Round-off: the map of a pose onto itself is the identity.
     REQUIRE((r.points[i] - points[i]).norm() < 1e-9 * box.diagonal());
     REQUIRE(r.leaf_parameter[i] >= 0.0);
     REQUIRE(r.leaf_parameter[i] <= 6.0);
@@ -73,7 +74,9 @@ TEST_CASE("a second pose made in code: landmarks map exactly, interior points ma
     for (size_t v = 0; v < la.vertices.size(); ++v) {
       INFO("leaf " << k << " vertex " << v << " " << r.undefined_reason[v]);
       REQUIRE(r.undefined_reason[v].empty());
+      // Round-off: a vertex of A's leaf k maps to the same vertex of B's leaf k.
       REQUIRE((r.points[v] - map.b.leaves()[k].vertices[v]).norm() < 1e-9 * diag_b);
+      // Round-off: leaf vertices map exactly (1e-9 of the diagonal), the parameter to float precision.
       REQUIRE(r.leaf_parameter[v] == Approx(double(k)).margin(1e-6));
     }
   }
@@ -94,6 +97,7 @@ TEST_CASE("a second pose made in code: landmarks map exactly, interior points ma
   REQUIRE(inside > 300);
   REQUIRE(r.outside_target == 0);
   INFO("largest distance to the generating deformation, relative to the diagonal: " << worst);
+  // 0.05 of the diagonal: this test's own bound (docs/mapping.md gives no figure for this shape).
   REQUIRE(worst < 0.05);
 }
 

@@ -8,6 +8,7 @@ using namespace foliate;
 
 TEST_CASE("sphere measures converge to the analytic values", "[mesh]") {
   const SurfaceMesh s = make_sphere(2.0, 5, Vec3(1, 2, 3));
+  // Analytic: the subdivision-5 icosphere's volume / area fall short by 0.05 % / 0.03 %.
   REQUIRE(enclosed_volume(s) == Approx(4.0 / 3.0 * M_PI * 8).epsilon(2e-3));
   REQUIRE(surface_area(s) == Approx(4 * M_PI * 4).epsilon(2e-3));
   REQUIRE(genus(s) == 0);
@@ -18,6 +19,7 @@ TEST_CASE("sphere measures converge to the analytic values", "[mesh]") {
 TEST_CASE("torus is genus 1, outward, with the analytic volume", "[mesh]") {
   const SurfaceMesh t = make_torus(1.0, 0.3, 96, 48);
   REQUIRE(genus(t) == 1);
+  // Analytic: the 96 x 48 polygon's volume falls short by about (2 pi / 48)^2 / 6 + (2 pi / 96)^2 / 6 = 0.36 %.
   REQUIRE(enclosed_volume(t) == Approx(2 * M_PI * M_PI * 1.0 * 0.09).epsilon(5e-3));
 }
 

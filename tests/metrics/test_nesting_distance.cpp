@@ -17,6 +17,7 @@ TEST_CASE("concentric spheres are nested, crossing and outside ones are not", "[
   REQUIRE_FALSE(crossing.nested());
   // Its farthest point is 0.7 + 0.5 from the centre, 0.2 outside (up to the polygonal approximation).
   REQUIRE(crossing.outside_samples > 0);
+  // Analytic: up to the subdivision-3 polygons' sagitta (4.5e-3 r).
   REQUIRE(crossing.outside_depth == Approx(0.2).margin(0.01));
   // Disjoint and outside: no intersection, but not inside.
   const NestingCheck outside = check_nesting(outer, make_sphere(0.2, 3, Vec3(3, 0, 0)));
@@ -34,10 +35,12 @@ TEST_CASE("concentric spheres are nested, crossing and outside ones are not", "[
 TEST_CASE("distances between spheres match the analytic values", "[metrics]") {
   // Concentric spheres: every point is |r1 - r2| away (up to the polygonal approximation).
   const SurfaceDistance d = surface_distance(make_sphere(1.0, 5), make_sphere(0.8, 5));
+  // Analytic: the subdivision-5 polygons' sagitta (3e-4) and the sampling of the distance.
   REQUIRE(d.hausdorff == Approx(0.2).epsilon(0.02));
   REQUIRE(d.mean == Approx(0.2).epsilon(0.02));
   // Shifted equal spheres: Hausdorff = shift, mean < shift.
   const SurfaceDistance s = surface_distance(make_sphere(1.0, 5), make_sphere(1.0, 5, Vec3(0.1, 0, 0)));
+  // Analytic: as above, plus the samples' spacing along the shift.
   REQUIRE(s.hausdorff == Approx(0.1).epsilon(0.03));
   REQUIRE(s.mean < 0.8 * s.hausdorff);
   REQUIRE(surface_distance(make_sphere(1.0, 3), make_sphere(1.0, 3)).hausdorff < 1e-12);

@@ -25,10 +25,12 @@ TEST_CASE("leaf 0 is the input and carries the input's own genus and volume", "[
   REQUIRE(genus(f.flow.steps.front().surface) == 0);  // the premise: the grid lost the handle
   REQUIRE(f.leaves[0].mesh.faces == torus.faces);
   REQUIRE(f.leaves[0].genus == 1);
+  // Round-off: leaf 0 is the input itself.
   REQUIRE(f.leaves[0].volume == Approx(enclosed_volume(torus)).epsilon(1e-12));
   REQUIRE(f.metrics.genus_sequence.front() == 1);
   // Both losses are reported: the handle, and how far the first surface departs from the input.
   REQUIRE(f.warnings.size() == 2);
+  // Spec: docs/report.md, the run warns above 0.01.
   REQUIRE(f.metrics.initial_surface_error > 0.01);
   int genus_warnings = 0;
   for (const std::string& w : f.warnings) genus_warnings += w.find("genus 0 but the input has genus 1") != std::string::npos;

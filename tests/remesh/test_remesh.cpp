@@ -13,10 +13,13 @@ TEST_CASE("remeshing a sphere reaches the target edge length and keeps the shape
   RemeshOptions o;
   o.target_edge_length = 0.05;
   const SurfaceMesh out = isotropic_remesh(sphere, o);
+  // 0.2: this test's own bound on CGAL's isotropic remeshing (its edges lie in [4/5, 4/3] of the target).
   CHECK(mean_edge_length(out) == Approx(o.target_edge_length).epsilon(0.2));
   CHECK(genus(out) == 0);
   CHECK(connected_components(out) == 1);
   // Orientation is kept (positive volume) and the volume is that of the input polyhedron up to the chords.
+  // Analytic: the output lies on the subdivision-3 input, whose volume is 0.86 % below the ball's and whose faces are
+  // within 4.5e-3 of radius 1.
   CHECK(enclosed_volume(out) == Approx(enclosed_volume(sphere)).epsilon(0.01));
   for (const Vec3& v : out.vertices) CHECK(v.norm() == Approx(1.0).epsilon(0.01));
 }

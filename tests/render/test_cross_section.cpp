@@ -87,6 +87,7 @@ void check_rings(const Image& img, const SectionFrame& frame, const RenderInput&
     const std::vector<double> r =
         ring_pixels(img, frame, circle_centre, leaf_colour(in.parameters[i]), &angles);
     INFO("leaf " << i << ", expected radius " << expected << " px, caption " << frame.caption);
+    // Premise, not a tolerance: rings of at least 20 px, so the 2 px below is at most 10 %.
     REQUIRE(expected > 20.0);
     std::vector<int> sectors(64, 0);
     for (double a : angles) ++sectors[std::min(63, static_cast<int>((a + M_PI) / (2 * M_PI) * 64))];
@@ -96,6 +97,7 @@ void check_rings(const Image& img, const SectionFrame& frame, const RenderInput&
       worst = std::max(worst, std::abs(x - expected));
       mean += x / r.size();
     }
+    // Pixels: a ring is drawn anti-aliased with line_width_px; 2 px worst and 0.5 px mean are this test's own bounds.
     CHECK(worst <= 2.0);
     CHECK(std::abs(mean - expected) <= 0.5);
   }
@@ -130,6 +132,7 @@ TEST_CASE("a z section of concentric spheres puts each ring at its radius", "[re
   REQUIRE(black.size() > 100);
   int on_outline = 0;
   for (double r : black) on_outline += std::abs(r - 0.9 * f.scale) <= options.line_width_px / 2 + 2.5;
+  // 0.95: this test's own bound (the caption and scale bar are the rest).
   CHECK(on_outline >= 0.95 * black.size());  // the rest: the caption and scale bar stay outside the plot
 
   // The injection point is marked in red at its pixel.

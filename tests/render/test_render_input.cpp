@@ -14,7 +14,9 @@ TEST_CASE("parse_plane reads axis names and a,b,c,d", "[render]") {
   CHECK(describe_plane(parse_plane("z", through)) == "z = 3");
 
   const Plane p = parse_plane("0,0,2,-1", through);  // 2z - 1 = 0: z = 0.5, whatever `through` is
+  // Round-off (Eigen's isApprox: 1e-12 relative).
   CHECK(p.normal.isApprox(Vec3::UnitZ()));
+  // Round-off.
   CHECK(p.signed_distance(Vec3(7, 7, 0.5)) == Approx(0.0).margin(1e-15));
   CHECK(describe_plane(p) == "z = 0.5");
 

@@ -85,6 +85,7 @@ TEST_CASE("the viewer embeds three.js and every leaf, and escapes the title", "[
   const auto data = nlohmann::json::parse(page.substr(d0, page.find("</script>", d0) - d0));
   CHECK(data.at("title").get<std::string>() == in.title);
   const Vec3 centre(data.at("centre")[0], data.at("centre")[1], data.at("centre")[2]);
+  // Round-off.
   CHECK(centre.isApprox(Vec3(3, 4, 5), 1e-12));
   REQUIRE(data.at("leaves").size() == in.leaves.size());
   for (std::size_t i = 0; i < in.leaves.size(); ++i) {
@@ -99,6 +100,7 @@ TEST_CASE("the viewer embeds three.js and every leaf, and escapes the title", "[
       for (int k = 0; k < 3; ++k) {
         float f;
         std::memcpy(&f, positions.data() + 12 * v + 4 * k, 4);
+        // Float storage of the viewer's positions (6e-8 relative).
         REQUIRE(std::abs(f + centre[k] - in.leaves[i].vertices[v][k]) < 1e-6);
       }
     for (std::size_t f = 0; f < in.leaves[i].faces.size(); ++f)
