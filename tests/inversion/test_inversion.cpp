@@ -77,7 +77,8 @@ TEST_CASE("inverted meshes are closed, outward and enclose the unit ball", "[inv
   for (Vec3& v : shape.vertices) v = 2.0 * v + Vec3(5, -1, 3);
   const Vec3 center(5, -1, 3);
   const Frame frame = make_frame(shape, center);
-  // 0.1: the expression is a rough estimate of the shape's nearest-point distance; this test's own bound.
+  // scale = margin 1.05 x the farthest vertex from the centre; 2 x 0.5 x 1.55 estimates the default shape's reach
+  // (not computed here), so 0.1 is this test's own bound.
   REQUIRE(frame.scale == Approx(1.05 * 2.0 * 0.5 * 1.55).epsilon(0.1));
 
   const SurfaceMesh inv = to_inverted(shape, frame);

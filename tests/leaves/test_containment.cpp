@@ -62,8 +62,8 @@ TEST_CASE("containment nests a chain strictly and leaves nested leaves alone", "
   CHECK(leaves[3].vertices == last.vertices);
   for (int k = 1; k < 3; ++k) {
     CHECK(r[k].failure.empty());
-    // Analytic: a cut moves a leaf by about the chords' sagitta (4.5e-3 at 3 subdivisions) plus the shrink 4e-3: 0.0025
-    // of the diagonal 2 sqrt 3; 0.02 is slack.
+    // Analytic: a cut moves a leaf by about the chords' sagitta (4.5e-3 at 3 subdivisions) plus the shrink 4e-3:
+    // 0.0025 of the diagonal 2 sqrt 3; measured 2.3e-4 (2473d2f); 0.02 is slack.
     CHECK(r[k].distance < 0.02);
   }
 }

@@ -76,7 +76,7 @@ TEST_CASE("the foliation field is written as an OpenVDB grid that reads back", "
   const double h = grid->voxelSize()[0];
   REQUIRE(h == Approx(0.04 * bounding_box(input).diagonal()));
   const double box_volume = enclosed_volume(input) / (h * h * h);
-  // 0.05: voxel-centre counting of a solid of about 1e4 voxels errs by its boundary voxels; this test's own bound.
+  // 0.05: counting voxel centres inside errs by a fraction of the boundary voxels; this test's own bound.
   REQUIRE(double(grid->activeVoxelCount()) == Approx(box_volume).epsilon(0.05));
   int checked = 0;
   for (auto it = grid->cbeginValueOn(); it; ++it) {

@@ -37,7 +37,7 @@ TEST_CASE("the smooth deformation keeps orientation and scales volume by its Jac
   const SurfaceMesh d = smooth_deformation(m, 0.3);
   REQUIRE(d.faces == m.faces);
   // Jacobian determinant 1 + 0.2 amount everywhere: the enclosed volume scales by it (up to the polygon).
-  // Analytic: Jacobian 1.06 exactly; the polygon's chords change under the map by O(edge^2), 2e-3 at 5 subdivisions.
+  // Analytic: Jacobian 1.06 exactly; 2e-3 allows for the polygon's chords, which the map bends (O(edge^2)).
   REQUIRE(enclosed_volume(d) / enclosed_volume(m) == Approx(1.06).epsilon(2e-3));
   REQUIRE((d.vertices[10] - m.vertices[10]).norm() > 1e-3);
   REQUIRE_THROWS_AS(smooth_deformation(m, 0.8), UsageError);
