@@ -23,6 +23,7 @@ TEST_CASE("concentric spheres are nested, crossing and outside ones are not", "[
   const NestingCheck outside = check_nesting(outer, make_sphere(0.2, 3, Vec3(3, 0, 0)));
   REQUIRE_FALSE(outside.surfaces_intersect);
   REQUIRE_FALSE(outside.inner_inside);
+  // Analytic: its farthest point, 3.2 from the centre, is 2.2 outside, up to the polygons' sagitta (4.5e-3 r).
   REQUIRE(outside.outside_depth == Approx(2.2).margin(0.01));
   const NestingCheck inside = check_nesting(outer, make_sphere(0.8, 3, Vec3(0.1, 0, 0)));
   REQUIRE(inside.outside_samples == 0);

@@ -150,6 +150,7 @@ TEST_CASE("a tilted plane off the centre cuts rings of radius sqrt(r^2 - d^2)", 
   const Vec3 n = Vec3(1, 1, 0).normalized();
   const double offset = -(n.dot(centre) + 0.35);
   const Plane plane = parse_plane("1,1,0," + std::to_string(offset * std::sqrt(2.0)), in.injection_point);
+  // std::to_string writes 6 decimals: the offset is rounded by at most 5e-7.
   REQUIRE(std::abs(plane.signed_distance(centre) + 0.35) < 1e-6);
   CrossSectionOptions options;
   options.width = 800;
