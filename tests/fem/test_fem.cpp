@@ -40,7 +40,8 @@ TEST_CASE("a centred sphere stays a centred sphere and follows R^3 = R0^3 + 3|Q|
     const RadialExtent r = radial_extent(s.surface, Vec3::Zero());
     const double expected = std::cbrt(r0 * r0 * r0 + 3.0 * s.injected_volume / (4.0 * M_PI));
     INFO("step " << s.step << " radius " << r.mean << " expected " << expected << " sphericity " << r.deviation());
-    // Spec: docs/fem.md Tests, the sphere law within 1 % for 20 steps; sphericity below the driver's 0.01.
+    // Spec: docs/fem.md Tests, the sphere law within 1 % for 20 steps; sphericity below the driver's 0.01 (measured
+    // 0.21 % and 0.0022, 2473d2f).
     CHECK(std::pow(r.mean / expected, 3) == Approx(1.0).epsilon(0.01));
     CHECK(r.deviation() < 0.01);
   }
@@ -95,7 +96,7 @@ FlowResult check_converged_foliation(const SurfaceMesh& normalized_input, const 
   // Issue 3 asks for 1%; the bumpy sphere (l = 3, 3 subdivisions) measures 1.2% (worst step) at the
   // default options, the off-centre sphere 0.7%.
   CHECK(inv.worst_volume_error < 0.015);
-  // Spec: docs/fem.md Tests, moment drifts < 1e-2.
+  // Spec: docs/fem.md Tests, moment drifts < 1e-2 (measured at most 0.0037, volume error 1.34 %, 2473d2f).
   CHECK(inv.worst_first_drift < 1e-2);
   CHECK(inv.worst_quadratic_drift < 1e-2);
   CHECK(result.stats.counts.at("outward_violations") == 0);
@@ -160,7 +161,8 @@ TEST_CASE("translating and scaling the input moves the leaves by the same simila
     SurfaceMesh mapped = l1.mesh;
     for (Vec3& v : mapped.vertices) v = a * v + t;
     INFO("step " << k);
-    // 1e-3 (both checks): docs/fem.md Tests; this test's own bound since acc0c47, not measured.
+    // 1e-3 (both checks): docs/fem.md Tests; this test's own bound since acc0c47 (measured: volumes equal to 10
+    // digits, Hausdorff distance 0, 2473d2f).
     CHECK(l2.volume == Approx(a * a * a * l1.volume).epsilon(1e-3));
     const SurfaceDistance d = surface_distance(mapped, l2.mesh, DistanceOptions{2000});
     CHECK(d.hausdorff < 1e-3 * a);

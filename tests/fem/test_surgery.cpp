@@ -75,7 +75,8 @@ TEST_CASE("removing a band around a torus's tube and filling lowers the genus; a
   CHECK(connected_components(cut.surface) == 1);
   // Closed and still outward: the enclosed volume is positive, a little below the torus's (a slice is gone).
   const double v0 = enclosed_volume(torus), v1 = enclosed_volume(cut.surface);
-  // Analytic: the band |phi| < 0.1 holds 0.2 / (2 pi) = 3.2 % of the volume, so about 0.97 v0 is left; 0.9 is slack.
+  // Analytic: the band |phi| < 0.1 holds 0.2 / (2 pi) = 3.2 % of the volume, so about 0.97 v0 is left; 0.9 is
+  // slack (measured 0.976, 2473d2f).
   CHECK(v1 > 0.9 * v0);
   CHECK(v1 < v0);
 
@@ -104,8 +105,8 @@ TEST_CASE("the SDF criterion finds thin solids and not thick ones, and falls bac
   const DegenerateFaces all = find_degenerate_faces(invert_mesh(thin), o);
   CHECK(all.warning.empty());
   CHECK(all.criterion == SurgeryCriterion::Sdf);
-  // 0.9: this test's own bound (every face of a solid thinner than mu is degenerate up to the SDF's ray noise); not
-  // measured.
+  // 0.9: this test's own bound (every face of a solid thinner than mu is degenerate up to the SDF's ray noise);
+  // measured: all 1536 (2473d2f).
   CHECK(all.faces.size() > 0.9 * thin.faces.size());
 
   // A zero-area face (a vertex moved onto a neighbour) breaks the SDF's normals: area criterion, with a warning.
@@ -188,7 +189,7 @@ void check_surgeries(const SurgeryRun& r, SurgeryCriterion criterion, const char
   for (std::size_t k = 1; k < f.metrics.genus_sequence.size(); ++k) {
     CHECK(f.metrics.genus_sequence[k] <= f.metrics.genus_sequence[k - 1]);
   }
-  // Spec: docs/fem.md Tests, volume error < 2 % (and FlowOptions::max_volume_error 0.02).
+  // Spec: docs/fem.md Tests, volume error < 2 % (and FlowOptions::max_volume_error 0.02); the fast torus: 0.08 %.
   CHECK(f.metrics.volume_growth_error < 0.02);
 }
 
