@@ -3,6 +3,8 @@ project(foliate VERSION 0.1.0 LANGUAGES CXX)
 
 option(FOLIATE_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(FOLIATE_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" OFF)
+option(FOLIATE_SANITIZE "Build every target with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FOLIATE_BUILD_FUZZERS "Build the libFuzzer targets of the mesh readers (needs clang)" OFF)
 set(FOLIATE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH
     "Folder holding the real test meshes unpacked by scripts/setup (data/meshes/*.off)")
 
@@ -22,6 +24,13 @@ if(FOLIATE_CCACHE)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${FOLIATE_CCACHE}")
 endif()
 
+if(FOLIATE_SANITIZE)
+  # Directory-wide, so the libraries, tests and tools and the CGAL, Eigen and OpenVDB code they instantiate
+  # are all instrumented. -g1 gives the reports line numbers without the size of full debug information.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(FoliateDependencies)
 # Static stage libraries: one self-contained binary, and no rpath games in CI.
@@ -39,4 +48,7 @@ if(FOLIATE_BUILD_TESTS)
 endif()
 if(FOLIATE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(FOLIATE_BUILD_FUZZERS)
+  add_subdirectory(tests/input/fuzz)
 endif()

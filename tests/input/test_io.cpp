@@ -258,6 +258,21 @@ TEST_CASE("lying headers are rejected before allocating", "[mesh][io]") {
   expect_error<InvalidInput>(
       write_bytes(dir / "huge_ascii.ply", "ply\nformat ascii 1.0\n" + ply_head + "0 0 0\n"),
       "which need at least");
+  // Counts at the top of long long imply more bytes than any integer type holds; the message once converted
+  // them to unsigned long long, which UBSan reports as undefined (tests/input/fuzz/off/regressions/).
+  expect_error<InvalidInput>(
+      write_bytes(dir / "top.off", "OFF\n9223372036854775807 9223372036854775807 0\n0 0 0\n"),
+      "which need at least 1.291e+20 bytes");
+  // PLY items without properties hold no bytes: a header declaring 9e18 of them must not be looped over.
+  std::string empty_element =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+      "element nothing 9000000000000000000\nend_header\n";
+  for (const Vec3& p : {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)})
+    for (int k = 0; k < 3; ++k) put(empty_element, float(p[k]));
+  put(empty_element, std::uint8_t(3));
+  for (std::int32_t i : {0, 1, 2}) put(empty_element, i);
+  CHECK(read_mesh(write_bytes(dir / "empty_element.ply", empty_element)).faces.size() == 1);
   // A face line claiming a huge polygon.
   expect_error<InvalidInput>(
       write_bytes(dir / "huge_poly.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2000000000 0 1 2\n"),
@@ -311,6 +326,17 @@ TEST_CASE("face indices out of range, including OBJ's 0 and relative indices", "
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n";
   expect_error<InvalidInput>(write_bytes(dir / "range.ply", ply), "line 13: face 0 uses vertex 5");
+  // Extremes the readers once handled with undefined behaviour (UBSan, tests/input/fuzz/*/regressions/):
+  // negating the smallest long long, and converting an index of 1e300 (an integer in ASCII PLY) to long long.
+  expect_error<InvalidInput>(write_bytes(dir / "min.obj", v3 + "f -9223372036854775808 1 2\n"),
+                             "index -9223372036854775808 reaches before the first of the 3 items");
+  ply.replace(ply.find("3 0 1 5"), 7, "3 0 1 1e300");
+  expect_error<InvalidInput>(write_bytes(dir / "far.ply", ply), "line 13: face 0 uses vertex 1e+300");
+  // A second face element once took its index list's position from the first (fuzz_ply: read past the
+  // properties of the second).
+  std::string twice = ply;
+  twice.replace(twice.find("end_header"), 0, "element face 0\nproperty uchar flag\n");
+  expect_error<InvalidInput>(write_bytes(dir / "twice.ply", twice), "line 9: a second 'face' element");
 }
 
 TEST_CASE("truncated binary files and counts that differ from the header", "[mesh][io]") {

@@ -70,7 +70,7 @@ SurfaceMesh read_obj(const fs::path& path, std::string_view text, TextureCoords*
                  std::string("face ") + what + " index '" + printable(s) + "' is not an integer");
           if (idx == 0) fail(path, where, std::string("face ") + what + " index 0 (OBJ indices start at 1)");
           if (idx < 0) {
-            if (-idx > count) {
+            if (idx < -count) {  // not -idx > count: -LLONG_MIN overflows
               fail(path, where,
                    std::string("face ") + what + " index " + std::to_string(idx) +
                        " reaches before the first of the " + std::to_string(count) + " items defined so far");

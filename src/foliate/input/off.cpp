@@ -57,7 +57,7 @@ SurfaceMesh read_off(const fs::path& path, std::string_view text) {
   if (nv > std::numeric_limits<int>::max() || need > (long double)lines.remaining_bytes()) {
     fail(path, at_line(header_line),
          "header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
-             " faces, which need at least " + std::to_string((unsigned long long)need) + " bytes, but only " +
+             " faces, which need at least " + byte_count(need) + " bytes, but only " +
              std::to_string(lines.remaining_bytes()) + " bytes follow");
   }
   SurfaceMesh mesh;

@@ -88,6 +88,11 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
         fail(path, where, "malformed element line '" + printable(line) + "'");
       }
       e.name = std::string(name);
+      // A second vertex or face element would leave it open which one the mesh comes from.
+      for (const PlyElement& seen : elements) {
+        if ((e.name == "vertex" || e.name == "face") && seen.name == e.name)
+          fail(path, where, "a second '" + e.name + "' element");
+      }
       elements.push_back(std::move(e));
     } else if (tok == "property") {
       if (elements.empty()) fail(path, where, "property before any element");
@@ -161,7 +166,7 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
     for (const auto& e : elements)
       counts += (counts.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
     fail(path, "header",
-         "declares " + counts + ", which need at least " + std::to_string((unsigned long long)need) +
+         "declares " + counts + ", which need at least " + byte_count(need) +
              " bytes, but only " + std::to_string(available) + " bytes follow the header");
   }
 
@@ -194,7 +199,7 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
           const double idx = values[at + 1 + j];
           if (idx < 0 || idx >= double(nv)) {
             fail(path, where(),
-                 "face " + std::to_string(i) + " uses vertex " + std::to_string((long long)idx) +
+                 "face " + std::to_string(i) + " uses vertex " + number_text(idx) +
                      ", out of range 0.." + std::to_string(nv - 1));
           }
           poly.push_back(int(idx));
@@ -254,6 +259,9 @@ SurfaceMesh read_ply(const fs::path& path, std::string_view text) {
     ByteReader in(text, body, format == Format::Big);
     for (std::size_t e = 0; e < elements.size(); ++e) {
       const auto& el = elements[e];
+      // Items without properties hold no bytes, so the size check above cannot bound their count: looping
+      // over them would spin on a header that declares 9e18 of them.
+      if (el.properties.empty()) continue;
       for (long long i = 0; i < el.count; ++i) {
         const std::size_t item_start = in.pos();
         auto where = [&] {

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <ostream>
@@ -32,6 +33,22 @@ inline std::string printable(std::string_view s) {
 }
 
 inline std::string at_line(long line) { return "line " + std::to_string(line); }
+
+/// A byte count a header implies, for a message. It is computed in long double because counts near the top
+/// of long long overflow every integer type, and converting such a value to one is undefined.
+inline std::string byte_count(long double n) {
+  if (n < 1e18L) return std::to_string((unsigned long long)n);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3Le", n);
+  return buf;
+}
+
+/// A number read as a double (an index, a count), for a message: the shortest decimal that reads back.
+inline std::string number_text(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
 
 // ---------------------------------------------------------------------------------------------------------
 // Text scanning: lines with '#' comments removed, split on blanks.
