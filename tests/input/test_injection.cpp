@@ -138,6 +138,15 @@ TEST_CASE("check_injection_point rejects outside and on-surface points", "[mesh]
   REQUIRE(outside.find("bounding box") != std::string::npos);
   const std::string on = message(sphere.vertices[5]);
   REQUIRE(on.find("lies on the surface") != std::string::npos);
+  // The documented threshold (docs/input.md): closer than 1e-6 x the bounding-box diagonal is on the surface.
+  // Along the inward normal of a face's centroid the distance to the surface is exactly the offset.
+  const Face& f = sphere.faces[0];
+  const Vec3 a = sphere.vertices[f[0]], b = sphere.vertices[f[1]], c = sphere.vertices[f[2]];
+  const Vec3 centroid = (a + b + c) / 3.0;
+  const Vec3 inward = -(b - a).cross(c - a).normalized();
+  const double diagonal = bounding_box(sphere).diagonal();
+  REQUIRE(message(centroid + 0.5e-6 * diagonal * inward).find("lies on the surface") != std::string::npos);
+  REQUIRE(message(centroid + 2e-6 * diagonal * inward).empty());
   REQUIRE(message(Vec3(std::nan(""), 0, 0)).find("not finite") != std::string::npos);
   // Inside the bounding box but outside the solid: the hole of a torus.
   const SurfaceMesh torus = make_torus(1.0, 0.3, 48, 24);
