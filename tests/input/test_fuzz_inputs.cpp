@@ -79,5 +79,6 @@ TEST_CASE("every fuzz regression keeps the readers' promises", "[input][fuzz]") 
       ++replayed;
     }
   }
-  SUCCEED(replayed << " regression inputs replayed");
+  // The committed regressions (6 inputs): a missing or renamed folder must not pass on nothing.
+  CHECK(replayed >= 6);
 }
