@@ -246,17 +246,13 @@ void apply_options(FoliationOptions& o, const py::kwargs& kwargs) {
     using T = std::remove_pointer_t<decltype(target)>;
     setters[key] = [key, target](const py::handle& v) { *target = cast_option<T>(key, v); };
   };
-  add("dtau", &o.flow.dtau);
-  add("alpha", &o.flow.alpha);
-  add("sphericity", &o.flow.sphericity_tolerance);
-  add("max_steps", &o.flow.max_steps);
-  add("time_budget", &o.flow.time_budget_s);
   add("margin", &o.frame.margin);
   add("leaf_edge", &o.leaf_edge_length);
   add("contain_leaves", &o.contain_leaves);
   add("contain_gap", &o.containment.gap);
   add("self_intersection_check", &o.validation.check_self_intersections);
   add("flatten_folds", &o.validation.flatten_folds);
+  visit_options(o.flow, SetterAdder{setters});
   visit_options(o.fem, SetterAdder{setters});
   visit_options(o.levelset, SetterAdder{setters});
   for (const auto& [k, v] : kwargs) {
@@ -457,7 +453,7 @@ PYBIND11_MODULE(foliate, m) {
       .def_readonly("report", &PyFoliation::report, "report.json's document (docs/report.md) as a dict")
       .def_readonly("converged", &PyFoliation::converged)
       .def_readonly("stop_reason", &PyFoliation::stop_reason,
-                    "sphericity, max_steps, time_budget, interrupted or solver_error")
+                    "report.json's stop_reason (docs/report.md): sphericity when converged")
       .def_readonly("injection_point", &PyFoliation::injection_point, "float64 array (3,), input coordinates")
       .def("__repr__", [](const PyFoliation& r) {
         return "<foliate.Foliation: " + std::to_string(py::len(r.leaves)) + " leaves, " +
@@ -469,9 +465,9 @@ PYBIND11_MODULE(foliate, m) {
         "foliate(vertices, faces, backend='fem', leaves=10, injection=None, **options) -> Foliation\n\n"
         "Foliates the solid bounded by the closed mesh (vertices (n, 3), faces (m, 3)) with the backend 'fem' or\n"
         "'levelset' into `leaves` nested leaves (0 keeps every step) around `injection` (default: a deep interior\n"
-        "point). `options` are the CLI's flags without the dashes, '-' as '_': dtau, alpha, sphericity,\n"
-        "max_steps, time_budget, margin, leaf_edge, contain_leaves, contain_gap, self_intersection_check,\n"
-        "flatten_folds, and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
+        "point). `options` are the CLI's flags without the dashes, '-' as '_': the flow's (dtau, alpha,\n"
+        "sphericity, max_steps, time_budget, ...), margin, leaf_edge, contain_leaves, contain_gap,\n"
+        "self_intersection_check, flatten_folds, and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
         "the run; Ctrl-C raises foliate.Interrupted.");
   m.def("inspect", &inspect, py::arg("vertices"), py::arg("faces"), py::arg("injection") = py::none(),
         py::arg("self_intersection_check") = true, py::arg("flatten_folds") = true,

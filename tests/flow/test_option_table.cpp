@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "foliate/fem/fem_backend.hpp"
+#include "foliate/flow/driver.hpp"
 #include "foliate/levelset/levelset_backend.hpp"
 #include "test_support.hpp"
 
@@ -95,7 +96,9 @@ void check_documented(const std::vector<Entry>& entries, const std::string& page
     bool found = false;
     std::istringstream lines(doc);
     for (std::string line; std::getline(lines, line);) {
-      if (line.rfind("|", 0) != 0 || line.find("`" + e.flag + "`") == std::string::npos) continue;
+      const bool names_it = line.find("`" + e.flag + "`") != std::string::npos ||
+                            line.find("`" + e.flag + " ") != std::string::npos;  // "`--time-budget S`"
+      if (line.rfind("|", 0) != 0 || !names_it) continue;
       found = true;
       CHECK(row_states(line, e));
     }
@@ -132,6 +135,32 @@ void check_table(const char* backend, const std::string& page, Make make) {
 }
 
 }  // namespace
+
+namespace {
+
+/// run_flow checks its options before it asks the backend for anything.
+class UnusedBackend : public FlowBackend {
+ public:
+  std::string name() const override { return "unused"; }
+  void initialize(const SurfaceMesh&, Interrupter&) override { throw SolverError("unused backend"); }
+  void advance(double, double, Interrupter&) override {}
+  SurfaceMesh free_surface() const override { return {}; }
+  const Stats& stats() const override { return stats_; }
+  std::map<std::string, double> option_values() const override { return {}; }
+
+ private:
+  Stats stats_;
+};
+
+}  // namespace
+
+TEST_CASE("flow options: defaults in range, out-of-range refused, every flag documented", "[flow]") {
+  check_table<FlowOptions>("flow", "cli.md", [](const FlowOptions& o) {
+    UnusedBackend b;
+    Interrupter never;
+    return run_flow(b, SurfaceMesh{}, o, never);
+  });
+}
 
 TEST_CASE("FEM options: defaults in range, out-of-range refused, every flag documented", "[flow]") {
   check_table<FemOptions>("fem", "fem.md", [](const FemOptions& o) { return make_fem_backend(o); });

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/measures.hpp"
@@ -26,23 +27,29 @@ FlowStep measure(int step, double time, double q, double injected, SurfaceMesh s
   return s;
 }
 
-void check_options(const FlowOptions& o) {
-  if (!(o.dtau > 0)) throw UsageError("flow: dtau must be positive");
-  if (!(o.alpha > 0 && o.alpha < 1)) throw UsageError("flow: alpha must lie in (0, 1)");
-  if (!(o.sphericity_tolerance > 0)) throw UsageError("flow: the sphericity tolerance must be positive");
-  if (o.max_steps < 1) throw UsageError("flow: max_steps must be at least 1");
-  if (o.time_budget_s < 0) throw UsageError("flow: the time budget cannot be negative");
-  if (!(o.max_moment_drift > 0)) throw UsageError("flow: max_moment_drift must be positive");
-  if (!(o.max_volume_error > 0)) throw UsageError("flow: max_volume_error must be positive");
-  if (!(o.max_gain_change > 1)) throw UsageError("flow: max_gain_change must be greater than 1");
+void check_options(const FlowOptions& o) { check_option_table("flow", o); }
+
+/// FlowResult's invariants, from its steps.
+void measure_invariants(FlowResult& r) {
+  const FlowStep& first = r.steps.front();
+  const FlowStep& last = r.steps.back();
+  const VolumeMoments m0 = volume_moments(first.surface);
+  for (const FlowStep& s : r.steps) {
+    const VolumeMoments m = volume_moments(s.surface);
+    r.moment_drift = std::max(r.moment_drift, first_moment_drift(m0, m));
+    r.quadratic_moment_drift = std::max(r.quadratic_moment_drift, quadratic_moment_drift(m0, m));
+  }
+  if (last.injected_volume > 0) {
+    r.volume_error =
+        std::abs((last.inverted_volume - first.inverted_volume) - last.injected_volume) / last.injected_volume;
+  }
 }
 
 /// The checks a round last front must pass to count as converged (FlowOptions::max_moment_drift, ...):
 /// StopReason::Sphericity when all hold, else the first that fails, with a message saying by how much.
-StopReason check_converged(const std::vector<FlowStep>& steps, const FlowOptions& o, std::string& why) {
-  const FlowStep& first = steps.front();
-  const FlowStep& last = steps.back();
-  const int g = genus(last.surface), c = edge_connected_components(last.surface);
+StopReason check_converged(const FlowResult& r, const FlowOptions& o, std::string& why) {
+  const SurfaceMesh& last = r.steps.back().surface;
+  const int g = genus(last), c = edge_connected_components(last);
   if (c != 1) {
     why = "the last front is round but has " + std::to_string(c) + " components";
     return StopReason::Components;
@@ -51,22 +58,15 @@ StopReason check_converged(const std::vector<FlowStep>& steps, const FlowOptions
     why = "the last front is round but has genus " + std::to_string(g);
     return StopReason::Genus;
   }
-  const VolumeMoments m0 = volume_moments(first.surface);
-  double drift = 0.0;
-  for (const FlowStep& s : steps) drift = std::max(drift, first_moment_drift(m0, volume_moments(s.surface)));
-  if (!(drift <= o.max_moment_drift)) {
-    why = "the last front is round but the first-moment drift reached " + std::to_string(drift) + " (bound " +
-          std::to_string(o.max_moment_drift) + ")";
+  if (!(r.moment_drift <= o.max_moment_drift)) {
+    why = "the last front is round but the first-moment drift reached " + std::to_string(r.moment_drift) +
+          " (bound " + std::to_string(o.max_moment_drift) + ")";
     return StopReason::MomentDrift;
   }
-  if (last.injected_volume > 0) {
-    const double error =
-        std::abs((last.inverted_volume - first.inverted_volume) - last.injected_volume) / last.injected_volume;
-    if (!(error <= o.max_volume_error)) {
-      why = "the last front is round but the volume law is off by " + std::to_string(error) + " (bound " +
-            std::to_string(o.max_volume_error) + ")";
-      return StopReason::VolumeLaw;
-    }
+  if (!(r.volume_error <= o.max_volume_error)) {
+    why = "the last front is round but the volume law is off by " + std::to_string(r.volume_error) + " (bound " +
+          std::to_string(o.max_volume_error) + ")";
+    return StopReason::VolumeLaw;
   }
   return StopReason::Sphericity;
 }
@@ -78,29 +78,11 @@ double sphere_injection_rate(double rho, double alpha, double dtau) {
 }
 
 std::string to_string(StopReason reason) {
-  switch (reason) {
-    case StopReason::None:
-      return "";
-    case StopReason::Sphericity:
-      return "sphericity";
-    case StopReason::MaxSteps:
-      return "max_steps";
-    case StopReason::TimeBudget:
-      return "time_budget";
-    case StopReason::Interrupted:
-      return "interrupted";
-    case StopReason::SolverError:
-      return "solver_error";
-    case StopReason::Genus:
-      return "genus";
-    case StopReason::Components:
-      return "components";
-    case StopReason::MomentDrift:
-      return "moment_drift";
-    case StopReason::VolumeLaw:
-      return "volume_law";
-  }
-  return "";
+  // In the enumeration's order.
+  static const char* const names[] = {"",      "sphericity", "max_steps",    "time_budget", "interrupted",
+                                      "solver_error", "genus", "components", "moment_drift", "volume_law"};
+  static_assert(std::size(names) == static_cast<std::size_t>(StopReason::VolumeLaw) + 1, "a name per reason");
+  return names[static_cast<int>(reason)];
 }
 
 FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, const FlowOptions& options,
@@ -121,10 +103,7 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
     while (true) {
       const FlowStep& last = result.steps.back();
       if (last.sphericity <= options.sphericity_tolerance) {
-        std::string why;
-        result.stop_reason = check_converged(result.steps, options, why);
-        result.converged = result.stop_reason == StopReason::Sphericity;
-        if (!why.empty()) result.warnings.push_back("not converged: " + why);
+        result.stop_reason = StopReason::Sphericity;  // converged only if check_converged agrees, below
         break;
       }
       if (last.step >= options.max_steps) {
@@ -167,8 +146,14 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
   }
   result.stats = backend.stats();
   result.surgeries = backend.surgeries();
-  const std::vector<std::string> backend_warnings = backend.warnings();
-  result.warnings.insert(result.warnings.begin(), backend_warnings.begin(), backend_warnings.end());
+  result.warnings = backend.warnings();
+  measure_invariants(result);
+  if (result.stop_reason == StopReason::Sphericity) {
+    std::string why;
+    result.stop_reason = check_converged(result, options, why);
+    result.converged = result.stop_reason == StopReason::Sphericity;
+    if (!why.empty()) result.warnings.push_back("not converged: " + why);
+  }
   result.stats.add_seconds("flow_total", elapsed());
   return result;
 }

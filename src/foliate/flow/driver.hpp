@@ -1,10 +1,13 @@
 #pragma once
 // The shared flow driver: step loop, adaptive injection rate (paper, Section 3.1), stopping test.
 #include <functional>
+#include <limits>
+#include <type_traits>
 #include <string>
 #include <vector>
 
 #include "foliate/flow/backend.hpp"
+#include "foliate/flow/option_table.hpp"
 
 namespace foliate {
 
@@ -31,6 +34,39 @@ struct FlowOptions {
   double max_moment_drift = 0.02;
   double max_volume_error = 0.02;
 };
+
+/// The flow options' table (flow/option_table.hpp): the CLI's flow flags, their checks and report.json's
+/// options.flow.
+template <class O, class V>
+std::enable_if_t<std::is_same_v<std::remove_const_t<O>, FlowOptions>> visit_options(O& o, V&& v) {
+  using R = OptionRange;
+  v(OptionSpec{"dtau", "--dtau", "Time step of the flow (paper, Section 3.1)", R::positive()}, o.dtau);
+  v(OptionSpec{"alpha", "--alpha",
+               "Requested move per step of the free surface point closest to the source, as a fraction of its "
+               "distance (Section 3.1)",
+               R::open(0, 1)},
+    o.alpha);
+  v(OptionSpec{"sphericity_tolerance", "--sphericity",
+               "Stop when the free surface's (r_max - r_min) / r_mean about the source is at most this",
+               R::positive()},
+    o.sphericity_tolerance);
+  v(OptionSpec{"max_steps", "--max-steps", "Stop after this many steps (reported as not converged)", R::at_least(1)},
+    o.max_steps);
+  v(OptionSpec{"time_budget_s", "--time-budget", "Stop the flow after this many seconds (0: no limit)",
+               R::at_least(0)},
+    o.time_budget_s);
+  v(OptionSpec{"max_gain_change", "--max-gain-change",
+               "Bound of the per-step correction of the injection gain (Section 3.1), above 1",
+               R{1, std::numeric_limits<double>::infinity(), true, false}},
+    o.max_gain_change);
+  v(OptionSpec{"max_moment_drift", "--max-moment-drift",
+               "A round last front counts as converged only if the first-moment drift stayed within this",
+               R::positive()},
+    o.max_moment_drift);
+  v(OptionSpec{"max_volume_error", "--max-volume-error", "... and the volume law's relative error within this",
+               R::positive()},
+    o.max_volume_error);
+}
 
 /// One state of the flow. Step 0 is the initial boundary.
 struct FlowStep {
@@ -72,7 +108,11 @@ struct FlowResult {
   std::string error;
   Stats stats;  ///< the backend's stage timings plus the driver's own
   std::vector<SurgeryEvent> surgeries;  ///< every topology change of the run (FlowBackend::surgeries)
-  std::vector<std::string> warnings;    ///< the backend's (FlowBackend::warnings)
+  std::vector<std::string> warnings;    ///< the backend's (FlowBackend::warnings), then the driver's
+  /// Richardson's invariants over the steps (method notes, section 3), all 0 for the exact flow:
+  double moment_drift = 0.0;            ///< max over steps of |m1(t) - m1(0)| / vol(t)^(4/3), inverted domain
+  double quadratic_moment_drift = 0.0;  ///< the same for the traceless quadratic moments, / vol^(5/3)
+  double volume_error = 0.0;            ///< |(vol(T) - vol(0)) - injected| / injected, inverted domain
 };
 
 using StepCallback = std::function<void(const FlowStep&)>;

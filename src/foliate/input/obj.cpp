@@ -1,13 +1,9 @@
-// OBJ: reading and writing.
-#include <algorithm>
-#include <array>
+// OBJ: v, vt, f (v, v/vt, v//vn, v/vt/vn; negative = relative to the items read so far), mtllib, usemtl.
+// Other statements (vn, o, g, s, l, p, ...) carry nothing the foliation uses and are skipped.
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "foliate/input/detail/formats.hpp"
@@ -16,10 +12,6 @@
 namespace foliate::detail {
 
 namespace fs = std::filesystem;
-
-// ---------------------------------------------------------------------------------------------------------
-// OBJ: v, vt, f (v, v/vt, v//vn, v/vt/vn; negative = relative to the items read so far), mtllib, usemtl.
-// Other statements (vn, o, g, s, l, p, ...) carry nothing the foliation uses and are skipped.
 
 SurfaceMesh read_obj(const fs::path& path, std::string_view text, TextureCoords* uv) {
   SurfaceMesh mesh;

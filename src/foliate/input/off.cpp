@@ -1,13 +1,9 @@
-// OFF: reading and writing.
+// OFF: [C][N][ST]OFF header (or none), "V F E", V vertex lines (first 3 numbers used), F face lines
+// "n i1 .. in [colour]". One item per line, as every writer we know does.
 #include <algorithm>
-#include <array>
-#include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "foliate/input/detail/formats.hpp"
@@ -16,10 +12,6 @@
 namespace foliate::detail {
 
 namespace fs = std::filesystem;
-
-// ---------------------------------------------------------------------------------------------------------
-// OFF: [C][N][ST]OFF header (or none), "V F E", V vertex lines (first 3 numbers used), F face lines
-// "n i1 .. in [colour]". One item per line, as every writer we know does.
 
 SurfaceMesh read_off(const fs::path& path, std::string_view text) {
   LineReader lines(text, 0, 1);

@@ -1,13 +1,10 @@
-// PLY: reading and writing.
-#include <algorithm>
-#include <array>
+// PLY: ASCII or binary (either endianness). Elements "vertex" (x, y, z) and "face" (list vertex_indices or
+// vertex_index); every other element and property is read past.
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 #include "foliate/input/detail/binary.hpp"
@@ -17,10 +14,6 @@
 namespace foliate::detail {
 
 namespace fs = std::filesystem;
-
-// ---------------------------------------------------------------------------------------------------------
-// PLY: ASCII or binary (either endianness). Elements "vertex" (x, y, z) and "face" (list vertex_indices or
-// vertex_index); every other element and property is read past.
 
 namespace {
 

@@ -1,10 +1,7 @@
-// STL: reading and writing.
-#include <algorithm>
-#include <array>
+// STL: a triangle soup; vertices are merged by exact position (-0 and +0 are the same position).
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -17,9 +14,6 @@
 namespace foliate::detail {
 
 namespace fs = std::filesystem;
-
-// ---------------------------------------------------------------------------------------------------------
-// STL: a triangle soup; vertices are merged by exact position (-0 and +0 are the same position).
 
 namespace {
 

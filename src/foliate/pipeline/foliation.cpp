@@ -27,19 +27,10 @@ std::unique_ptr<FlowBackend> make_backend(const std::string& name, const Foliati
 FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Leaf>& leaves) {
   FoliationMetrics m;
   if (flow.steps.empty()) return m;
-  const FlowStep& first = flow.steps.front();
-  const FlowStep& last = flow.steps.back();
-  m.final_sphericity = last.sphericity;
-  const VolumeMoments m0 = volume_moments(first.surface);
-  for (const FlowStep& s : flow.steps) {
-    const VolumeMoments mk = volume_moments(s.surface);
-    m.moment_drift = std::max(m.moment_drift, first_moment_drift(m0, mk));
-    m.quadratic_moment_drift = std::max(m.quadratic_moment_drift, quadratic_moment_drift(m0, mk));
-  }
-  if (last.injected_volume > 0) {
-    m.volume_growth_error =
-        std::abs((last.inverted_volume - first.inverted_volume) - last.injected_volume) / last.injected_volume;
-  }
+  m.final_sphericity = flow.steps.back().sphericity;
+  m.moment_drift = flow.moment_drift;
+  m.quadratic_moment_drift = flow.quadratic_moment_drift;
+  m.volume_growth_error = flow.volume_error;
   std::vector<SurfaceMesh> meshes;
   for (const Leaf& leaf : leaves) {
     meshes.push_back(leaf.mesh);

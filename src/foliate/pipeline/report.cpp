@@ -42,14 +42,7 @@ json options_json(const FoliationOptions& o, const std::map<std::string, double>
   j["contain_gap"] = o.containment.gap;
   j["injection_point"] = o.injection_point ? vec(*o.injection_point) : json("default");
   j["frame_margin"] = o.frame.margin;
-  j["flow"] = {{"dtau", o.flow.dtau},
-               {"alpha", o.flow.alpha},
-               {"sphericity_tolerance", o.flow.sphericity_tolerance},
-               {"max_steps", o.flow.max_steps},
-               {"time_budget_s", o.flow.time_budget_s},
-               {"max_gain_change", o.flow.max_gain_change},
-               {"max_moment_drift", o.flow.max_moment_drift},
-               {"max_volume_error", o.flow.max_volume_error}};
+  j["flow"] = option_table_values(o.flow);
   j["validation"] = {{"check_self_intersections", o.validation.check_self_intersections},
                      {"allow_multiple_components", o.validation.allow_multiple_components},
                      {"flatten_folds", o.validation.flatten_folds}};
