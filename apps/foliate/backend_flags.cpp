@@ -43,11 +43,6 @@ void add_flow_flags(CLI::App& cmd, FoliationOptions& o) {
                "Keep the input's flaps folded into the solid as given (the first leaves may then cross it there)");
 }
 
-}  // namespace foliate::cli
-
-namespace foliate::cli {
-
-
 void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {
   visit_options(o.fem, FlagAdder{cmd, "FEM backend (docs/fem.md)"});
   visit_options(o.levelset, FlagAdder{cmd, "Level-set backend (docs/levelset.md)"});
