@@ -26,11 +26,13 @@ namespace {
 
 // A small run of the level set as docs/cli.md's users would start one: a coarse grid, few steps, and a
 // sphericity no run reaches, so that the step cap (not convergence at step 0 of a near-sphere) ends the run.
-const std::vector<std::string> kQuickLevelSet = {"--backend", "levelset", "--ls-resolution", "32", "--leaves", "3",
+const std::vector<std::string> kQuickLevelSet = {"--backend", "levelset", "--ls-resolution", "32",
+                                                 "--ls-original-resolution", "32", "--leaves", "3",
                                                  "--max-steps", "3", "--sphericity", "1e-9"};
 // The smallest run, for the cases where only the folder matters: one step on the coarsest grid allowed, from a
 // given point (no search for the default one) of small_sphere().
-const std::vector<std::string> kTinyLevelSet = {"--backend", "levelset", "--ls-resolution", "16", "--leaves", "2",
+const std::vector<std::string> kTinyLevelSet = {"--backend", "levelset", "--ls-resolution", "16",
+                                                "--ls-original-resolution", "16", "--leaves", "2",
                                                 "--max-steps", "1", "--sphericity", "1e-9", "--injection", "0,0,0",
                                                 "--no-pictures"};
 
@@ -673,7 +675,7 @@ TEST_CASE("exit 73: an output folder that exists and is not empty, or that canno
       {"map", "builtin:sphere", "deform:0.1", "--out", full.string()},
   };
   // A run that would take a minute: refused before it starts, not after it (else the 20 s limit stops it).
-  const std::vector<std::string> long_run = {"--backend", "levelset", "--ls-resolution", "32", "--max-steps", "100",
+  const std::vector<std::string> long_run = {"--backend", "levelset", "--ls-resolution", "32", "--ls-original-resolution", "32", "--max-steps", "100",
                                              "--sphericity", "1e-9"};
   for (const auto& args : cases) {
     const ToolResult r = run_tool(cat(args, long_run), dir / "io", within(20.0));
@@ -726,7 +728,7 @@ TEST_CASE("exit 130: SIGINT in mid-run of the level set writes the leaves so far
   ToolOptions o;
   o.interrupt_when_stderr_has = "levelset step 2 ";  // --verbose: one line per finished step
   const ToolResult r = run_tool({"run", "builtin:default", "--out", out.string(), "--backend", "levelset",
-                                 "--ls-resolution", "32", "--leaves", "3", "--max-steps", "500", "--sphericity", "1e-9",
+                                 "--ls-resolution", "32", "--ls-original-resolution", "32", "--leaves", "3", "--max-steps", "500", "--sphericity", "1e-9",
                                  "--no-pictures", "--verbose"},
                                 dir / "io", o);
   INFO(r.describe());
@@ -920,7 +922,7 @@ namespace {
 // Two poses of small_sphere(): the second deformed in code; a coarse level set, two flow steps.
 std::vector<std::string> tiny_map(const fs::path& input, const fs::path& out) {
   return {"map", input.string(), "deform:0.1", "--out", out.string(), "--backend", "levelset", "--ls-resolution",
-          "16", "--leaves", "2", "--max-steps", "2", "--sphericity", "1e-9", "--probes", "100", "--quiet"};
+          "16", "--ls-original-resolution", "16", "--leaves", "2", "--max-steps", "2", "--sphericity", "1e-9", "--probes", "100", "--quiet"};
 }
 
 }  // namespace

@@ -30,6 +30,7 @@ CompareOptions quick_options() {
   o.foliation.flow.alpha = 0.2;
   o.foliation.flow.max_steps = 60;
   o.foliation.levelset.resolution = 48;
+  o.foliation.levelset.original_resolution = 48;
   o.distance.samples = 4000;
   return o;
 }

@@ -3,6 +3,7 @@
 // first and traceless quadratic moments, nested leaves, falling genus, final sphericity.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "foliate/core/errors.hpp"
@@ -13,6 +14,7 @@
 #include "foliate/input/io.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
+#include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/moments.hpp"
 #include "foliate/metrics/nesting.hpp"
 #include "foliate/metrics/shape.hpp"
@@ -75,9 +77,16 @@ void check_sphere_run(const LevelSetOptions& lo, int steps, double tolerance) {
   }
 }
 
-TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi), coarse", "[levelset]") {
+// The tests of the inverted grid run it from the start (original_resolution = 0); the flow ends on it.
+LevelSetOptions inverted_grid(int resolution) {
   LevelSetOptions lo;
-  lo.resolution = 40;
+  lo.original_resolution = 0;
+  lo.resolution = resolution;
+  return lo;
+}
+
+TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi), coarse", "[levelset]") {
+  LevelSetOptions lo = inverted_grid(40);
   // Spec: docs/levelset.md Tests, the sphere law within 4 % over 4 steps at resolution 40 (measured 1.0 % at
   // 2473d2f; sphericity at most 0.0023 against the driver's 0.01).
   check_sphere_run(lo, 4, 0.04);
@@ -85,7 +94,7 @@ TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi)
 
 TEST_CASE("levelset: a sphere about the source follows R^3 = R0^3 + 3 V / (4 pi) within 1 %", "[levelset][slow]") {
   // Spec: docs/levelset.md Tests, the sphere law within 1 % over 6 steps at 96.
-  check_sphere_run(LevelSetOptions{}, 6, 0.01);
+  check_sphere_run(inverted_grid(96), 6, 0.01);
 }
 
 TEST_CASE("levelset: the sphere-law error shrinks when the resolution doubles", "[levelset]") {
@@ -95,8 +104,7 @@ TEST_CASE("levelset: the sphere-law error shrinks when the resolution doubles", 
   fo.alpha = 0.05;  // small steps, so the time error stays below the space error
   double previous = 0;
   for (int resolution : {24, 48}) {
-    LevelSetOptions lo;
-    lo.resolution = resolution;
+    const LevelSetOptions lo = inverted_grid(resolution);
     const double err = sphere_law_error(run(make_sphere(0.8, 4), lo, fo));
     INFO("resolution " << resolution << " error " << err);
     if (previous > 0) CHECK(err < previous);
@@ -109,8 +117,7 @@ TEST_CASE("levelset: a grid-scale bump decays when the driver step moves the fro
   // radius: by 97 % in one step of alpha = 0.3. The driver step moves the front about 5 voxels; done as one
   // explicit update it would amplify the bump (measured: sphericity stuck at 3 to 4 %), so the backend
   // splits it into sub-steps of at most max_front_move voxels.
-  LevelSetOptions lo;
-  lo.resolution = 40;
+  const LevelSetOptions lo = inverted_grid(40);
   FlowOptions fo;
   fo.alpha = 0.3;
   fo.sphericity_tolerance = 1e-9;
@@ -125,9 +132,7 @@ TEST_CASE("levelset: a grid-scale bump decays when the driver step moves the fro
   }
 }
 
-void check_invariants(const SurfaceMesh& shape, int resolution, double volume_tol, double moment_tol) {
-  LevelSetOptions lo;
-  lo.resolution = resolution;
+void check_invariants(const SurfaceMesh& shape, const LevelSetOptions& lo, double volume_tol, double moment_tol) {
   const FlowResult r = run(shape, lo, FlowOptions{});
   INFO("steps " << r.steps.size() << " stop " << to_string(r.stop_reason) << " " << r.error);
   REQUIRE(r.converged);
@@ -156,8 +161,7 @@ TEST_CASE("levelset: leaf 1 lies inside the input although the grid's first fron
   for (Vec3& v : shape.vertices) v.x() += 0.3;                 // within the unit ball, source inside
   FlowOptions fo;
   fo.max_steps = 1;
-  LevelSetOptions lo;
-  lo.resolution = 32;
+  LevelSetOptions lo = inverted_grid(32);
   const FlowResult with = run(shape, lo, fo);
   REQUIRE(with.steps.size() == 2);
   CHECK(with.stats.counts.at("input_samples_outside") > 0);  // the grid's first front did not contain it
@@ -173,20 +177,19 @@ TEST_CASE("levelset: an off-centre sphere keeps its volume law and moments, conv
   // Resolution 32 keeps this fast. Spec: the driver's bounds, volume law 0.02 and moment drift 0.02 (FlowOptions,
   // docs/cli.md), as for the bumpy sphere below; measured at 2473d2f: volume law 1.7 %, first-moment drift
   // 0.0023, quadratic 0.00014 (was 0.07 and 0.05, after a 5.5 % measured on older code).
-  check_invariants(make_sphere(0.5, 4, Vec3(0.15, 0, 0)), 32, 0.02, 0.02);
+  check_invariants(make_sphere(0.5, 4, Vec3(0.15, 0, 0)), inverted_grid(32), 0.02, 0.02);
 }
 
 TEST_CASE("levelset: a bumpy sphere keeps its volume law and moments, converges round", "[levelset][slow]") {
   // Spec: docs/levelset.md Tests, volume law 2 %, moment drift 0.02.
-  check_invariants(make_harmonic_sphere(0.7, 3, 0.15, 4), 64, 0.02, 0.02);
+  check_invariants(make_harmonic_sphere(0.7, 3, 0.15, 4), inverted_grid(64), 0.02, 0.02);
 }
 
 TEST_CASE("levelset: a solid torus around the source loses its handle and converges", "[levelset][slow]") {
   // Tube about the z axis through the origin: centre (-R, 0, 0), so the origin is on the tube's core circle.
   const double major = 0.4, minor = 0.18;  // reaches 0.98 from the origin: inside the unit ball
   const SurfaceMesh torus = make_torus(major, minor, 64, 32, Vec3(-major, 0, 0));
-  LevelSetOptions lo;
-  lo.resolution = 64;
+  const LevelSetOptions lo = inverted_grid(64);
   const FlowResult r = run(torus, lo, FlowOptions{});
   INFO("steps " << r.steps.size() << " stop " << to_string(r.stop_reason) << " " << r.error);
   REQUIRE(r.converged);
@@ -205,6 +208,9 @@ TEST_CASE("levelset: real meshes of genus 1 to 3 converge to genus 0 with nested
     const FlowResult r = run_flow(*backend, to_inverted(mesh, frame), FlowOptions{}, none);
     INFO(name << ": steps " << r.steps.size() << " stop " << to_string(r.stop_reason) << " " << r.error);
     CHECK(r.converged);
+    // The original-coordinates grid keeps every handle in the first front; the flow closes them later.
+    CHECK(genus(r.steps.front().surface) == genus(mesh));
+    CHECK(genus(r.steps.at(1).surface) == genus(mesh));
     CHECK(genus(r.steps.back().surface) == 0);
     for (std::size_t k = 1; k < r.steps.size(); ++k) CHECK(genus(r.steps[k].surface) <= genus(r.steps[k - 1].surface));
     CHECK(nesting_violations(leaves(mesh, r, frame)) == 0);
@@ -228,4 +234,107 @@ TEST_CASE("levelset: an interrupted run stops with Interrupted", "[levelset]") {
   FlagInterrupter stop;
   stop.request();
   CHECK_THROWS_AS(run_flow(*backend, to_inverted(make_sphere(0.8, 3), Frame{}), FlowOptions{}, stop), Interrupted);
+}
+
+namespace {
+
+// A body of radius 0.3 about the source with one thin limb along +x out to 0.9: a cone of half-angle 0.05
+// (0.09 across at its tip), blended into the body up to 0.09. Star-shaped, so genus 0.
+SurfaceMesh make_limb_shape(int subdivisions) {
+  SurfaceMesh m = make_sphere(1.0, subdivisions);
+  for (Vec3& v : m.vertices) {
+    const double angle = std::acos(std::clamp(v.x(), -1.0, 1.0));
+    const double t = std::clamp((0.09 - angle) / 0.04, 0.0, 1.0);
+    v *= 0.3 + 0.6 * t * t * (3 - 2 * t);
+  }
+  return m;
+}
+
+double max_x(const SurfaceMesh& m) {
+  double x = -1e9;
+  for (const Vec3& v : m.vertices) x = std::max(x, v.x());
+  return x;
+}
+
+}  // namespace
+
+TEST_CASE("levelset, original coordinates: a sphere about the source follows the sphere law", "[levelset]") {
+  // u = r / |x| outside a centred sphere is the monopole for which the far-field Robin faces are exact.
+  LevelSetOptions lo;
+  lo.original_resolution = 40;
+  lo.resolution = 16;  // the coarsest inverted grid: the flow stays on the original one for these steps
+  FlowOptions fo;
+  fo.sphericity_tolerance = 1e-9;
+  fo.max_steps = 3;
+  const FlowResult r = run(make_sphere(0.8, 4), lo, fo);
+  REQUIRE(r.stop_reason == StopReason::MaxSteps);
+  CHECK(r.stats.counts.at("switch_step") == 0);
+  INFO("sphere law error " << sphere_law_error(r));
+  // Spec: docs/levelset.md Tests, 1 % over 3 steps at 40 voxels across.
+  CHECK(sphere_law_error(r) < 0.01);
+  for (const FlowStep& s : r.steps) CHECK(s.sphericity < 0.01);
+}
+
+TEST_CASE("levelset, original coordinates: an off-centre sphere keeps its volume law and moments", "[levelset]") {
+  // The source 0.15 off the centre: the leaf's charge is not at the source, so the far field needs the
+  // charges' correction f, and an error in it shows in the first moments (method notes, sections 3, 8).
+  LevelSetOptions lo;
+  lo.original_resolution = 48;
+  lo.resolution = 32;
+  // Spec: docs/levelset.md Tests, volume law 2 % (the flow ends on an inverted grid of 32) and first-moment
+  // drift 0.005.
+  check_invariants(make_sphere(0.5, 4, Vec3(0.15, 0, 0)), lo, 0.02, 0.005);
+}
+
+TEST_CASE("levelset, original coordinates: a thin limb far from the source is in the first front and leaf 1",
+          "[levelset]") {
+  const SurfaceMesh shape = make_limb_shape(6);
+  const double diagonal = bounding_box(shape).diagonal();
+  LevelSetOptions lo;
+  lo.original_resolution = 64;
+  FlowOptions fo;
+  fo.max_steps = 1;
+  // The driver sizes Q for the closest point as if the domain were a ball (paper, Section 3.1), and the
+  // limb's tip is that point but retracts far faster (|x|^5 and a thin tip's large gradient): at the
+  // default alpha one step takes 65 % of the limb. A small alpha shows that the flow, not the grid, takes it.
+  fo.alpha = 0.005;
+  const FlowResult r = run(shape, lo, fo);
+  REQUIRE(r.steps.size() == 2);
+  const SurfaceMesh first = from_inverted(r.steps[0].surface, Frame{});
+  const double error = surface_distance(first, shape).hausdorff / diagonal;
+  const FlowResult old = run(shape, inverted_grid(96), fo);
+  const double old_error = surface_distance(from_inverted(old.steps[0].surface, Frame{}), shape).hausdorff / diagonal;
+  const SurfaceMesh leaf1 = from_inverted(r.steps[1].surface, Frame{});
+  INFO("first front: Hausdorff " << error << " of the diagonal (inverted grid at 96: " << old_error
+                                 << "), reaches x = " << max_x(first) << "; leaf 1 reaches x = " << max_x(leaf1)
+                                 << "; input samples lost " << r.stats.counts.at("input_samples_lost") << ", excess "
+                                 << r.stats.counts.at("input_largest_excess") << " voxels");
+  const NestingCheck nest = check_nesting(shape, leaf1);
+  INFO("outside samples " << nest.outside_samples << " depth " << nest.outside_depth << " intersect " << nest.surfaces_intersect);
+  // Spec: docs/levelset.md Tests, at 64 voxels across the first front is within 0.01 of the diagonal (the
+  // limb's rim is a right-angled edge), under half the inverted grid's error at 96.
+  CHECK(error < 0.01);
+  CHECK(error < 0.5 * old_error);
+  CHECK(max_x(first) > 0.9 - 0.01);
+  CHECK(max_x(leaf1) > 0.3 + 0.75 * 0.6);
+  CHECK(check_nesting(shape, leaf1).nested());
+}
+
+TEST_CASE("levelset, original coordinates: a thin handle survives step 0 and closes later", "[levelset][slow]") {
+  // A solid torus whose tube (0.16 across) passes through the source: its far side, 0.8 away, is what a
+  // uniform inverted grid loses first.
+  const double major = 0.4, minor = 0.08;
+  const SurfaceMesh torus = make_torus(major, minor, 128, 32, Vec3(-major, 0, 0));
+  LevelSetOptions lo;
+  lo.original_resolution = 96;
+  const FlowResult r = run(torus, lo, FlowOptions{});
+  INFO("steps " << r.steps.size() << " stop " << to_string(r.stop_reason) << " " << r.error);
+  REQUIRE(r.converged);
+  std::vector<int> g;
+  for (const FlowStep& s : r.steps) g.push_back(genus(s.surface));
+  CHECK(g.at(0) == 1);
+  CHECK(g.at(1) == 1);
+  CHECK(g.back() == 0);
+  for (std::size_t k = 1; k < g.size(); ++k) CHECK(g[k] <= g[k - 1]);
+  CHECK(nesting_violations(leaves(torus, r)) == 0);
 }

@@ -127,3 +127,73 @@ TEST_CASE("a non-finite coefficient is a solver error", "[levelset][potential]")
   std::vector<double> x(b.problem.size(), 0.0);
   CHECK_THROWS_AS(solve_dirichlet(b.problem, x), foliate::SolverError);
 }
+
+namespace {
+
+// The exterior problem of original coordinates (method notes, section 8): u = 1 on a ball of radius a about
+// the source, u -> 0 at infinity, in a box whose outer layer takes the Robin condition du/dn + kappa u = 0,
+// kappa = x.n / |x|^2. The exact solution a / |x| is a pure monopole, for which that condition is exact.
+BallProblem exterior_problem(int cells_across, double a, double box_half) {
+  BallProblem b;
+  b.h = 2.0 * a / cells_across;
+  const int n = 2 * int(std::ceil(box_half / b.h)) + 2;
+  b.problem.reset({n, n, n});
+  b.problem.open_boundary = true;
+  b.exact.assign(b.problem.size(), 0.0);
+  auto world = [&](double x, double y, double z) -> Vec3 {
+    return b.h * Vec3(x - (n - 1) / 2.0, y - (n - 1) / 2.0, z - (n - 1) / 2.0);
+  };
+  const int off[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+  for (int z = 1; z < n - 1; ++z)
+    for (int y = 1; y < n - 1; ++y)
+      for (int x = 1; x < n - 1; ++x) {
+        const Vec3 p = world(x, y, z);
+        const double pi = a - p.norm();  // negative outside the ball: the unknowns
+        if (pi >= 0) continue;
+        const std::size_t i = b.problem.cell(x, y, z);
+        double diag = 0, rhs = 0;
+        for (const auto& o : off) {
+          const int nx = x + o[0], ny = y + o[1], nz = z + o[2];
+          if (nx == 0 || ny == 0 || nz == 0 || nx == n - 1 || ny == n - 1 || nz == n - 1) {
+            const Vec3 xf = world(x + 0.5 * o[0], y + 0.5 * o[1], z + 0.5 * o[2]);
+            const double kappa = xf.dot(Vec3(o[0], o[1], o[2])) / xf.squaredNorm();
+            diag += 1.0 - (1.0 - 0.5 * b.h * kappa) / (1.0 + 0.5 * b.h * kappa);
+            continue;
+          }
+          const double pn = a - world(nx, ny, nz).norm();
+          if (pn < 0) {
+            diag += 1;
+            continue;
+          }
+          const double theta = std::max(1e-3, pi / (pi - pn));
+          diag += 1 / theta;
+          rhs += 1.0 / theta;
+        }
+        b.problem.diagonal[i] = float(diag);
+        b.problem.rhs[i] = rhs;
+        b.exact[i] = a / p.norm();
+      }
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("the exterior problem with the far-field Robin faces converges to a / |x| at second order",
+          "[levelset][potential]") {
+  double previous = 0;
+  for (int cells : {12, 24}) {
+    BallProblem b = exterior_problem(cells, 0.5, 1.0);
+    std::vector<double> x(b.problem.size(), 0.5);
+    const PotentialSolveResult r = solve_dirichlet(b.problem, x, PotentialSolverOptions{});
+    REQUIRE(r.converged);
+    const double e = max_error(b, x);
+    WARN("cells " << cells << " iterations " << r.iterations << " error " << e);
+    CHECK(e < 0.02);
+    if (previous > 0) CHECK(e < previous / 3);
+    previous = e;
+    b.problem.open_boundary = false;
+    std::fill(x.begin(), x.end(), 0.5);
+    const PotentialSolveResult closed = solve_dirichlet(b.problem, x, PotentialSolverOptions{});
+    WARN("closed coarse boundary: iterations " << closed.iterations);
+  }
+}

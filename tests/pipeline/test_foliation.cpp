@@ -9,14 +9,15 @@
 using namespace foliate;
 
 TEST_CASE("leaf 0 is the input and carries the input's own genus and volume", "[pipeline]") {
-  // A thin solid torus on a coarse level set: the first free surface loses the handle (the tube is about
-  // two voxels wide), so measures taken from it would report genus 0 for the input.
+  // A thin solid torus on a coarse inverted grid alone: the first free surface loses the handle (the tube is
+  // about two voxels wide), so measures taken from it would report genus 0 for the input.
   const double major = 1.0, minor = 0.12;
   const SurfaceMesh torus = make_torus(major, minor, 48, 16);
   FoliationOptions o;
   o.backend = "levelset";
   o.injection_point = Vec3(major, 0, 0);
   o.levelset.resolution = 16;
+  o.levelset.original_resolution = 0;
   o.flow.max_steps = 1;
   o.leaves = 0;
   FlagInterrupter none;

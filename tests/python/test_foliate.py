@@ -111,7 +111,7 @@ def test_run_releases_the_gil(fem_run):
 def test_levelset_options_reach_the_backend():
     vertices, faces = uv_sphere()
     result = foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=[0.2, 0.0, 0.0],
-                             max_steps=2, ls_resolution=40, ls_scheme="first", dtau=0.05)
+                             max_steps=2, ls_resolution=40, ls_original_resolution=40, ls_scheme="first", dtau=0.05)
     options = result.report["options"]
     assert options["levelset"]["resolution"] == 40
     assert options["levelset"]["scheme"] == 1  # AdvectionScheme::FirstOrder; the default is weno5 (5)
@@ -240,7 +240,8 @@ def test_ctrl_c_interrupts_a_levelset_run():
         timer.start()
         with pytest.raises(KeyboardInterrupt) as e:
             foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=(0.4, 0.0, 0.0),
-                            ls_resolution=32, sphericity=1e-9, max_steps=1000, time_budget=30)
+                            ls_resolution=32, ls_original_resolution=32, sphericity=1e-9, max_steps=1000,
+                            time_budget=30)
         raised = time.monotonic()
     finally:
         timer.cancel()

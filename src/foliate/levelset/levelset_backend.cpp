@@ -9,6 +9,7 @@
 #include <openvdb/tools/VelocityFields.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -41,14 +42,15 @@ openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, 
   return grid;
 }
 
-DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min) {
+DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin) {
   DenseDomain d;
   d.h = phi.voxelSize()[0];
-  // Two cells of margin beyond the active band: the unknowns never touch the box's outer layer, and the
-  // ghost layer of g (one cell outside the interface) stays inside the box.
+  d.sign = sign;
+  // At least two cells of margin beyond the active band: the unknowns never touch the box's outer layer,
+  // and the ghost layer (one cell outside the interface) stays inside the box.
   const openvdb::CoordBBox bbox = phi.evalActiveVoxelBoundingBox();
-  d.origin = bbox.min() - openvdb::Coord(2);
-  const openvdb::Coord extent = bbox.dim() + openvdb::Coord(4);
+  d.origin = bbox.min() - openvdb::Coord(margin);
+  const openvdb::Coord extent = bbox.dim() + openvdb::Coord(2 * margin);
   d.problem.reset({extent.x(), extent.y(), extent.z()});
   const auto& dims = d.problem.dims;
   d.phi.resize(d.problem.size());
@@ -57,9 +59,12 @@ DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min) {
     for (int z = 0; z < dims[2]; ++z)
       for (int y = 0; y < dims[1]; ++y)
         for (int x = 0; x < dims[0]; ++x)
-          d.phi[d.problem.cell(x, y, z)] = acc.getValue(d.origin + openvdb::Coord(x, y, z));
+          d.phi[d.problem.cell(x, y, z)] = float(sign) * acc.getValue(d.origin + openvdb::Coord(x, y, z));
   }
   const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
+  const auto outer = [&](int x, int y, int z) {
+    return x == 0 || y == 0 || z == 0 || x == dims[0] - 1 || y == dims[1] - 1 || z == dims[2] - 1;
+  };
   for (int z = 1; z < dims[2] - 1; ++z)
     for (int y = 1; y < dims[1] - 1; ++y)
       for (int x = 1; x < dims[0] - 1; ++x) {
@@ -70,21 +75,41 @@ DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min) {
         for (int k = 0; k < 6; ++k) {
           const int axis = k / 2;
           const std::size_t j = (k & 1) ? i + stride[axis] : i - stride[axis];
+          const int* o = kAxisOffsets[k];
           if (d.phi[j] < 0.f) {
-            diag += 1.0;
+            if (!outer(x + o[0], y + o[1], z + o[2])) {
+              diag += 1.0;
+              continue;
+            }
+            // Original coordinates: the far field across the box face, as the Robin condition
+            // du/dn + kappa u = f at the face midpoint; the ghost value u_g = c u_i + f w with
+            // c = (1 - h kappa / 2) / (1 + h kappa / 2) adds 1 - c to the diagonal (symmetric).
+            RobinFace face;
+            face.cell = i;
+            face.direction = k;
+            face.x = d.world(Vec3(x + 0.5 * o[0], y + 0.5 * o[1], z + 0.5 * o[2]));
+            const Vec3 n(o[0], o[1], o[2]);
+            const double kappa = face.x.dot(n) / face.x.squaredNorm();
+            const double c = (1.0 - 0.5 * d.h * kappa) / (1.0 + 0.5 * d.h * kappa);
+            face.weight = d.h / (1.0 + 0.5 * d.h * kappa);
+            diag += 1.0 - c;
+            d.robin.push_back(face);
             continue;
           }
           // Method notes, section 6: a Dirichlet value at fraction theta of the way to the neighbour adds
           // 1/theta to the diagonal and g_b/theta to the right-hand side (symmetric, second order).
           const double theta = interface_fraction(pi, d.phi[j], theta_min);
-          const Vec3 q(x + theta * kAxisOffsets[k][0], y + theta * kAxisOffsets[k][1],
-                       z + theta * kAxisOffsets[k][2]);
+          const Vec3 q(x + theta * o[0], y + theta * o[1], z + theta * o[2]);
           diag += 1.0 / theta;
-          rhs += unit_boundary_value(d.world(q)) / theta;
+          rhs += boundary_value(sign, d.world(q)) / theta;
         }
         d.problem.diagonal[i] = float(diag);
         d.problem.rhs[i] = rhs;
       }
+  if (sign < 0) {
+    d.base_rhs = d.problem.rhs;
+    d.problem.open_boundary = true;
+  }
   return d;
 }
 
@@ -126,7 +151,7 @@ HarmonicPart extend_across_interface(const DenseDomain& d, const std::vector<dou
           const double f = 1.0 - theta;
           const Vec3 qb(x + f * detail::kAxisOffsets[k][0], y + f * detail::kAxisOffsets[k][1],
                         z + f * detail::kAxisOffsets[k][2]);
-          const double gb = detail::unit_boundary_value(d.world(qb));
+          const double gb = detail::boundary_value(d.sign, d.world(qb));
           sum += g[j] + (gb - g[j]) / theta;
           ++count;
         }
@@ -191,10 +216,18 @@ class InterfaceSpeed {
   double along(const Vec3& p, const Vec3& n) const {
     const Vec3 q(p.x() - d_->origin.x(), p.y() - d_->origin.y(), p.z() - d_->origin.z());
     const Vec3 x = d_->world(q);
-    const double g0 = detail::unit_boundary_value(x);
     const double g1 = trilinear(*d_, g_->g, &g_->defined, q - kStep * n);
     const double g2 = trilinear(*d_, g_->g, &g_->defined, q - 2.0 * kStep * n);
     if (!std::isfinite(g1) || !std::isfinite(g2)) return 0.0;
+    if (d_->sign < 0) {
+      // Original coordinates (method notes, section 8): Phi = -(Q / 4 pi)(1 - u) is the Kelvin transform
+      // of the inverted potential, and the leaf moves inward at |x|^5 |grad Phi| (|x|^2 for velocities,
+      // |x|^3 for the gradient); n points into the leaf, where u = 1. Differencing |x| u (4 pi g at the
+      // image point) instead doubled the sphere-law error on a sphere of 20 voxels (1.2 % against 0.5 %).
+      const double du_dn = (3.0 - 4.0 * g1 + g2) / (2.0 * kStep * d_->h);
+      return -q_ / (4.0 * M_PI) * std::pow(x.squaredNorm(), 2.5) * du_dn;
+    }
+    const double g0 = detail::unit_boundary_value(x);
     const double dg_dn = (3.0 * g0 - 4.0 * g1 + g2) / (2.0 * kStep * d_->h);
     const double dG_dn = x.dot(n) / (4.0 * M_PI * std::pow(x.norm(), 3));
     return -q_ * (dG_dn + dg_dn);
@@ -205,6 +238,110 @@ class InterfaceSpeed {
   const HarmonicPart* g_;
   double q_;
 };
+
+// The far field of the original-coordinates potential (method notes, section 8). Outside the leaf u is the
+// single-layer potential of the charge sigma = -du/dn on it, h (1 - u_i) / theta per interface crossing
+// of the Dirichlet stencil, so the box faces take du/dn + kappa u = f with f that operator applied to the
+// charges' potential. kappa = x.n / |x|^2 makes the condition exact for a charge at the source, so f
+// carries only the charges' offset from it, and f from the previous solve (lagged) contracts the error by
+// at most l / (2 l + 1) per solve for the degree-l part (at most 0.2 for l = 1 with the leaf at 0.8 of the
+// box). Charges are summed per block of kClusterCells^3 cells at their centroid and f is evaluated every
+// kFaceStride cells of each face and interpolated bilinearly: both are smooth at the box's margin.
+struct Charge {
+  Vec3 y;
+  double q = 0.0;
+};
+constexpr int kClusterCells = 4;
+constexpr int kFaceStride = 8;
+// Cells between the leaf's band and the Robin faces.
+constexpr int kFarFieldMargin = 12;
+
+std::vector<Charge> leaf_charges(const DenseDomain& d, const std::vector<double>& u, double theta_min) {
+  const auto& dims = d.dims();
+  const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
+  std::unordered_map<Coord, Charge> blocks;
+  for (int z = 1; z < dims[2] - 1; ++z)
+    for (int y = 1; y < dims[1] - 1; ++y)
+      for (int x = 1; x < dims[0] - 1; ++x) {
+        const std::size_t i = d.problem.cell(x, y, z);
+        if (!(d.problem.diagonal[i] > 0)) continue;
+        for (int k = 0; k < 6; ++k) {
+          const std::size_t j = (k & 1) ? i + stride[k / 2] : i - stride[k / 2];
+          if (d.phi[j] < 0.f) continue;
+          const double theta = detail::interface_fraction(d.phi[i], d.phi[j], theta_min);
+          const int* o = detail::kAxisOffsets[k];
+          const Vec3 y_b = d.world(Vec3(x + theta * o[0], y + theta * o[1], z + theta * o[2]));
+          const double q = d.h * (1.0 - u[i]) / theta;
+          Charge& c = blocks[Coord(x / kClusterCells, y / kClusterCells, z / kClusterCells)];
+          c.y += q * y_b;
+          c.q += q;
+        }
+      }
+  std::vector<Charge> out;
+  out.reserve(blocks.size());
+  for (auto& [key, c] : blocks)
+    if (c.q != 0.0) out.push_back({c.y / c.q, c.q});
+  return out;
+}
+
+// f = (d/dn + kappa) of sum q / (4 pi |x - y|) at the box face point x with outward normal n.
+double far_field_data(const std::vector<Charge>& charges, const Vec3& x, const Vec3& n) {
+  const double kappa = x.dot(n) / x.squaredNorm();
+  double f = 0.0;
+  for (const Charge& c : charges) {
+    const Vec3 r = x - c.y;
+    const double inv = 1.0 / r.norm();
+    f += c.q * inv * (kappa - r.dot(n) * inv * inv);
+  }
+  return f / (4.0 * M_PI);
+}
+
+// problem.rhs = base_rhs + f * weight on every Robin face.
+void apply_far_field(DenseDomain& d, const std::vector<Charge>& charges) {
+  d.problem.rhs = d.base_rhs;
+  if (charges.empty()) return;
+  const auto& dims = d.dims();
+  for (int k = 0; k < 6; ++k) {
+    const int a = k / 2, b = (a + 1) % 3, c = (a + 2) % 3;
+    // The face's lattice: every kFaceStride cells over the unknowns' range [1, dims - 2], last one included.
+    const auto lattice = [&](int axis) {
+      std::vector<int> at;
+      for (int v = 1; v < dims[axis] - 2; v += kFaceStride) at.push_back(v);
+      at.push_back(dims[axis] - 2);
+      return at;
+    };
+    const std::vector<int> lb = lattice(b), lc = lattice(c);
+    const int plane = (k & 1) ? dims[a] - 2 : 1;
+    Vec3 n = Vec3::Zero();
+    n[a] = (k & 1) ? 1.0 : -1.0;
+    std::vector<double> f(lb.size() * lc.size());
+    tbb::parallel_for(std::size_t(0), f.size(), [&](std::size_t m) {
+      Vec3 q;
+      q[a] = plane + 0.5 * n[a];
+      q[b] = lb[m % lb.size()];
+      q[c] = lc[m / lb.size()];
+      f[m] = far_field_data(charges, d.world(q), n);
+    });
+    const auto locate = [](const std::vector<int>& at, int v, double& t) {
+      std::size_t m = std::min<std::size_t>((v - 1) / kFaceStride, at.size() - 2);
+      t = double(v - at[m]) / double(at[m + 1] - at[m]);
+      return m;
+    };
+    for (const detail::RobinFace& face : d.robin) {
+      if (face.direction != k) continue;
+      const std::size_t i = face.cell;
+      const int idx[3] = {int(i % dims[0]), int(i / dims[0] % dims[1]), int(i / dims[0] / dims[1])};
+      double tb = 0, tc = 0;
+      const std::size_t mb = lb.size() > 1 ? locate(lb, idx[b], tb) : 0, mc = lc.size() > 1 ? locate(lc, idx[c], tc) : 0;
+      const auto at = [&](std::size_t ib, std::size_t ic) {
+        return f[std::min(ib, lb.size() - 1) + lb.size() * std::min(ic, lc.size() - 1)];
+      };
+      const double value = (1 - tb) * (1 - tc) * at(mb, mc) + tb * (1 - tc) * at(mb + 1, mc) +
+                           (1 - tb) * tc * at(mb, mc + 1) + tb * tc * at(mb + 1, mc + 1);
+      d.problem.rhs[i] += value * face.weight;
+    }
+  }
+}
 
 int count_nonmanifold_edges(const SurfaceMesh& m) {
   // Each undirected edge of a closed, consistently oriented manifold appears once in each direction.
@@ -237,10 +374,34 @@ class LevelSetBackend final : public FlowBackend {
     stats_ = Stats{};
     step_ = 0;
     previous_ = Previous{};
+    charges_.clear();
+    contain_previous_ = false;
     if (boundary.empty()) throw InvalidInput("levelset: the inverted boundary is empty");
     const BoundingBox box = bounding_box(boundary);
     const double extent = (box.max - box.min).maxCoeff();
     if (!(extent > 0) || !std::isfinite(extent)) throw InvalidInput("levelset: the inverted boundary is degenerate");
+    stats_.counts["switch_step"] = 0;
+    if (options_.original_resolution > 0) {
+      // The flow starts in original coordinates (method notes, section 8): the input's vertices are the
+      // inverted boundary's, inverted back, and its flat triangles are exact there.
+      ScopedTimer timer(stats_, "grid_build");
+      VdbInterrupter vdb(interrupter);
+      input_ = invert_mesh(boundary);
+      const BoundingBox ob = bounding_box(input_);
+      const double h = (ob.max - ob.min).maxCoeff() / options_.original_resolution;
+      sign_ = -1;
+      original_h_ = h;
+      stats_.counts["original_voxel_size"] = h;
+      stats_.counts["boundary_faces"] = double(input_.faces.size());
+      phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, vdb);
+      check_interrupt(interrupter, "levelset grid build");
+      if (!(phi_->getConstAccessor().getValue(Coord(0)) < 0.f)) {
+        throw SolverError("levelset: the source (origin) is not inside the level set of the input");
+      }
+      extract();
+      return;
+    }
+    sign_ = 1;
     {
       ScopedTimer timer(stats_, "grid_build");
       VdbInterrupter vdb(interrupter);
@@ -318,16 +479,27 @@ class LevelSetBackend final : public FlowBackend {
       // undoes the outward clamp of the sub-steps: keep phi at or below the grid it was rebuilt from.
       // On knot1.off this removed every leaf vertex found outside its predecessor after leaf 1.
       const FloatGrid::ConstAccessor before = phi_->getConstAccessor();
+      const float s = float(sign_);
       for (auto it = rebuilt->tree().beginValueOn(); it; ++it) {
         const float bound = before.getValue(it.getCoord());
-        if (*it > bound) it.setValue(bound);
+        if (s * *it > s * bound) it.setValue(bound);
       }
       phi_ = rebuilt;
     }
-    resample(interrupter);
-    keep_separated(*phi_, *step_start, surface_);
+    if (sign_ > 0) {
+      resample(interrupter);
+      keep_separated(*phi_, *step_start, surface_);
+      if (contain_previous_) {
+        // The first front after the switch must enclose the last one of the original grid, whose flat
+        // triangles are exact in original coordinates: their exact images are sampled.
+        ScopedTimer timer(stats_, "renormalization");
+        contain(*phi_, surface_, 0.5, true);
+        contain_previous_ = false;
+      }
+    }
     if (step_ == 1) contain_input(*phi_);
     extract();
+    if (sign_ < 0) switch_when_resolved(interrupter);
   }
 
   SurfaceMesh free_surface() const override { return surface_; }
@@ -377,8 +549,9 @@ class LevelSetBackend final : public FlowBackend {
               }
             }
           }
-          // g equals -G at the interface and is smooth: the boundary data itself is a fair first guess.
-          x[i] = detail::unit_boundary_value(w.norm() > d.h ? w : Vec3(d.h, 0, 0));
+          // g equals -G at the interface and is smooth: the boundary data itself is a fair first guess
+          // (for u too: cells new to the domain are the ones the front has just left, where u is near 1).
+          x[i] = d.sign > 0 ? detail::unit_boundary_value(w.norm() > d.h ? w : Vec3(d.h, 0, 0)) : 1.0;
         }
     return x;
   }
@@ -391,14 +564,24 @@ class LevelSetBackend final : public FlowBackend {
     std::vector<double> g;
     {
       ScopedTimer timer(stats_, "potential_solve");
-      d = detail::make_dense_domain(phi, options_.theta_min);
+      d = detail::make_dense_domain(phi, options_.theta_min, sign_,
+                                    sign_ > 0 ? 2 : kFarFieldMargin + int(std::ceil(options_.band_half_width)));
       g = initial_guess(d);
       PotentialSolverOptions so;
       so.relative_tolerance = options_.solver_tolerance;
       so.max_iterations = options_.solver_max_iterations;
-      const PotentialSolveResult r = solve_dirichlet(d.problem, g, so);
-      stats_.add_count("solver_iterations", r.iterations);
-      stats_.add_count("potential_solves", 1);
+      // Original coordinates: the far-field data come from the charges of the previous solve; the first
+      // solve on a grid repeats until they have settled (three passes: the lag contracts by 0.2 or less).
+      const int passes = sign_ > 0 ? 1 : (charges_.empty() ? 3 : 1);
+      PotentialSolveResult r;
+      for (int pass = 0; pass < passes; ++pass) {
+        if (sign_ < 0) apply_far_field(d, charges_);
+        r = solve_dirichlet(d.problem, g, so);
+        stats_.add_count("solver_iterations", r.iterations);
+        stats_.add_count("potential_solves", 1);
+        if (!r.converged) break;
+        if (sign_ < 0) charges_ = leaf_charges(d, g, options_.theta_min);
+      }
       double unknowns = 0;
       for (float v : d.problem.diagonal) unknowns += v > 0;
       stats_.counts["interior_voxels"] = unknowns;
@@ -473,12 +656,22 @@ class LevelSetBackend final : public FlowBackend {
           it.setValue(openvdb::Vec3s(0.f));
           continue;
         }
-        const openvdb::Vec3s n = grad / len;
-        const openvdb::Vec3s p = c.asVec3s() - (pa.getValue(c) * inv_h) * n;
+        // The normal out of the solve's domain (the leaf's inward normal in original coordinates).
+        const openvdb::Vec3s n = grad * (float(sign_) / len);
+        const openvdb::Vec3s p = c.asVec3s() - (pa.getValue(c) * inv_h * float(sign_)) * n;
         // A signed distance has the same gradient all along a normal line, so the voxel's own normal is
         // the interface normal at its closest point: reusing it saves the six interpolations of phi that
         // operator() spends on the normal, most of the extension's work.
-        const double un = speed.along(Vec3(p[0], p[1], p[2]), Vec3(n[0], n[1], n[2]));
+        double un = speed.along(Vec3(p[0], p[1], p[2]), Vec3(n[0], n[1], n[2]));
+        if (sign_ < 0 && un > 0) {
+          // In original coordinates the speed grows like |x|^4 as the front closes in on the source (the
+          // sphere law, dr/dt = -k r^4), so the speed frozen at the sub-step's start overshoots: +5 % on a
+          // sphere of 20 voxels at half a voxel per sub-step. The front moves by the exact sphere-law
+          // distance instead, for the radial part of its motion.
+          const Vec3 x = d.h * Vec3(p[0], p[1], p[2]);
+          const double eps = -x.dot(Vec3(n[0], n[1], n[2])) / x.squaredNorm() * un * v.dt;
+          if (eps > 1e-9) un *= (1.0 - std::pow(1.0 + 3.0 * eps, -1.0 / 3.0)) / eps;
+        }
         it.setValue(n * float(std::max(0.0, un)));
       }
     });
@@ -509,12 +702,13 @@ class LevelSetBackend final : public FlowBackend {
     const Vec3SGrid::ConstAccessor vel = v.field->getConstAccessor();
     const float half_dt = float(0.5 * dt);
     const float floor = float(options_.min_front_move * start.voxelSize()[0]);
+    const float s = float(sign_);  // original coordinates: the leaf only shrinks, phi only grows
     double clamped = 0;
     for (auto it = phi.tree().beginValueOn(); it; ++it) {
       const Coord c = it.getCoord();
-      const float bound = old.getValue(c) - std::max(floor, half_dt * vel.getValue(c).length());
-      if (*it > bound) {
-        it.setValue(bound);
+      const float bound = s * old.getValue(c) - std::max(floor, half_dt * vel.getValue(c).length());
+      if (s * *it > bound) {
+        it.setValue(s * bound);
         ++clamped;
       }
     }
@@ -538,7 +732,10 @@ class LevelSetBackend final : public FlowBackend {
   // corner of the slow far side), so then every vertex and face centroid of the previous front `before`
   // is checked and the eight corners of its cube lowered until it lies the gap inside the new front.
   // The gap keep_separated() enforces at `world` on a grid of voxel size h: leaf_separation * h^2 / R.
+  // In original coordinates leaves are the grid's own triangles, and the gap only has to cover the rise of
+  // the interpolant between the input containment's samples h / 8 apart, at most half their spacing.
   double separation_gap(const Vec3& world, double h) const {
+    if (sign_ < 0) return 0.1 * h;
     return options_.leaf_separation * h * h / std::max(world.norm(), h);
   }
 
@@ -569,7 +766,7 @@ class LevelSetBackend final : public FlowBackend {
         }
       }
     }
-    if (to != from) contain(phi, before);
+    if (to != from) contain(phi, before, 0.5, false);
     stats_.add_count("separation_clamped_voxels", clamped);
   }
 
@@ -579,16 +776,16 @@ class LevelSetBackend final : public FlowBackend {
     double largest_excess = 0.0;  ///< voxels
   };
 
-  // Lowers phi so that its interpolant (the front extract() returns) is at most -leaf_separation h^2 / R
-  // at sample points of `surface`: the front then encloses the surface with the gap of keep_separated(),
-  // to within the sampling (whose error is second order in the spacing). The samples lie on the flat faces
-  // at most h / 2 apart or, with `exact_spacing` > 0 (voxels), are the exact images of affine points of
-  // the faces' preimages (`surface` must be refine_inverted() output). Samples farther outside than
-  // `max_excess` voxels are left. Lowering all eight corners of a point's cube by d lowers the interpolant
-  // there by exactly d, so one pass with the largest demand per corner suffices. extract() visits the cube
-  // of each active voxel (as its minimum corner), so the voxels of every cube around a lowered one are
-  // activated.
-  ContainmentStats contain(FloatGrid& phi, const SurfaceMesh& surface, double exact_spacing = 0.0,
+  // Lowers sign * phi so that its interpolant (the front extract() returns) is at most -separation_gap()
+  // at sample points of `surface`: the front then lies on the far side of the surface with that gap (it
+  // encloses it in the inverted domain, lies inside it in original coordinates), to within the sampling
+  // (whose error is second order in the spacing). Samples are `spacing` voxels apart on the flat faces or,
+  // with `exact_images`, the exact images of affine points of the faces' preimages (the faces are flat in
+  // the other space). Samples farther out than `max_excess` voxels are left. Lowering all eight corners of
+  // a point's cube by d lowers the interpolant there by exactly d, so one pass with the largest demand per
+  // corner suffices. extract() visits the cube of each active voxel (as its minimum corner), so the voxels
+  // of every cube around a lowered one are activated.
+  ContainmentStats contain(FloatGrid& phi, const SurfaceMesh& surface, double spacing_voxels, bool exact_images,
                            double max_excess = std::numeric_limits<double>::infinity()) {
     ContainmentStats cs;
     const openvdb::math::Transform& xf = phi.transform();
@@ -598,7 +795,7 @@ class LevelSetBackend final : public FlowBackend {
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
     const auto demand = [&](const Vec3& p) {
       const openvdb::Vec3d x = xf.worldToIndex(openvdb::Vec3d(p.x(), p.y(), p.z()));
-      const double excess = kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + separation_gap(p, h);
+      const double excess = sign_ * kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + separation_gap(p, h);
       if (excess <= 0) return;
       ++cs.outside;
       cs.largest_excess = std::max(cs.largest_excess, excess / h);
@@ -615,10 +812,9 @@ class LevelSetBackend final : public FlowBackend {
     for (const Face& f : surface.faces) {
       const Vec3 &a = surface.vertices[f[0]], &b = surface.vertices[f[1]], &e = surface.vertices[f[2]];
       const double longest = std::max({(b - a).norm(), (e - b).norm(), (a - e).norm()});
-      const double spacing = (exact_spacing > 0 ? exact_spacing : 0.5) * h;
-      const int n = std::max(1, int(std::ceil(longest / spacing)));
+      const int n = std::max(1, int(std::ceil(longest / (spacing_voxels * h))));
       // Exact samples are affine points of the face's preimage, inverted back.
-      const bool exact = exact_spacing > 0;
+      const bool exact = exact_images;
       const Vec3 A = exact ? invert(a) : a, B = exact ? invert(b) : b, E = exact ? invert(e) : e;
       for (int i = 0; i <= n; ++i)
         for (int j = 0; i + j <= n; ++j) {
@@ -628,7 +824,7 @@ class LevelSetBackend final : public FlowBackend {
     }
     FloatGrid::Accessor out = phi.getAccessor();
     for (const auto& [ijk, d] : lower) {
-      out.setValueOn(ijk, out.getValue(ijk) - d);
+      out.setValueOn(ijk, out.getValue(ijk) - float(sign_) * d);
       for (int k = 1; k < 8; ++k) {
         const Coord n = ijk.offsetBy(-(k & 1), -((k >> 1) & 1), -((k >> 2) & 1));
         // getValue() returns a reference into the tree; for a voxel of a tile, setValueOn() replaces the
@@ -658,7 +854,7 @@ class LevelSetBackend final : public FlowBackend {
   void contain_input(FloatGrid& phi) {
     if (options_.input_containment <= 0) return;
     ScopedTimer timer(stats_, "renormalization");
-    const ContainmentStats c = contain(phi, input_, 0.125, options_.input_containment);
+    const ContainmentStats c = contain(phi, input_, 0.125, sign_ > 0, options_.input_containment);
     stats_.counts["input_samples_outside"] = double(c.outside);
     stats_.counts["input_samples_lost"] = double(c.skipped);
     stats_.counts["input_largest_excess"] = c.largest_excess;
@@ -714,7 +910,7 @@ class LevelSetBackend final : public FlowBackend {
       const FloatGrid::ConstAccessor acc = phi_->getConstAccessor();
       SurfaceMesh m = marching_tetrahedra(
           cubes, [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); }, phi_->voxelSize()[0]);
-      finish_surface(std::move(m));
+      finish_surface(sign_ > 0 ? std::move(m) : invert_mesh(m));
       return;
     }
     std::vector<openvdb::Vec3s> points;
@@ -731,6 +927,7 @@ class LevelSetBackend final : public FlowBackend {
       m.faces.push_back({int(q[0]), int(q[2]), int(q[3])});
     }
     // volumeToMesh orients every polygon the same way; make that way outward.
+    if (sign_ < 0) m = invert_mesh(m);
     if (enclosed_volume(m) < 0) flip_orientation(m);
     finish_surface(std::move(m));
   }
@@ -743,7 +940,36 @@ class LevelSetBackend final : public FlowBackend {
     surface_ = std::move(m);
   }
 
+  // Moves the flow to the inverted grid once that grid, at `resolution` voxels across the front's image,
+  // is at least as fine in original coordinates everywhere on the front: its voxel h_inv maps to
+  // h_inv |x|^2, largest at the front's farthest point. Late fronts are small and round about the source,
+  // where the original grid is coarse and the inverted one is fine (method notes, section 8).
+  void switch_when_resolved(Interrupter& interrupter) {
+    double r_max = 0.0;
+    for (const Vec3& v : surface_.vertices) r_max = std::max(r_max, 1.0 / v.norm());
+    const BoundingBox b = bounding_box(surface_);
+    const double h = (b.max - b.min).maxCoeff() / options_.resolution;
+    if (h * r_max * r_max > original_h_) return;
+    ScopedTimer timer(stats_, "grid_build");
+    VdbInterrupter vdb(interrupter);
+    input_ = refine_inverted(surface_, 0.1 * h);
+    phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, vdb);
+    check_interrupt(interrupter, "levelset grid build");
+    if (!(phi_->getConstAccessor().getValue(Coord(0)) < 0.f)) {
+      throw SolverError("levelset: the source is not inside the inverted front at step " + std::to_string(step_));
+    }
+    sign_ = 1;
+    previous_ = Previous{};
+    charges_.clear();
+    contain_previous_ = true;
+    stats_.counts["switch_step"] = step_;
+  }
+
   LevelSetOptions options_;
+  int sign_ = 1;              ///< -1 while the flow runs on the original-coordinates grid
+  double original_h_ = 0.0;   ///< that grid's voxel size
+  std::vector<Charge> charges_;  ///< the leaf's charges from the last original-coordinates solve
+  bool contain_previous_ = false;
   FloatGrid::Ptr phi_;
   SurfaceMesh input_;
   SurfaceMesh surface_;
@@ -754,6 +980,9 @@ class LevelSetBackend final : public FlowBackend {
 
 void check_options(const LevelSetOptions& o) {
   check_option_table("levelset", o);
+  if (o.original_resolution > 0 && o.original_resolution < 16) {
+    throw UsageError("levelset: --ls-original-resolution must be 0 (off) or at least 16");
+  }
   spatial_scheme(o.scheme);
 }
 

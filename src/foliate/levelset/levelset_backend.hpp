@@ -33,6 +33,12 @@ enum class SurfaceExtraction {
 };
 
 struct LevelSetOptions {
+  /// Voxels across the input's largest bounding-box extent of the grid in original (normalized)
+  /// coordinates on which the flow starts (method notes, section 8): the Kelvin transform of the inverted
+  /// potential, solved outside the leaf, moves it with speed |Q| |x|^5 |grad u| / (4 pi). The flow moves to
+  /// the inverted grid once that resolves the front as finely. 0 starts on the inverted grid (which loses
+  /// features of size s at distance rho from the source below rho^2 times its voxel).
+  int original_resolution = 128;
   /// Voxels across the largest bounding-box extent of the inverted domain. Sets the voxel size at
   /// initialize(); when the growing domain exceeds it, the grid is coarsened (see coarsen_to). Cost grows
   /// like resolution^3 (the potential solve) and resolution^2 (the band).
@@ -84,6 +90,11 @@ struct LevelSetOptions {
 template <class O, class V>
 std::enable_if_t<std::is_same_v<std::remove_const_t<O>, LevelSetOptions>> visit_options(O& o, V&& v) {
   using R = OptionRange;
+  v(OptionSpec{"original_resolution", "--ls-original-resolution",
+               "Voxels across the input's largest extent of the original-coordinates grid the flow starts on (0: "
+               "start on the inverted grid)",
+               R::at_least(0)},
+    o.original_resolution);
   v(OptionSpec{"resolution", "--ls-resolution", "Voxels across the inverted domain's largest extent", R::at_least(16)},
     o.resolution);
   v(OptionSpec{"coarsen_to", "--ls-coarsen-to", "Fraction of the resolution the domain spans after a coarsening",

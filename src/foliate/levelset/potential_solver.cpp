@@ -132,7 +132,18 @@ class Multigrid {
     allocate(fine);
     // Coarse unknowns: any unknown child. The coarse operator is the plain 7-point Laplacian with
     // Dirichlet 0 on the other coarse cells: it misplaces the boundary by up to one coarse voxel, which
-    // only weakens the preconditioner (CG corrects it).
+    // only weakens the preconditioner (CG corrects it). With an open boundary the coarse cells outside the
+    // fine box (or over its outer layer) are left out of the stencil instead, as the fine level's nearly
+    // Neumann Robin faces are: Dirichlet 0 there took CG from about 6 to 16 iterations per warm solve.
+    std::vector<unsigned char> open;
+    if (p.open_boundary) {
+      open.assign(fine.size(), 0);
+      for (int z = 0; z < fine.dims[2]; ++z)
+        for (int y = 0; y < fine.dims[1]; ++y)
+          for (int x = 0; x < fine.dims[0]; ++x)
+            open[x + fine.sy() * y + fine.sz() * z] = x == 0 || y == 0 || z == 0 || x == fine.dims[0] - 1 ||
+                                                      y == fine.dims[1] - 1 || z == fine.dims[2] - 1;
+    }
     while (true) {
       const Level& f = levels_.back();
       if (std::min({f.dims[0], f.dims[1], f.dims[2]}) <= kMinCoarseDim) break;
@@ -144,6 +155,34 @@ class Multigrid {
           for (int x = 1; x < f.dims[0] - 1; ++x)
             if (f.diag[x + f.sy() * y + f.sz() * z] > 0)
               c.diag[(x / 2 + 1) + c.sy() * (y / 2 + 1) + c.sz() * (z / 2 + 1)] = 6.f;
+      if (!open.empty()) {
+        // A coarse cell is open when it is not an unknown and one of its children (fine 2c - 2, 2c - 1 per
+        // axis) is open or lies outside the fine box.
+        std::vector<unsigned char> copen(c.size(), 0);
+        for (int z = 0; z < c.dims[2]; ++z)
+          for (int y = 0; y < c.dims[1]; ++y)
+            for (int x = 0; x < c.dims[0]; ++x) {
+              const std::size_t ci = x + c.sy() * y + c.sz() * z;
+              if (c.diag[ci] > 0) continue;
+              bool o = false;
+              for (int k = 0; k < 8 && !o; ++k) {
+                const int fx = 2 * x - 2 + (k & 1), fy = 2 * y - 2 + ((k >> 1) & 1), fz = 2 * z - 2 + (k >> 2);
+                o = fx < 0 || fy < 0 || fz < 0 || fx >= f.dims[0] || fy >= f.dims[1] || fz >= f.dims[2] ||
+                    open[fx + f.sy() * fy + f.sz() * fz];
+              }
+              copen[ci] = o;
+            }
+        for (int z = 1; z < c.dims[2] - 1; ++z)
+          for (int y = 1; y < c.dims[1] - 1; ++y)
+            for (int x = 1; x < c.dims[0] - 1; ++x) {
+              const std::size_t ci = x + c.sy() * y + c.sz() * z;
+              if (!(c.diag[ci] > 0)) continue;
+              const int n = copen[ci - 1] + copen[ci + 1] + copen[ci - c.sy()] + copen[ci + c.sy()] +
+                            copen[ci - c.sz()] + copen[ci + c.sz()];
+              c.diag[ci] = std::max(6.f - float(n), 0.5f);
+            }
+        open = std::move(copen);
+      }
       allocate(c);
       levels_.push_back(std::move(c));
     }

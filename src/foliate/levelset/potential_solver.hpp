@@ -19,6 +19,9 @@ struct DirichletProblem {
   std::array<int, 3> dims{0, 0, 0};
   std::vector<float> diagonal;  ///< per cell; 0 marks a cell that is not an unknown
   std::vector<double> rhs;      ///< per cell; 0 off the unknowns
+  /// The outermost layer carries a Robin condition close to Neumann (original coordinates' far field),
+  /// not Dirichlet 0: the multigrid's coarse operators then leave out the couplings across it.
+  bool open_boundary = false;
 
   std::size_t cell(int x, int y, int z) const {
     return static_cast<std::size_t>(x) + static_cast<std::size_t>(dims[0]) *

@@ -31,13 +31,30 @@ class VdbInterrupter : public openvdb::util::NullInterrupter {
 openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, double half_width,
                                     VdbInterrupter& interrupter);
 
+/// A box face of the original-coordinates domain where the far field enters as the Robin condition
+/// du/dn + kappa u = f (kappa = x.n / |x|^2, exact for a point charge at the source): the unknown `cell`'s
+/// ghost across `direction` (kAxisOffsets index) at world point `x`; f adds f * weight to the rhs.
+struct RobinFace {
+  std::size_t cell = 0;
+  int direction = 0;
+  Vec3 x = Vec3::Zero();
+  double weight = 0.0;
+};
+
 /// A dense copy of a level-set grid over its active bounding box plus a margin, and the Dirichlet
-/// problem of g for unit injection (g = -G = 1/(4 pi |x|) at the interface, method notes section 2).
+/// problem of the harmonic unknown. `sign` = +1: the inverted domain (unknowns phi < 0), the unknown g for
+/// unit injection, g = -G = 1/(4 pi |x|) at the interface (method notes, section 2). `sign` = -1: original
+/// coordinates (unknowns phi > 0, outside the leaf), the capacitary potential u = 1 on the leaf, and
+/// Robin faces on the box's outer layer for the far field (method notes, section 8).
 struct DenseDomain {
   openvdb::Coord origin;  ///< VDB index of box cell (0, 0, 0)
   double h = 1.0;         ///< voxel size
+  int sign = 1;
   std::vector<float> phi; ///< the level set, every box cell (background values off the band)
   DirichletProblem problem;
+  std::vector<RobinFace> robin;
+  /// rhs without the Robin data f (sign -1), so that f can be replaced without a rebuild.
+  std::vector<double> base_rhs;
 
   const std::array<int, 3>& dims() const { return problem.dims; }
   /// World position of the box point with local (continuous) coordinates q.
@@ -55,10 +72,14 @@ inline double interface_fraction(float phi_inside, float phi_outside, double the
 /// -G for unit Q: the Dirichlet value of g (Phi = Q (G + g) vanishes on the free surface).
 inline double unit_boundary_value(const Vec3& x) { return 1.0 / (4.0 * M_PI * x.norm()); }
 
+/// The Dirichlet value at an interface point of a domain with this sign: -G (inverted) or 1 (original).
+inline double boundary_value(int sign, const Vec3& x) { return sign > 0 ? unit_boundary_value(x) : 1.0; }
+
 /// The six axis directions, as offsets.
 constexpr int kAxisOffsets[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
 
-/// Builds the dense domain of `phi`: cells with phi < 0 are the unknowns.
-DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min);
+/// Builds the dense domain of `phi`: cells with sign * phi < 0 are the unknowns; the box is the active
+/// bounding box plus `margin` cells.
+DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign = 1, int margin = 2);
 
 }  // namespace foliate::detail
