@@ -197,3 +197,15 @@ TEST_CASE("the exterior problem with the far-field Robin faces converges to a / 
     WARN("closed coarse boundary: iterations " << closed.iterations);
   }
 }
+
+TEST_CASE("an interrupted solve stops at its next iteration, unconverged", "[levelset][potential]") {
+  BallProblem b = ball_problem(24, Vec3(0.2, 0.1, 0.0), 1.0);
+  std::vector<double> x(b.problem.size(), 0.0);
+  PotentialSolverOptions o;
+  int polls = 0;
+  o.interrupted = [&] { return ++polls >= 2; };
+  const PotentialSolveResult r = solve_dirichlet(b.problem, x, o);
+  CHECK(r.interrupted);
+  CHECK_FALSE(r.converged);
+  CHECK(r.iterations == 1);
+}

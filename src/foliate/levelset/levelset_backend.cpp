@@ -570,6 +570,7 @@ class LevelSetBackend final : public FlowBackend {
       PotentialSolverOptions so;
       so.relative_tolerance = options_.solver_tolerance;
       so.max_iterations = options_.solver_max_iterations;
+      so.interrupted = [&] { return interrupter.wasInterrupted(); };
       // Original coordinates: the far-field data come from the charges of the previous solve; the first
       // solve on a grid repeats until they have settled (three passes: the lag contracts by 0.2 or less).
       const int passes = sign_ > 0 ? 1 : (charges_.empty() ? 3 : 1);
@@ -579,6 +580,7 @@ class LevelSetBackend final : public FlowBackend {
         r = solve_dirichlet(d.problem, g, so);
         stats_.add_count("solver_iterations", r.iterations);
         stats_.add_count("potential_solves", 1);
+        if (r.interrupted) throw Interrupted("interrupted during levelset potential solve");
         if (!r.converged) break;
         if (sign_ < 0) charges_ = leaf_charges(d, g, options_.theta_min);
       }

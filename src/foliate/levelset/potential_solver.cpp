@@ -292,6 +292,10 @@ PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<doub
   q = z;
   double rz = dot(r, z);
   for (int it = 1; it <= options.max_iterations; ++it) {
+    if (options.interrupted && options.interrupted()) {
+      result.interrupted = true;
+      break;
+    }
     residual<double, float>(p.dims, p.diagonal.data(), q.data(), nullptr, ap.data());
     const double qaq = dot(q, ap);
     if (!(qaq > 0) || !std::isfinite(qaq)) break;  // lost positive definiteness: report non-convergence

@@ -7,6 +7,7 @@
 // damped Jacobi smoothing), matrix-free. No OpenVDB types: the backend copies its grid into the box.
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 namespace foliate {
@@ -41,6 +42,9 @@ struct PotentialSolverOptions {
   bool multigrid = true;
   /// Damped-Jacobi sweeps before and after each coarse correction.
   int smoothing_sweeps = 2;
+  /// Polled once per iteration; returning true stops the solve unconverged with `interrupted` set (a solve
+  /// on the original grid's box of millions of cells takes seconds).
+  std::function<bool()> interrupted;
 };
 
 struct PotentialSolveResult {
@@ -48,6 +52,7 @@ struct PotentialSolveResult {
   double relative_residual = 0.0;  ///< ||b - A x|| / ||b|| at exit (0 when b = 0)
   bool converged = false;
   int levels = 0;                  ///< multigrid levels used, the fine one included
+  bool interrupted = false;        ///< stopped by PotentialSolverOptions::interrupted
 };
 
 /// Solves `problem` in place of `x` (size problem.size()); `x` is the initial guess (warm start). Values
