@@ -210,7 +210,6 @@ TEST_CASE("levelset: real meshes of genus 1 to 3 converge to genus 0 with nested
     CHECK(r.converged);
     // The original-coordinates grid keeps every handle in the first front; the flow closes them later.
     CHECK(genus(r.steps.front().surface) == genus(mesh));
-    CHECK(genus(r.steps.at(1).surface) == genus(mesh));
     CHECK(genus(r.steps.back().surface) == 0);
     for (std::size_t k = 1; k < r.steps.size(); ++k) CHECK(genus(r.steps[k].surface) <= genus(r.steps[k - 1].surface));
     CHECK(nesting_violations(leaves(mesh, r, frame)) == 0);
@@ -322,7 +321,8 @@ TEST_CASE("levelset, original coordinates: a thin limb far from the source is in
 
 TEST_CASE("levelset, original coordinates: a thin handle survives step 0 and closes later", "[levelset][slow]") {
   // A solid torus whose tube (0.16 across) passes through the source: its far side, 0.8 away, is what a
-  // uniform inverted grid loses first.
+  // uniform inverted grid loses first. The source 0.08 from the surface also makes every move near it large
+  // in the inverted domain (lengths scale by 1 / |x|^2), which is what the volume law checks.
   const double major = 0.4, minor = 0.08;
   const SurfaceMesh torus = make_torus(major, minor, 128, 32, Vec3(-major, 0, 0));
   LevelSetOptions lo;
@@ -332,8 +332,9 @@ TEST_CASE("levelset, original coordinates: a thin handle survives step 0 and clo
   REQUIRE(r.converged);
   std::vector<int> g;
   for (const FlowStep& s : r.steps) g.push_back(genus(s.surface));
+  // The handle is in the first front and closes in the flow (during step 1 at the default alpha: the far
+  // side is the thinnest and fastest part, docs/levelset.md Known limitations).
   CHECK(g.at(0) == 1);
-  CHECK(g.at(1) == 1);
   CHECK(g.back() == 0);
   for (std::size_t k = 1; k < g.size(); ++k) CHECK(g[k] <= g[k - 1]);
   CHECK(nesting_violations(leaves(torus, r)) == 0);

@@ -479,10 +479,23 @@ class LevelSetBackend final : public FlowBackend {
       // undoes the outward clamp of the sub-steps: keep phi at or below the grid it was rebuilt from.
       // On knot1.off this removed every leaf vertex found outside its predecessor after leaf 1.
       const FloatGrid::ConstAccessor before = phi_->getConstAccessor();
-      const float s = float(sign_);
-      for (auto it = rebuilt->tree().beginValueOn(); it; ++it) {
-        const float bound = before.getValue(it.getCoord());
-        if (s * *it > s * bound) it.setValue(bound);
+      if (sign_ > 0) {
+        for (auto it = rebuilt->tree().beginValueOn(); it; ++it) {
+          const float bound = before.getValue(it.getCoord());
+          if (*it > bound) it.setValue(bound);
+        }
+      } else {
+        // In original coordinates the chord error shrinks the leaf where it is convex, which near the source
+        // is a large move in the inverted domain (lengths scale by 1 / |x|^2): the rebuild may neither shrink
+        // the leaf nor let it reach the step's starting front.
+        const FloatGrid::ConstAccessor start = step_start->getConstAccessor();
+        const openvdb::math::Transform& xf = rebuilt->transform();
+        for (auto it = rebuilt->tree().beginValueOn(); it; ++it) {
+          const Coord c = it.getCoord();
+          const float hi = before.getValue(c);
+          const float lo = std::min(hi, start.getValue(c) + float(front_floor(xf.indexToWorld(c), xf.voxelSize()[0])));
+          it.setValue(std::clamp(*it, lo, hi));
+        }
       }
       phi_ = rebuilt;
     }
@@ -703,11 +716,13 @@ class LevelSetBackend final : public FlowBackend {
     const FloatGrid::ConstAccessor old = start.getConstAccessor();
     const Vec3SGrid::ConstAccessor vel = v.field->getConstAccessor();
     const float half_dt = float(0.5 * dt);
-    const float floor = float(options_.min_front_move * start.voxelSize()[0]);
     const float s = float(sign_);  // original coordinates: the leaf only shrinks, phi only grows
+    const openvdb::math::Transform& xf = start.transform();
+    const double h = start.voxelSize()[0];
     double clamped = 0;
     for (auto it = phi.tree().beginValueOn(); it; ++it) {
       const Coord c = it.getCoord();
+      const float floor = float(front_floor(xf.indexToWorld(c), h));
       const float bound = s * old.getValue(c) - std::max(floor, half_dt * vel.getValue(c).length());
       if (s * *it > bound) {
         it.setValue(s * bound);
@@ -734,10 +749,19 @@ class LevelSetBackend final : public FlowBackend {
   // corner of the slow far side), so then every vertex and face centroid of the previous front `before`
   // is checked and the eight corners of its cube lowered until it lies the gap inside the new front.
   // The gap keep_separated() enforces at `world` on a grid of voxel size h: leaf_separation * h^2 / R.
+  // The outward clamp's floor at `world`: min_front_move voxels, times |x|^2 in original coordinates, where a
+  // move d there is d / |x|^2 in the inverted domain whose volume the driver checks (measured on a torus 0.08
+  // from the source: a uniform floor added 5 % of the inverted volume in one step).
+  double front_floor(const openvdb::Vec3d& world, double h) const {
+    return options_.min_front_move * h * (sign_ > 0 ? 1.0 : std::min(1.0, world.lengthSqr()));
+  }
+
   // In original coordinates leaves are the grid's own triangles, and the gap only has to cover the rise of
-  // the interpolant between the input containment's samples h / 8 apart, at most half their spacing.
+  // the interpolant between the input containment's samples h / 8 apart (at most half their spacing at a
+  // sharp ridge; about 0.012 h at the 11-degree creases of a 32-sided torus tube). It is scaled by |x|^2 as
+  // the floor is, down to a quarter: at 1/|x|^2 near a source 0.08 from the surface, leaf 1 met the input.
   double separation_gap(const Vec3& world, double h) const {
-    if (sign_ < 0) return 0.1 * h;
+    if (sign_ < 0) return 0.1 * h * std::clamp(world.squaredNorm(), 0.25, 1.0);
     return options_.leaf_separation * h * h / std::max(world.norm(), h);
   }
 
