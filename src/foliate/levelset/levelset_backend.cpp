@@ -87,9 +87,8 @@ DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, i
             RobinFace face;
             face.cell = i;
             face.direction = k;
-            face.x = d.world(Vec3(x + 0.5 * o[0], y + 0.5 * o[1], z + 0.5 * o[2]));
-            const Vec3 n(o[0], o[1], o[2]);
-            const double kappa = face.x.dot(n) / face.x.squaredNorm();
+            const Vec3 at = d.world(Vec3(x + 0.5 * o[0], y + 0.5 * o[1], z + 0.5 * o[2]));
+            const double kappa = at.dot(Vec3(o[0], o[1], o[2])) / at.squaredNorm();
             const double c = (1.0 - 0.5 * d.h * kappa) / (1.0 + 0.5 * d.h * kappa);
             face.weight = d.h / (1.0 + 0.5 * d.h * kappa);
             diag += 1.0 - c;
@@ -680,9 +679,10 @@ class LevelSetBackend final : public FlowBackend {
         double un = speed.along(Vec3(p[0], p[1], p[2]), Vec3(n[0], n[1], n[2]));
         if (sign_ < 0 && un > 0) {
           // In original coordinates the speed grows like |x|^4 as the front closes in on the source (the
-          // sphere law, dr/dt = -k r^4), so the speed frozen at the sub-step's start overshoots: +5 % on a
-          // sphere of 20 voxels at half a voxel per sub-step. The front moves by the exact sphere-law
-          // distance instead, for the radial part of its motion.
+          // sphere law, dr/dt = -k r^4), so the speed frozen at the sub-step's start overshoots: on a sphere
+          // of 20 voxels at half a voxel per sub-step the inverted volume gained 1.45 % too much per step
+          // (0.44 % with this). The front moves by the exact sphere-law distance instead, for the radial
+          // part of its motion.
           const Vec3 x = d.h * Vec3(p[0], p[1], p[2]);
           const double eps = -x.dot(Vec3(n[0], n[1], n[2])) / x.squaredNorm() * un * v.dt;
           if (eps > 1e-9) un *= (1.0 - std::pow(1.0 + 3.0 * eps, -1.0 / 3.0)) / eps;
@@ -751,7 +751,7 @@ class LevelSetBackend final : public FlowBackend {
   // The gap keep_separated() enforces at `world` on a grid of voxel size h: leaf_separation * h^2 / R.
   // The outward clamp's floor at `world`: min_front_move voxels, times |x|^2 in original coordinates, where a
   // move d there is d / |x|^2 in the inverted domain whose volume the driver checks (measured on a torus 0.08
-  // from the source: a uniform floor added 5 % of the inverted volume in one step).
+  // from the source: a uniform floor added 190 to an inverted volume of 4843 in step 1, for 2 injected).
   double front_floor(const openvdb::Vec3d& world, double h) const {
     return options_.min_front_move * h * (sign_ > 0 ? 1.0 : std::min(1.0, world.lengthSqr()));
   }

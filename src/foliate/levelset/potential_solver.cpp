@@ -134,7 +134,8 @@ class Multigrid {
     // Dirichlet 0 on the other coarse cells: it misplaces the boundary by up to one coarse voxel, which
     // only weakens the preconditioner (CG corrects it). With an open boundary the coarse cells outside the
     // fine box (or over its outer layer) are left out of the stencil instead, as the fine level's nearly
-    // Neumann Robin faces are: Dirichlet 0 there took CG from about 6 to 16 iterations per warm solve.
+    // Neumann Robin faces are: Dirichlet 0 there took 17 CG iterations against 12 on the exterior ball
+    // of 24 cells (tests/levelset/test_potential_solver.cpp).
     std::vector<unsigned char> open;
     if (p.open_boundary) {
       open.assign(fine.size(), 0);

@@ -33,11 +33,10 @@ openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, 
 
 /// A box face of the original-coordinates domain where the far field enters as the Robin condition
 /// du/dn + kappa u = f (kappa = x.n / |x|^2, exact for a point charge at the source): the unknown `cell`'s
-/// ghost across `direction` (kAxisOffsets index) at world point `x`; f adds f * weight to the rhs.
+/// ghost across `direction` (kAxisOffsets index); f adds f * weight to the rhs.
 struct RobinFace {
   std::size_t cell = 0;
   int direction = 0;
-  Vec3 x = Vec3::Zero();
   double weight = 0.0;
 };
 
