@@ -238,6 +238,28 @@ class InterfaceSpeed {
   double q_;
 };
 
+// Calls f(i, cell, q, theta) for every unknown cell i (box coordinates `cell`) and each of its neighbours on
+// the leaf's side of the interface (phi >= 0; the Robin faces of the box's outer layer are not crossings):
+// q is the interface point at fraction theta of the way, in box coordinates.
+template <typename F>
+void for_each_crossing(const DenseDomain& d, double theta_min, F&& f) {
+  const auto& dims = d.dims();
+  const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
+  for (int z = 1; z < dims[2] - 1; ++z)
+    for (int y = 1; y < dims[1] - 1; ++y)
+      for (int x = 1; x < dims[0] - 1; ++x) {
+        const std::size_t i = d.problem.cell(x, y, z);
+        if (!(d.problem.diagonal[i] > 0)) continue;
+        for (int k = 0; k < 6; ++k) {
+          const std::size_t j = (k & 1) ? i + stride[k / 2] : i - stride[k / 2];
+          if (d.phi[j] < 0.f) continue;
+          const double theta = detail::interface_fraction(d.phi[i], d.phi[j], theta_min);
+          const int* o = detail::kAxisOffsets[k];
+          f(i, Vec3(x, y, z), Vec3(x + theta * o[0], y + theta * o[1], z + theta * o[2]), theta);
+        }
+      }
+}
+
 // The far field of the original-coordinates potential (method notes, section 8). Outside the leaf u is the
 // single-layer potential of the charge sigma = -du/dn on it, h (1 - u_i) / theta per interface crossing
 // of the Dirichlet stencil, so the box faces take du/dn + kappa u = f with f that operator applied to the
@@ -256,26 +278,13 @@ constexpr int kFaceStride = 8;
 constexpr int kFarFieldMargin = 12;
 
 std::vector<Charge> leaf_charges(const DenseDomain& d, const std::vector<double>& u, double theta_min) {
-  const auto& dims = d.dims();
-  const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
   std::unordered_map<Coord, Charge> blocks;
-  for (int z = 1; z < dims[2] - 1; ++z)
-    for (int y = 1; y < dims[1] - 1; ++y)
-      for (int x = 1; x < dims[0] - 1; ++x) {
-        const std::size_t i = d.problem.cell(x, y, z);
-        if (!(d.problem.diagonal[i] > 0)) continue;
-        for (int k = 0; k < 6; ++k) {
-          const std::size_t j = (k & 1) ? i + stride[k / 2] : i - stride[k / 2];
-          if (d.phi[j] < 0.f) continue;
-          const double theta = detail::interface_fraction(d.phi[i], d.phi[j], theta_min);
-          const int* o = detail::kAxisOffsets[k];
-          const Vec3 y_b = d.world(Vec3(x + theta * o[0], y + theta * o[1], z + theta * o[2]));
-          const double q = d.h * (1.0 - u[i]) / theta;
-          Charge& c = blocks[Coord(x / kClusterCells, y / kClusterCells, z / kClusterCells)];
-          c.y += q * y_b;
-          c.q += q;
-        }
-      }
+  for_each_crossing(d, theta_min, [&](std::size_t i, const Vec3& cell, const Vec3& q, double theta) {
+    const double charge = d.h * (1.0 - u[i]) / theta;
+    Charge& c = blocks[Coord(int(cell.x()) / kClusterCells, int(cell.y()) / kClusterCells, int(cell.z()) / kClusterCells)];
+    c.y += charge * d.world(q);
+    c.q += charge;
+  });
   std::vector<Charge> out;
   out.reserve(blocks.size());
   for (auto& [key, c] : blocks)
@@ -618,23 +627,10 @@ class LevelSetBackend final : public FlowBackend {
     const InterfaceSpeed speed(d, part, q);
     // The largest interface speed sets how far the front moves, so how wide the velocity band must be.
     double max_speed = 0.0;
-    const auto& dims = d.dims();
-    const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
-    for (int z = 1; z < dims[2] - 1; ++z)
-      for (int y = 1; y < dims[1] - 1; ++y)
-        for (int x = 1; x < dims[0] - 1; ++x) {
-          const std::size_t i = d.problem.cell(x, y, z);
-          if (!(d.problem.diagonal[i] > 0)) continue;
-          for (int k = 0; k < 6; ++k) {
-            const std::size_t j = (k & 1) ? i + stride[k / 2] : i - stride[k / 2];
-            if (d.problem.diagonal[j] > 0) continue;
-            const double theta = detail::interface_fraction(d.phi[i], d.phi[j], options_.theta_min);
-            const Vec3 p(x + theta * detail::kAxisOffsets[k][0] + d.origin.x(),
-                         y + theta * detail::kAxisOffsets[k][1] + d.origin.y(),
-                         z + theta * detail::kAxisOffsets[k][2] + d.origin.z());
-            max_speed = std::max(max_speed, speed(p));
-          }
-        }
+    const Vec3 origin(d.origin.x(), d.origin.y(), d.origin.z());
+    for_each_crossing(d, options_.theta_min, [&](std::size_t, const Vec3&, const Vec3& q, double) {
+      max_speed = std::max(max_speed, speed(q + origin));
+    });
     if (!std::isfinite(max_speed) || !(max_speed > 0)) {
       throw SolverError("levelset: no positive finite interface speed at step " + std::to_string(step_));
     }
