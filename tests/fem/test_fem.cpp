@@ -48,6 +48,8 @@ TEST_CASE("a centred sphere stays a centred sphere and follows R^3 = R0^3 + 3|Q|
   // It grew substantially, so the check above is not vacuous.
   CHECK(radial_extent(result.steps.back().surface, Vec3::Zero()).mean > 2.0 * r0);
   CHECK(result.stats.counts.at("outward_violations") == 0);
+  // docs/fem.md: at the paper's eps2 Eq. 16 is below kEq16Negligible on every tet mesh, so it is skipped.
+  CHECK(result.stats.counts.at("eq16_skipped") == result.stats.counts.at("regenerations") + 1);
 }
 
 namespace {
@@ -273,6 +275,31 @@ TEST_CASE("the lumped transfer (Eq. 15) gives convex combinations of the samples
   // Not vacuous: both sides of the jump survive the smoothing.
   CHECK(lumped.col(0).minCoeff() < 0.1);
   CHECK(lumped.col(0).maxCoeff() > 4.9);
+}
+
+TEST_CASE("Eq. 16's cheap bound holds its move, and skipping below it costs under 1e-12", "[fem]") {
+  // An ellipsoid off the origin: the solve moves the shape, not the constants.
+  SurfaceMesh m = make_ellipsoid({1.0, 0.7, 0.5}, 3);
+  for (Vec3& p : m.vertices) p += Vec3(0.3, -0.2, 0.1);
+  const detail::SpMat c = detail::cotan_laplacian(m);
+  const double mu = detail::smallest_nonzero_eigenvalue(c, "test");
+  double norm = 0;
+  for (const Vec3& p : m.vertices) norm += p.squaredNorm();
+  norm = std::sqrt(norm);
+  for (double eps2 : {6e-7, 1e-5, 1e-3, 1e-2, 1e-1}) {
+    const std::vector<Vec3> x = detail::regularized_positions(c, m.vertices, eps2 * mu, "test");
+    double move = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) move += (x[i] - m.vertices[i]).squaredNorm();
+    move = std::sqrt(move) / norm;
+    const double bound = detail::eq16_move_bound(c, m.vertices, eps2);
+    INFO("eps2 " << eps2 << " move " << move << " bound " << bound);
+    // The bound is analytic (method above); the slack of 1e-15 is the solve's round-off.
+    CHECK(move <= bound + 1e-15);
+  }
+  // The paper's eps2 is skipped (its move is then below the threshold, above); at 0.1 the term is not.
+  CHECK(detail::eq16_move_bound(c, m.vertices, 6e-7) < detail::kEq16Negligible);
+  CHECK(detail::eq16_move_bound(c, m.vertices, 1e-1) > detail::kEq16Negligible);
+  CHECK(detail::eq16_move_bound(c, m.vertices, 0.0) == 0.0);
 }
 
 TEST_CASE("thin parts of the free surface are relaxed, smooth parts are left alone", "[fem]") {

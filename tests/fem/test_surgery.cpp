@@ -117,6 +117,31 @@ TEST_CASE("the SDF criterion finds thin solids and not thick ones, and falls bac
   CHECK(fallback.criterion == SurgeryCriterion::Area);
   CHECK_THAT(fallback.warning, Catch::Contains("zero-area"));
   CHECK(!fallback.faces.empty());  // the collapsed faces are degenerate by area
+
+  // The guard's threshold (docs/fem.md): a face below 1e-14 of the squared diagonal is "zero-area". A sliver is
+  // made by splitting face 0 at a point close to its first edge, sized to 1e-13 and 1e-15 of it.
+  const double diag2 = std::pow(bounding_box(thick).diagonal(), 2);
+  const auto with_sliver = [&](double relative_area) {
+    SurfaceMesh m = thick;
+    const Face g = m.faces[0];
+    const Vec3 a = m.vertices[g[0]], b = m.vertices[g[1]], c = m.vertices[g[2]];
+    const double height = 2.0 * relative_area * diag2 / (b - a).norm();
+    const Vec3 towards = (c - 0.5 * (a + b)).normalized();
+    const double sine = towards.cross((b - a).normalized()).norm();
+    const int p = int(m.vertices.size());
+    m.vertices.push_back(0.5 * (a + b) + (height / sine) * towards);
+    m.faces[0] = {g[0], g[1], p};
+    m.faces.push_back({g[1], g[2], p});
+    m.faces.push_back({g[2], g[0], p});
+    REQUIRE(0.5 * (b - a).cross(m.vertices[p] - a).norm() / diag2 == Approx(relative_area).epsilon(1e-3));
+    return find_degenerate_faces(invert_mesh(m), o);
+  };
+  const DegenerateFaces above = with_sliver(1e-13);
+  CHECK(above.criterion == SurgeryCriterion::Sdf);
+  CHECK(above.warning.empty());
+  const DegenerateFaces below = with_sliver(1e-15);
+  CHECK(below.criterion == SurgeryCriterion::Area);
+  CHECK_THAT(below.warning, Catch::Contains("zero-area"));
 }
 
 TEST_CASE("the area criterion finds faces far below the leaf's mean, relative to its total area", "[fem][surgery]") {

@@ -153,6 +153,18 @@ TEST_CASE("refining an inverted mesh brings its flat triangles to the exact imag
   const double tolerance = 0.01;
   REQUIRE(worst(plain) > 20 * tolerance);
   const SurfaceMesh refined = refine_inverted(plain, tolerance);
+  // The promise (docs/levelset.md, grid build at tolerance h / 10): every edge's midpoint lies within the
+  // tolerance of the image of its preimage's midpoint. 8 rounds shrink the departure 4^8-fold, so none is left.
+  double worst_midpoint = 0;
+  for (const Face& f : refined.faces)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 &a = refined.vertices[f[k]], &b = refined.vertices[f[(k + 1) % 3]];
+      worst_midpoint = std::max(worst_midpoint, (invert(0.5 * (invert(a) + invert(b))) - 0.5 * (a + b)).norm());
+    }
+  CHECK(worst_midpoint <= tolerance);
+  // Refined only as far as asked: halving an edge cuts its departure about fourfold, so the split edges
+  // still depart by about a quarter of a value above the tolerance.
+  CHECK(worst_midpoint > 0.2 * tolerance);
   // An edge whose midpoint is within the tolerance bounds its triangles' sag by about the same.
   CHECK(worst(refined) < 2 * tolerance);
   CHECK(genus(refined) == 0);

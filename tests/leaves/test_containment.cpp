@@ -44,6 +44,18 @@ TEST_CASE("containment clips a leaf that pokes out of its predecessor to its ins
   // Analytic: the cap beyond the sphere (0.02 deep) holds well under 1 % of the ellipsoid, plus the polygon's 0.86 % (3
   // subdivisions).
   CHECK(enclosed_volume(leaves[1]) > 0.98 * ellipsoid);
+  // The clip is leaf 0's inward offset by `gap` (1e-4 of its diagonal, docs/fem.md): leaf 1 lies inside the
+  // offset by 0.9 gap and reaches past the one by 1.1 gap (the cut lies on the 1.0 offset).
+  const auto offset = [&](double depth) {
+    std::vector<char> fold;
+    const std::vector<Vec3> dir = offset_directions(input, fold);
+    SurfaceMesh m = input;
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) m.vertices[v] -= depth * diag * dir[v];
+    return m;
+  };
+  const double gap = ContainmentOptions{}.gap;
+  CHECK(is_nested(offset(0.9 * gap), leaves[1]));
+  CHECK_FALSE(is_nested(offset(1.1 * gap), leaves[1]));
 }
 
 TEST_CASE("containment nests a chain strictly and leaves nested leaves alone", "[leaves]") {

@@ -164,3 +164,51 @@ TEST_CASE("textured same-triangulation leaves carry the input's UVs and material
   }
 }
 
+
+TEST_CASE("the degenerate-area and containment-depth thresholds act at their documented values", "[mapping]") {
+  // docs/mapping.md: degenerate_area 1e-6 of the input's mean face area, containment_depth 1e-4 of its diagonal.
+  SurfaceMesh input = make_sphere(1.0, 3);
+  const double mean_area = surface_area(input) / double(input.faces.size());
+  // Split face 0 at a point close to its first edge: a sliver of 1e-7 of the mean area (it counts as degenerate
+  // at 1e-6 but not at 1e-8), seen again on the leaf, a copy of the input shrunk by 1 % about the origin, onto
+  // which the radial projection maps each vertex v to 0.99 v (the closest point would move the sliver's apex
+  // along its face by far more than the sliver's height).
+  {
+    const Face g = input.faces[0];
+    const Vec3 a = input.vertices[g[0]], b = input.vertices[g[1]], c = input.vertices[g[2]];
+    const Vec3 towards = (c - 0.5 * (a + b)).normalized();
+    const double sine = towards.cross((b - a).normalized()).norm();
+    const double height = 2.0 * 1e-7 * mean_area / (b - a).norm();
+    const int p = int(input.vertices.size());
+    input.vertices.push_back(0.5 * (a + b) + (height / sine) * towards);
+    input.faces[0] = {g[0], g[1], p};
+    input.faces.push_back({g[1], g[2], p});
+    input.faces.push_back({g[2], g[0], p});
+  }
+  SurfaceMesh leaf = input;
+  for (Vec3& v : leaf.vertices) v *= 0.99;
+  SameTriangulationOptions o;
+  o.projection = Projection::radial;
+  o.untangle_rounds = 0;
+  o.containment_rounds = 0;
+  o.fit_samples = 0;
+  CHECK(project_same_triangulation(input, {input, leaf}, Vec3::Zero(), o).fit[1].degenerate == 1);
+  o.degenerate_area = 1e-8;
+  CHECK(project_same_triangulation(input, {input, leaf}, Vec3::Zero(), o).fit[1].degenerate == 0);
+
+  // One vertex of the inner leaf pokes out of the outer one; with one round it is put all the way back, at
+  // containment_depth times the diagonal inside its outer position along the offset direction.
+  const SurfaceMesh outer = make_sphere(1.0, 3);
+  SurfaceMesh inner = outer;
+  for (Vec3& v : inner.vertices) v *= 0.98;
+  inner.vertices[5] = 1.05 * outer.vertices[5];
+  std::vector<SurfaceMesh> seq = {outer, inner};
+  SameTriangulationOptions c;
+  c.containment_rounds = 1;
+  const std::vector<LeafFit> fit = contain_sequence(seq, c);
+  REQUIRE(fit.size() == 2);
+  CHECK(fit[1].contained_vertices >= 1);
+  CHECK(is_nested(seq[0], seq[1]));
+  const double diag = bounding_box(outer).diagonal();
+  CHECK((seq[1].vertices[5] - outer.vertices[5]).norm() == Approx(c.containment_depth * diag).epsilon(1e-9));
+}

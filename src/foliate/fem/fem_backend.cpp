@@ -45,26 +45,6 @@ std::vector<Vec3> normals(const std::vector<Face>& faces, const std::vector<Vec3
 /// Normalized-space edge length of a surface in inverted coordinates (the inversion is its own inverse).
 double normalized_edge_length(const SurfaceMesh& inverted) { return mean_edge_length(invert_mesh(inverted)); }
 
-/// Whether Eq. 16 with weight eps2 * mu on the Laplacian `l` moves no coordinate by more than 1e-12 of its
-/// magnitude (a picometre on a metre): the solve moves them by at most (eps2 mu lambda_max)^2 relatively. Any
-/// vector orthogonal to the constants bounds mu from above (Rayleigh quotient), and the largest absolute row
-/// sum bounds lambda_max (Gershgorin; l is symmetric, so column sums are row sums). With the paper's
-/// eps2 = 6e-7 this holds on every shape measured (docs/fem.md).
-bool eq16_negligible(const detail::SpMat& l, const std::vector<Vec3>& vertices, double eps2) {
-  if (!(eps2 > 0)) return true;
-  const double lambda_max = (l.cwiseAbs().transpose() * Eigen::VectorXd::Ones(l.rows())).maxCoeff();
-  double mu_bound = std::numeric_limits<double>::infinity();
-  for (int c = 0; c < 3; ++c) {
-    Eigen::VectorXd x(l.rows());
-    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = vertices[i][c];
-    x.array() -= x.mean();
-    const double xx = x.squaredNorm();
-    if (xx > 0) mu_bound = std::min(mu_bound, x.dot(l * x) / xx);
-  }
-  const double effect = eps2 * mu_bound * lambda_max;
-  return effect * effect < 1e-12;
-}
-
 void check_options(const FemOptions& o) {
   check_option_table("fem", o);
   if (o.surgery.t2 <= o.surgery.t1) throw UsageError("fem: the surgery thresholds need t1 < t2");
@@ -275,7 +255,7 @@ class FemBackend final : public FlowBackend {
       // negligible; mu_ = 0 marks it as skipped.
       ScopedTimer t(stats_, "evolution");
       const detail::SpMat l = detail::cotan_laplacian(surface_);
-      if (!eq16_negligible(l, surface_.vertices, options_.eps2)) {
+      if (!(detail::eq16_move_bound(l, surface_.vertices, options_.eps2) < detail::kEq16Negligible)) {
         mu_ = detail::smallest_nonzero_eigenvalue(l, stage + " (surface spectrum)");
       } else {
         mu_ = 0.0;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/measures.hpp"
@@ -124,6 +125,21 @@ std::vector<Vec3> regularized_positions(const SpMat& laplacian, const std::vecto
   std::vector<Vec3> out(n);
   for (int i = 0; i < n; ++i) out[i] = x.row(i).transpose();
   return out;
+}
+
+double eq16_move_bound(const SpMat& laplacian, const std::vector<Vec3>& vertices, double eps2) {
+  if (!(eps2 > 0)) return 0.0;
+  const double lambda_max = (laplacian.cwiseAbs().transpose() * Eigen::VectorXd::Ones(laplacian.rows())).maxCoeff();
+  double mu_bound = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 3; ++c) {
+    Eigen::VectorXd x(laplacian.rows());
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = vertices[i][c];
+    x.array() -= x.mean();
+    const double xx = x.squaredNorm();
+    if (xx > 0) mu_bound = std::min(mu_bound, x.dot(laplacian * x) / xx);
+  }
+  const double effect = eps2 * mu_bound * lambda_max;
+  return effect * effect;
 }
 
 int relax_thin_parts(SurfaceMesh& mesh, double delta, int iterations) {

@@ -54,7 +54,7 @@ Mesh to_cgal(const SurfaceMesh& mesh) {
 }
 
 /// Mesh_3 cannot call back into foliate, but it polls an atomic flag: while it runs, a watcher thread polls
-/// the interrupter every 50 ms and raises the flag, so a long meshing stops within that time.
+/// the interrupter every 50 ms and raises the flag, which Mesh_3 checks as it inserts points.
 class MeshingWatch {
  public:
   explicit MeshingWatch(Interrupter& interrupter)

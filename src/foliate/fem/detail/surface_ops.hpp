@@ -45,6 +45,16 @@ Eigen::MatrixXd transfer_to_vertices(const SurfaceMesh& mesh, const SpMat& lapla
 std::vector<Vec3> regularized_positions(const SpMat& laplacian, const std::vector<Vec3>& target, double weight,
                                         const std::string& stage);
 
+/// Eq. 16 moves the positions by at most (eps2 mu lambda_max)^2 relatively (|X - target| <= that times
+/// |target|, target = `vertices`): this returns an upper bound of it without the eigen-solve. Any vector orthogonal
+/// to the constants bounds mu from above (Rayleigh quotient), and the largest absolute row sum bounds lambda_max
+/// (Gershgorin; l is symmetric). 0 for eps2 <= 0.
+double eq16_move_bound(const SpMat& laplacian, const std::vector<Vec3>& vertices, double eps2);
+
+/// Below this relative move (a picometre on a metre) the FEM backend skips Eq. 16 and its eigen-solve; with the
+/// paper's eps2 = 6e-7 that holds on every shape measured (docs/fem.md).
+constexpr double kEq16Negligible = 1e-12;
+
 /// Per vertex i of M: whether the segment from `x_i - reach[i] directions[i]` to `x_i + reach[i] directions[i]`
 /// meets a face of M not incident to the vertex (CGAL AABB tree). With unit normals as directions: whether the
 /// domain or its complement is thinner than `reach` there.
