@@ -42,8 +42,7 @@ openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, 
   return grid;
 }
 
-DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin) {
-  DenseDomain d;
+void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin, DenseDomain& d) {
   d.h = phi.voxelSize()[0];
   d.sign = sign;
   // At least two cells of margin beyond the active band: the unknowns never touch the box's outer layer,
@@ -54,6 +53,7 @@ DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, i
   d.problem.reset({extent.x(), extent.y(), extent.z()});
   const auto& dims = d.problem.dims;
   d.phi.resize(d.problem.size());
+  d.robin.clear();
   {
     openvdb::FloatGrid::ConstAccessor acc = phi.getConstAccessor();
     for (int z = 0; z < dims[2]; ++z)
@@ -105,11 +105,8 @@ DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, i
         d.problem.diagonal[i] = float(diag);
         d.problem.rhs[i] = rhs;
       }
-  if (sign < 0) {
-    d.base_rhs = d.problem.rhs;
-    d.problem.open_boundary = true;
-  }
-  return d;
+  d.problem.open_boundary = sign < 0;
+  if (sign < 0) d.base_rhs = d.problem.rhs;
 }
 
 }  // namespace detail
@@ -129,8 +126,9 @@ struct HarmonicPart {
   std::vector<unsigned char> defined;
 };
 
-HarmonicPart extend_across_interface(const DenseDomain& d, const std::vector<double>& g, double theta_min) {
-  HarmonicPart part{g, std::vector<unsigned char>(g.size(), 0)};
+void extend_across_interface(const DenseDomain& d, const std::vector<double>& g, double theta_min, HarmonicPart& part) {
+  part.g = g;
+  part.defined.resize(g.size());
   const auto& dims = d.dims();
   const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
   for (std::size_t i = 0; i < g.size(); ++i) part.defined[i] = d.problem.diagonal[i] > 0;
@@ -159,7 +157,6 @@ HarmonicPart extend_across_interface(const DenseDomain& d, const std::vector<dou
           part.defined[i] = 1;
         }
       }
-  return part;
 }
 
 
@@ -547,8 +544,8 @@ class LevelSetBackend final : public FlowBackend {
     std::vector<unsigned char> unknown;
   };
 
-  std::vector<double> initial_guess(const DenseDomain& d) const {
-    std::vector<double> x(d.problem.size(), 0.0);
+  void initial_guess(const DenseDomain& d, std::vector<double>& x) const {
+    x.assign(d.problem.size(), 0.0);
     const auto& dims = d.dims();
     for (int z = 1; z < dims[2] - 1; ++z)
       for (int y = 1; y < dims[1] - 1; ++y)
@@ -574,20 +571,20 @@ class LevelSetBackend final : public FlowBackend {
           // (for u too: cells new to the domain are the ones the front has just left, where u is near 1).
           x[i] = d.sign > 0 ? detail::unit_boundary_value(w.norm() > d.h ? w : Vec3(d.h, 0, 0)) : 1.0;
         }
-    return x;
   }
 
   // The velocity of the front of `phi` for injection rate q, over a band wide enough for the time it is used:
   // `time` itself, or (split) the largest time time / n, n integer, over which the front moves at most
   // max_front_move voxels.
   Velocity velocity(const FloatGrid& phi, double q, double time, bool split, Interrupter& interrupter) {
-    DenseDomain d;
-    std::vector<double> g;
+    // The box, the solution and its extension live in members, so their memory is reused from solve to solve.
+    DenseDomain& d = domain_;
+    std::vector<double>& g = solution_;
     {
       ScopedTimer timer(stats_, "potential_solve");
-      d = detail::make_dense_domain(phi, options_.theta_min, sign_,
-                                    sign_ > 0 ? 2 : kFarFieldMargin + int(std::ceil(options_.band_half_width)));
-      g = initial_guess(d);
+      detail::make_dense_domain(phi, options_.theta_min, sign_,
+                                sign_ > 0 ? 2 : kFarFieldMargin + int(std::ceil(options_.band_half_width)), d);
+      initial_guess(d, g);
       PotentialSolverOptions so;
       so.relative_tolerance = options_.solver_tolerance;
       so.max_iterations = options_.solver_max_iterations;
@@ -598,7 +595,7 @@ class LevelSetBackend final : public FlowBackend {
       PotentialSolveResult r;
       for (int pass = 0; pass < passes; ++pass) {
         if (sign_ < 0) apply_far_field(d, charges_);
-        r = solve_dirichlet(d.problem, g, so);
+        r = solve_dirichlet(d.problem, g, so, &workspace_);
         stats_.add_count("solver_iterations", r.iterations);
         stats_.add_count("potential_solves", 1);
         if (r.interrupted) throw Interrupted("interrupted during levelset potential solve");
@@ -623,8 +620,8 @@ class LevelSetBackend final : public FlowBackend {
     check_interrupt(interrupter, "levelset potential solve");
 
     ScopedTimer timer(stats_, "speed_extension");
-    const HarmonicPart part = extend_across_interface(d, g, options_.theta_min);
-    const InterfaceSpeed speed(d, part, q);
+    extend_across_interface(d, g, options_.theta_min, extended_);
+    const InterfaceSpeed speed(d, extended_, q);
     // The largest interface speed sets how far the front moves, so how wide the velocity band must be.
     double max_speed = 0.0;
     const Vec3 origin(d.origin.x(), d.origin.y(), d.origin.z());
@@ -997,6 +994,10 @@ class LevelSetBackend final : public FlowBackend {
   SurfaceMesh surface_;
   Stats stats_;
   Previous previous_;
+  SolverWorkspace workspace_;
+  DenseDomain domain_;
+  std::vector<double> solution_;
+  HarmonicPart extended_;
   int step_ = 0;
 };
 

@@ -2,6 +2,8 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/partitioner.h>
 
 #include <algorithm>
 #include <cmath>
@@ -37,6 +39,13 @@ void for_planes(int nz, const F& f) {
   });
 }
 
+// Runs f(begin, end) over [0, n) in parallel chunks.
+template <typename F>
+void for_chunks(std::size_t n, const F& f) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14),
+                    [&](const tbb::blocked_range<std::size_t>& r) { f(r.begin(), r.end()); });
+}
+
 // out = rhs - A v over the unknowns (0 elsewhere); A v = diag v - sum of the 6 neighbours, since v is 0
 // off the unknowns. With rhs == nullptr, out = A v.
 template <typename T, typename D>
@@ -58,8 +67,9 @@ void residual(const std::array<int, 3>& dims, const D* diag, const T* v, const T
 // e += inv_diag * (r - A e), through the level's scratch t.
 void jacobi_sweep(Level& l) {
   residual(l.dims, l.diag.data(), l.e.data(), l.r.data(), l.t.data());
-  const std::size_t n = l.size();
-  for (std::size_t i = 0; i < n; ++i) l.e[i] += l.inv_diag[i] * l.t[i];
+  for_chunks(l.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) l.e[i] += l.inv_diag[i] * l.t[i];
+  });
 }
 
 // Fine index i has the coarse parent i / 2 + 1 (weight 3/4) and the coarse neighbour parent + (i odd ? 1 : -1)
@@ -100,6 +110,23 @@ void restrict_residual(const Level& fine, Level& coarse) {
           coarse.r[ci] = 0.f;
           continue;
         }
+        const int x0 = 2 * cx - 3, y0 = 2 * cy - 3, z0 = 2 * cz - 3;
+        if (x0 >= 0 && y0 >= 0 && z0 >= 0 && x0 + 3 < fd[0] && y0 + 3 < fd[1] && z0 + 3 < fd[2]) {
+          // All 64 children in the box (every coarse cell but the outer two layers): no bounds checks, and
+          // the weights factored per row.
+          const float* t = fine.t.data() + x0 + fine.sy() * y0 + fine.sz() * z0;
+          float sum = 0.f;
+          for (int a = 0; a < 4; ++a) {
+            float plane = 0.f;
+            for (int b = 0; b < 4; ++b) {
+              const float* row = t + fine.sz() * a + fine.sy() * b;
+              plane += w[b] * (0.25f * (row[0] + row[3]) + 0.75f * (row[1] + row[2]));
+            }
+            sum += w[a] * plane;
+          }
+          coarse.r[ci] = 0.5f * sum;
+          continue;
+        }
         float sum = 0.f;
         for (int a = 0; a < 4; ++a) {
           const int z = 2 * cz - 3 + a;
@@ -122,21 +149,40 @@ void restrict_residual(const Level& fine, Level& coarse) {
   });
 }
 
+}  // namespace
+
+struct SolverWorkspace::Buffers {
+  std::vector<Level> levels;  ///< multigrid levels, the fine one first; only the first `used` are current
+  std::vector<unsigned char> open, coarse_open;
+  std::vector<double> r, z, q, ap;
+};
+
+SolverWorkspace::SolverWorkspace() : buffers_(std::make_unique<Buffers>()) {}
+SolverWorkspace::~SolverWorkspace() = default;
+SolverWorkspace::SolverWorkspace(SolverWorkspace&&) noexcept = default;
+SolverWorkspace& SolverWorkspace::operator=(SolverWorkspace&&) noexcept = default;
+
+namespace {
+
+// The V-cycle over the workspace's levels (vectors are reassigned, so their memory is reused).
 class Multigrid {
  public:
-  Multigrid(const DirichletProblem& p, int sweeps) : sweeps_(sweeps) {
-    levels_.emplace_back();
-    Level& fine = levels_.back();
+  Multigrid(const DirichletProblem& p, int sweeps, SolverWorkspace::Buffers& b)
+      : sweeps_(sweeps), levels_(b.levels) {
+    if (levels_.empty()) levels_.emplace_back();
+    Level& fine = levels_.front();
     fine.dims = p.dims;
     fine.diag = p.diagonal;
     allocate(fine);
+    used_ = 1;
     // Coarse unknowns: any unknown child. The coarse operator is the plain 7-point Laplacian with
     // Dirichlet 0 on the other coarse cells: it misplaces the boundary by up to one coarse voxel, which
     // only weakens the preconditioner (CG corrects it). With an open boundary the coarse cells outside the
     // fine box (or over its outer layer) are left out of the stencil instead, as the fine level's nearly
     // Neumann Robin faces are: Dirichlet 0 there took 17 CG iterations against 12 on the exterior ball
     // of 24 cells (tests/levelset/test_potential_solver.cpp).
-    std::vector<unsigned char> open;
+    std::vector<unsigned char>& open = b.open;
+    open.clear();
     if (p.open_boundary) {
       open.assign(fine.size(), 0);
       for (int z = 0; z < fine.dims[2]; ++z)
@@ -146,9 +192,13 @@ class Multigrid {
                                                       y == fine.dims[1] - 1 || z == fine.dims[2] - 1;
     }
     while (true) {
-      const Level& f = levels_.back();
-      if (std::min({f.dims[0], f.dims[1], f.dims[2]}) <= kMinCoarseDim) break;
-      Level c;
+      if (std::min({levels_[used_ - 1].dims[0], levels_[used_ - 1].dims[1], levels_[used_ - 1].dims[2]}) <=
+          kMinCoarseDim) {
+        break;
+      }
+      if (levels_.size() == used_) levels_.emplace_back();
+      const Level& f = levels_[used_ - 1];
+      Level& c = levels_[used_];
       for (int k = 0; k < 3; ++k) c.dims[k] = f.dims[k] / 2 + 3;
       c.diag.assign(c.size(), 0.f);
       for (int z = 1; z < f.dims[2] - 1; ++z)
@@ -159,7 +209,8 @@ class Multigrid {
       if (!open.empty()) {
         // A coarse cell is open when it is not an unknown and one of its children (fine 2c - 2, 2c - 1 per
         // axis) is open or lies outside the fine box.
-        std::vector<unsigned char> copen(c.size(), 0);
+        std::vector<unsigned char>& copen = b.coarse_open;
+        copen.assign(c.size(), 0);
         for (int z = 0; z < c.dims[2]; ++z)
           for (int y = 0; y < c.dims[1]; ++y)
             for (int x = 0; x < c.dims[0]; ++x) {
@@ -182,21 +233,25 @@ class Multigrid {
                             copen[ci - c.sz()] + copen[ci + c.sz()];
               c.diag[ci] = std::max(6.f - float(n), 0.5f);
             }
-        open = std::move(copen);
+        open.swap(copen);
       }
       allocate(c);
-      levels_.push_back(std::move(c));
+      ++used_;
     }
   }
 
-  int levels() const { return static_cast<int>(levels_.size()); }
+  int levels() const { return static_cast<int>(used_); }
 
   /// z = M r: one V-cycle from a zero guess.
   void apply(const std::vector<double>& r, std::vector<double>& z) {
     Level& fine = levels_.front();
-    for (std::size_t i = 0; i < r.size(); ++i) fine.r[i] = static_cast<float>(r[i]);
+    for_chunks(r.size(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) fine.r[i] = static_cast<float>(r[i]);
+    });
     vcycle(0);
-    for (std::size_t i = 0; i < r.size(); ++i) z[i] = fine.e[i];
+    for_chunks(r.size(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) z[i] = fine.e[i];
+    });
   }
 
  private:
@@ -211,9 +266,10 @@ class Multigrid {
 
   void vcycle(std::size_t k) {
     Level& l = levels_[k];
-    const std::size_t n = l.size();
-    for (std::size_t i = 0; i < n; ++i) l.e[i] = l.inv_diag[i] * l.r[i];
-    const bool coarsest = k + 1 == levels_.size();
+    for_chunks(l.size(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) l.e[i] = l.inv_diag[i] * l.r[i];
+    });
+    const bool coarsest = k + 1 == used_;
     const int pre = coarsest ? kCoarsestSweeps : sweeps_;
     for (int s = 1; s < pre; ++s) jacobi_sweep(l);
     if (coarsest) return;
@@ -225,13 +281,19 @@ class Multigrid {
   }
 
   int sweeps_;
-  std::vector<Level> levels_;
+  std::vector<Level>& levels_;
+  std::size_t used_ = 0;
 };
 
+// Deterministic: fixed chunks summed in a fixed order, so a run repeats to the last bit.
 double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
+  return tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<std::size_t>(0, a.size(), 1 << 14), 0.0,
+      [&](const tbb::blocked_range<std::size_t>& r, double s) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i) s += a[i] * b[i];
+        return s;
+      },
+      [](double x, double y) { return x + y; }, tbb::simple_partitioner());
 }
 
 }  // namespace
@@ -248,7 +310,7 @@ void apply_dirichlet_operator(const DirichletProblem& p, const std::vector<doubl
 }
 
 PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<double>& x,
-                                     const PotentialSolverOptions& options) {
+                                     const PotentialSolverOptions& options, SolverWorkspace* workspace) {
   const std::size_t n = p.size();
   if (p.diagonal.size() != n || p.rhs.size() != n || x.size() != n) {
     throw SolverError("levelset potential: the problem arrays do not match the box size");
@@ -270,8 +332,10 @@ PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<doub
     result.converged = true;
     return result;
   }
+  SolverWorkspace local;
+  SolverWorkspace::Buffers& buffers = (workspace ? *workspace : local).buffers();
   std::unique_ptr<Multigrid> mg;
-  if (options.multigrid) mg = std::make_unique<Multigrid>(p, options.smoothing_sweeps);
+  if (options.multigrid) mg = std::make_unique<Multigrid>(p, options.smoothing_sweeps, buffers);
   result.levels = mg ? mg->levels() : 1;
   auto precondition = [&](const std::vector<double>& r, std::vector<double>& z) {
     if (mg) {
@@ -281,7 +345,11 @@ PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<doub
     }
   };
 
-  std::vector<double> r(n), z(n), q(n), ap(n);
+  std::vector<double>&r = buffers.r, &z = buffers.z, &q = buffers.q, &ap = buffers.ap;
+  // residual() writes the interior only: the box's outer layer must read 0.
+  r.assign(n, 0.0);
+  z.resize(n);
+  ap.assign(n, 0.0);
   residual<double, float>(p.dims, p.diagonal.data(), x.data(), p.rhs.data(), r.data());
   double rnorm = std::sqrt(dot(r, r));
   result.relative_residual = rnorm / bnorm;
@@ -301,10 +369,12 @@ PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<doub
     const double qaq = dot(q, ap);
     if (!(qaq > 0) || !std::isfinite(qaq)) break;  // lost positive definiteness: report non-convergence
     const double alpha = rz / qaq;
-    for (std::size_t i = 0; i < n; ++i) {
-      x[i] += alpha * q[i];
-      r[i] -= alpha * ap[i];
-    }
+    for_chunks(n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        x[i] += alpha * q[i];
+        r[i] -= alpha * ap[i];
+      }
+    });
     rnorm = std::sqrt(dot(r, r));
     result.iterations = it;
     result.relative_residual = rnorm / bnorm;
@@ -316,7 +386,9 @@ PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<doub
     const double rz_new = dot(r, z);
     const double beta = rz_new / rz;
     rz = rz_new;
-    for (std::size_t i = 0; i < n; ++i) q[i] = z[i] + beta * q[i];
+    for_chunks(n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) q[i] = z[i] + beta * q[i];
+    });
   }
   return result;
 }

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace foliate {
@@ -55,10 +56,28 @@ struct PotentialSolveResult {
   bool interrupted = false;        ///< stopped by PotentialSolverOptions::interrupted
 };
 
+/// The solver's buffers (multigrid levels, conjugate-gradient vectors), kept between solves: a backend solves
+/// hundreds of boxes of millions of cells, and allocating and zeroing fresh buffers for each took a quarter
+/// of a run's time (hand.off, perf, bdecb16). Not thread-safe: one solve at a time per workspace.
+class SolverWorkspace {
+ public:
+  SolverWorkspace();
+  ~SolverWorkspace();
+  SolverWorkspace(SolverWorkspace&&) noexcept;
+  SolverWorkspace& operator=(SolverWorkspace&&) noexcept;
+
+  struct Buffers;
+  Buffers& buffers() { return *buffers_; }
+
+ private:
+  std::unique_ptr<Buffers> buffers_;
+};
+
 /// Solves `problem` in place of `x` (size problem.size()); `x` is the initial guess (warm start). Values
-/// off the unknowns are set to 0.
+/// off the unknowns are set to 0. `workspace` (optional) keeps the buffers for the next solve.
 PotentialSolveResult solve_dirichlet(const DirichletProblem& problem, std::vector<double>& x,
-                                     const PotentialSolverOptions& options = {});
+                                     const PotentialSolverOptions& options = {},
+                                     SolverWorkspace* workspace = nullptr);
 
 /// y = A x over the whole box (0 off the unknowns); for tests and residual checks.
 void apply_dirichlet_operator(const DirichletProblem& problem, const std::vector<double>& x, std::vector<double>& y);

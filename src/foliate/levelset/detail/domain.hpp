@@ -77,8 +77,14 @@ inline double boundary_value(int sign, const Vec3& x) { return sign > 0 ? unit_b
 /// The six axis directions, as offsets.
 constexpr int kAxisOffsets[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
 
-/// Builds the dense domain of `phi`: cells with sign * phi < 0 are the unknowns; the box is the active
-/// bounding box plus `margin` cells.
-DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign = 1, int margin = 2);
+/// Builds the dense domain of `phi` into `d`, reusing its memory: cells with sign * phi < 0 are the unknowns;
+/// the box is the active bounding box plus `margin` cells.
+void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin, DenseDomain& d);
+
+inline DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign = 1, int margin = 2) {
+  DenseDomain d;
+  make_dense_domain(phi, theta_min, sign, margin, d);
+  return d;
+}
 
 }  // namespace foliate::detail
