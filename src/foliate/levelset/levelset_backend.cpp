@@ -10,6 +10,7 @@
 #include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
@@ -54,13 +55,13 @@ void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign
   const auto& dims = d.problem.dims;
   d.phi.resize(d.problem.size());
   d.robin.clear();
-  {
+  tbb::parallel_for(tbb::blocked_range<int>(0, dims[2]), [&](const tbb::blocked_range<int>& r) {
     openvdb::FloatGrid::ConstAccessor acc = phi.getConstAccessor();
-    for (int z = 0; z < dims[2]; ++z)
+    for (int z = r.begin(); z != r.end(); ++z)
       for (int y = 0; y < dims[1]; ++y)
         for (int x = 0; x < dims[0]; ++x)
           d.phi[d.problem.cell(x, y, z)] = float(sign) * acc.getValue(d.origin + openvdb::Coord(x, y, z));
-  }
+  });
   const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
   const auto outer = [&](int x, int y, int z) {
     return x == 0 || y == 0 || z == 0 || x == dims[0] - 1 || y == dims[1] - 1 || z == dims[2] - 1;
@@ -132,7 +133,8 @@ void extend_across_interface(const DenseDomain& d, const std::vector<double>& g,
   const auto& dims = d.dims();
   const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
   for (std::size_t i = 0; i < g.size(); ++i) part.defined[i] = d.problem.diagonal[i] > 0;
-  for (int z = 1; z < dims[2] - 1; ++z)
+  // Each ghost cell reads only unknowns, so the planes are independent.
+  tbb::parallel_for(1, dims[2] - 1, [&](int z) {
     for (int y = 1; y < dims[1] - 1; ++y)
       for (int x = 1; x < dims[0] - 1; ++x) {
         const std::size_t i = d.problem.cell(x, y, z);
@@ -157,6 +159,7 @@ void extend_across_interface(const DenseDomain& d, const std::vector<double>& g,
           part.defined[i] = 1;
         }
       }
+  });
 }
 
 
@@ -238,23 +241,28 @@ class InterfaceSpeed {
 // Calls f(i, cell, q, theta) for every unknown cell i (box coordinates `cell`) and each of its neighbours on
 // the leaf's side of the interface (phi >= 0; the Robin faces of the box's outer layer are not crossings):
 // q is the interface point at fraction theta of the way, in box coordinates.
+// The crossings of the unknowns of one interior plane z (planes are independent: the parallel scans).
 template <typename F>
-void for_each_crossing(const DenseDomain& d, double theta_min, F&& f) {
+void for_each_crossing_in_plane(const DenseDomain& d, double theta_min, int z, F&& f) {
   const auto& dims = d.dims();
   const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
-  for (int z = 1; z < dims[2] - 1; ++z)
-    for (int y = 1; y < dims[1] - 1; ++y)
-      for (int x = 1; x < dims[0] - 1; ++x) {
-        const std::size_t i = d.problem.cell(x, y, z);
-        if (!(d.problem.diagonal[i] > 0)) continue;
-        for (int k = 0; k < 6; ++k) {
-          const std::size_t j = (k & 1) ? i + stride[k / 2] : i - stride[k / 2];
-          if (d.phi[j] < 0.f) continue;
-          const double theta = detail::interface_fraction(d.phi[i], d.phi[j], theta_min);
-          const int* o = detail::kAxisOffsets[k];
-          f(i, Vec3(x, y, z), Vec3(x + theta * o[0], y + theta * o[1], z + theta * o[2]), theta);
-        }
+  for (int y = 1; y < dims[1] - 1; ++y)
+    for (int x = 1; x < dims[0] - 1; ++x) {
+      const std::size_t i = d.problem.cell(x, y, z);
+      if (!(d.problem.diagonal[i] > 0)) continue;
+      for (int k = 0; k < 6; ++k) {
+        const std::size_t j = (k & 1) ? i + stride[k / 2] : i - stride[k / 2];
+        if (d.phi[j] < 0.f) continue;
+        const double theta = detail::interface_fraction(d.phi[i], d.phi[j], theta_min);
+        const int* o = detail::kAxisOffsets[k];
+        f(i, Vec3(x, y, z), Vec3(x + theta * o[0], y + theta * o[1], z + theta * o[2]), theta);
       }
+    }
+}
+
+template <typename F>
+void for_each_crossing(const DenseDomain& d, double theta_min, F&& f) {
+  for (int z = 1; z < d.dims()[2] - 1; ++z) for_each_crossing_in_plane(d, theta_min, z, f);
 }
 
 // The far field of the original-coordinates potential (method notes, section 8). Outside the leaf u is the
@@ -271,8 +279,9 @@ struct Charge {
 };
 constexpr int kClusterCells = 4;
 constexpr int kFaceStride = 8;
-// Cells between the leaf's band and the Robin faces.
-constexpr int kFarFieldMargin = 12;
+// Cells between the leaf's band and the Robin faces. 12 instead of 4 changed hand.off's step-1 front by 0.0013
+// of its inverted volume's growth of 2.03 (0.06 %) for 1.6 times the unknowns (2233b47).
+constexpr int kFarFieldMargin = 4;
 
 std::vector<Charge> leaf_charges(const DenseDomain& d, const std::vector<double>& u, double theta_min) {
   std::unordered_map<Coord, Charge> blocks;
@@ -623,11 +632,18 @@ class LevelSetBackend final : public FlowBackend {
     extend_across_interface(d, g, options_.theta_min, extended_);
     const InterfaceSpeed speed(d, extended_, q);
     // The largest interface speed sets how far the front moves, so how wide the velocity band must be.
-    double max_speed = 0.0;
     const Vec3 origin(d.origin.x(), d.origin.y(), d.origin.z());
-    for_each_crossing(d, options_.theta_min, [&](std::size_t, const Vec3&, const Vec3& q, double) {
-      max_speed = std::max(max_speed, speed(q + origin));
-    });
+    const double max_speed = tbb::parallel_reduce(
+        tbb::blocked_range<int>(1, d.dims()[2] - 1), 0.0,
+        [&](const tbb::blocked_range<int>& r, double m) {
+          for (int z = r.begin(); z != r.end(); ++z) {
+            for_each_crossing_in_plane(d, options_.theta_min, z, [&](std::size_t, const Vec3&, const Vec3& q, double) {
+              m = std::max(m, speed(q + origin));
+            });
+          }
+          return m;
+        },
+        [](double a, double b) { return std::max(a, b); });
     if (!std::isfinite(max_speed) || !(max_speed > 0)) {
       throw SolverError("levelset: no positive finite interface speed at step " + std::to_string(step_));
     }
