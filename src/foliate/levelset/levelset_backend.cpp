@@ -720,7 +720,9 @@ class LevelSetBackend final : public FlowBackend {
   // even where u_n dt rounds to nothing, so the marching-tetrahedra fronts of one grid cannot meet
   // (extract()); at 1e-3 voxels per sub-step it adds far less than the volume law's own error.
   // `start` is the grid the previous front was extracted from (not its dilated copy, whose fast sweeping
-  // moves the zero crossing slightly).
+  // moves the zero crossing slightly). The clamp alone keeps the outward half of that drift, so near the old
+  // front the move is also capped at 1.5 u_n dt plus ten floors: on the original grid the kept drift near the
+  // source was most of knot1.off's step-1 inverted growth (7.6 for 1.6 injected; 3.0 capped).
   void keep_outward(FloatGrid& phi, const FloatGrid& start, const Velocity& v, double dt) {
     const FloatGrid::ConstAccessor old = start.getConstAccessor();
     const Vec3SGrid::ConstAccessor vel = v.field->getConstAccessor();
@@ -728,17 +730,22 @@ class LevelSetBackend final : public FlowBackend {
     const float s = float(sign_);  // original coordinates: the leaf only shrinks, phi only grows
     const openvdb::math::Transform& xf = start.transform();
     const double h = start.voxelSize()[0];
-    double clamped = 0;
+    double clamped = 0, capped = 0;
     for (auto it = phi.tree().beginValueOn(); it; ++it) {
       const Coord c = it.getCoord();
       const float floor = float(front_floor(xf.indexToWorld(c), h));
-      const float bound = s * old.getValue(c) - std::max(floor, half_dt * vel.getValue(c).length());
+      const float was = s * old.getValue(c), move = 2.f * half_dt * vel.getValue(c).length();
+      const float bound = was - std::max(floor, 0.5f * move);
       if (s * *it > bound) {
         it.setValue(s * bound);
         ++clamped;
+      } else if (std::abs(was) < 1.5 * h && s * *it < was - 1.5f * move - 10.f * floor) {
+        it.setValue(s * (was - 1.5f * move - 10.f * floor));
+        ++capped;
       }
     }
     stats_.add_count("outward_clamped_voxels", clamped);
+    stats_.add_count("move_capped_voxels", capped);
   }
 
   // Leaves are inverted vertex by vertex (leaves/leaf.cpp), so each flat triangle of a front becomes a
