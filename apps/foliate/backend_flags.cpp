@@ -1,6 +1,9 @@
 #include "backend_flags.hpp"
 
+#include <tbb/global_control.h>
+
 #include <map>
+#include <memory>
 #include <string>
 
 namespace foliate::cli {
@@ -41,6 +44,17 @@ void add_flow_flags(CLI::App& cmd, FoliationOptions& o) {
                "Skip the self-intersection test of the input (a self-intersecting input then runs at your risk)");
   cmd.add_flag("--no-flatten-folds", [&o](std::int64_t) { o.validation.flatten_folds = false; },
                "Keep the input's flaps folded into the solid as given (the first leaves may then cross it there)");
+  // One limit for the process: the level set's OpenVDB tools and solver and CGAL's parallel parts all run on
+  // TBB's pool. A cluster job sets it to its allocation instead of the node's core count.
+  cmd.add_option_function<int>(
+         "--threads",
+         [](const int& n) {
+           static std::unique_ptr<tbb::global_control> limit;
+           limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                         std::size_t(n));
+         },
+         "Worker threads (TBB) for the run; default: every core of the machine")
+      ->check(CLI::PositiveNumber);
 }
 
 void add_backend_flags(CLI::App& cmd, FoliationOptions& o) {

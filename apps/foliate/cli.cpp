@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/core/sha256.hpp"
 #include "foliate/input/io.hpp"
 #include "foliate/mesh/shapes.hpp"
 
@@ -28,6 +29,7 @@ LoadedInput load_input(const std::string& path) {
   LoadedInput in;
   in.name = path;
   in.mesh = read_mesh(path, &in.uv);
+  in.sha256 = file_sha256(path);
   return in;
 }
 

@@ -21,6 +21,7 @@ struct LoadedInput {
   SurfaceMesh mesh;
   std::string name;  ///< the path as given, or "builtin:default"
   TextureCoords uv;  ///< an OBJ's texture coordinates and material, else empty
+  std::string sha256;  ///< of the file's bytes; empty for an embedded shape
 };
 LoadedInput load_input(const std::string& path);
 

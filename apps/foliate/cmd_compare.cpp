@@ -32,6 +32,7 @@ int compare(CompareArgs& a) {
   LoadedInput in = load_input(a.input);
 
   RunOutputOptions out;
+  out.input_sha256 = in.sha256;
   out.format = a.format;
   out.force = a.force;
   const Verbosity v = a.verbosity;

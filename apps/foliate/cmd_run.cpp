@@ -86,6 +86,7 @@ int run(RunArgs& a) {
   }
   out.format = a.format;
   out.input_name = in.name;
+  out.input_sha256 = in.sha256;
   out.force = a.force;
   RenderInput pictures;
   if (!a.no_pictures) pictures = render_input(result, in.name + " (" + a.options.backend + ")");

@@ -10,8 +10,10 @@
 #include <regex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "foliate/core/sha256.hpp"
 #include "foliate/input/io.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "run_tool.hpp"
@@ -546,6 +548,7 @@ TEST_CASE("exit 64: unknown options and bad values, before anything is written",
       {"run", "builtin:sphere", "--out", out.string(), "--leaves", "three"},
       {"run", "builtin:sphere", "--out", out.string(), "--format", "vtk"},
       {"run", "builtin:sphere", "--out", out.string(), "--injection", "0,0"},
+      {"run", "builtin:sphere", "--out", out.string(), "--threads", "0"},
       {"run", "builtin:sphere", "--out", out.string(), "--ls-resolution", "8", "--backend", "levelset"},
       {"run", "builtin:cylinder", "--out", out.string()},
       {"run", (dir / "mesh.txt").string(), "--out", out.string()},  // unknown file extension
@@ -913,6 +916,32 @@ TEST_CASE("an --out with a trailing slash names the same folder", "[cli][run]") 
     CHECK(r.exit_code == 0);
     CHECK(fs::is_regular_file(dir / "out" / "report.json"));
   }
+}
+
+TEST_CASE("report.json names the input file's SHA-256, the threads of --threads and the libraries' versions", "[cli][run]") {
+  const fs::path dir = scratch_dir("cli_threads_hash");
+  const fs::path input = small_sphere(dir);
+  const ToolResult r =
+      run_tool(cat({"run", input.string(), "--out", (dir / "out").string(), "--threads", "1"}, kTinyLevelSet), dir / "io");
+  INFO(r.describe());
+  REQUIRE(r.exit_code == 0);
+  const json report = parse_json_file(dir / "out" / "report.json");
+  CHECK(report.at("input_sha256") == file_sha256(input));
+  CHECK(report.at("threads") == 1);
+  for (const char* lib : {"cgal", "openvdb", "eigen", "tbb", "boost", "nlohmann_json"}) {
+    INFO(lib);
+    CHECK(report.at("dependencies").at(lib).get<std::string>().find('.') != std::string::npos);
+  }
+  // Without the flag, every core; an embedded shape has no file to hash.
+  const ToolResult d = run_tool({"run", "builtin:sphere", "--out", (dir / "default").string(), "--backend", "levelset",
+                                 "--ls-resolution", "16", "--ls-original-resolution", "16", "--leaves", "2",
+                                 "--max-steps", "1", "--sphericity", "1e-9", "--no-pictures"},
+                                dir / "io");
+  INFO(d.describe());
+  REQUIRE(d.exit_code == 0);
+  const json def = parse_json_file(dir / "default" / "report.json");
+  CHECK(def.at("threads") == int(std::thread::hardware_concurrency()));
+  CHECK_FALSE(def.contains("input_sha256"));
 }
 
 // ---------------------------------------------------------------------------------------------------- map

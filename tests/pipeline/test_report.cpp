@@ -113,6 +113,10 @@ TEST_CASE("report.json of a real run has every field docs/report.md documents, a
                                       f.flow.stop_reason == StopReason::Interrupted));
         continue;
       }
+      if (name == "input_sha256") {  // present exactly when the input came from a file (tests/cli)
+        CHECK_FALSE(j.contains(name));
+        continue;
+      }
       const bool array = name.size() > 2 && name.substr(name.size() - 2) == "[]";
       if (array) name = name.substr(0, name.size() - 2);
       const std::size_t dot = name.find('.');

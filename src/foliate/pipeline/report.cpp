@@ -1,8 +1,15 @@
 #include "foliate/pipeline/report.hpp"
 
+#include <CGAL/version.h>
+#include <Eigen/Core>
+#include <boost/version.hpp>
+#include <nlohmann/json.hpp>
+#include <openvdb/version.h>
+#include <tbb/global_control.h>
+#include <tbb/version.h>
+
 #include <cstdio>
 #include <iomanip>
-#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "foliate/core/atomic_file.hpp"
@@ -30,6 +37,21 @@ json metrics_object(const FoliationMetrics& m) {
 }
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+// The versions of the libraries this build compiled against: a result may depend on them (CGAL's meshing,
+// OpenVDB's tools).
+json dependency_versions() {
+  return {{"cgal", CGAL_VERSION_STR},
+          {"openvdb", OPENVDB_LIBRARY_VERSION_STRING},
+          {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                        std::to_string(EIGEN_MINOR_VERSION)},
+          {"tbb", TBB_VERSION_STRING},
+          {"boost", std::to_string(BOOST_VERSION / 100000) + "." + std::to_string(BOOST_VERSION / 100 % 1000) + "." +
+                        std::to_string(BOOST_VERSION % 100)},
+          {"nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                                std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
+                                std::to_string(NLOHMANN_JSON_VERSION_PATCH)}};
+}
 
 json options_json(const FoliationOptions& o, const std::map<std::string, double>& backend_options,
                   const RunOutputOptions& out) {
@@ -67,6 +89,9 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   j["tool_version"] = version();
   j["git_commit"] = git_commit();
   j["input"] = out.input_name;
+  if (!out.input_sha256.empty()) j["input_sha256"] = out.input_sha256;
+  j["threads"] = tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+  j["dependencies"] = dependency_versions();
   j["backend"] = options.backend;
   j["injection_point"] = vec(run.injection_point);
   j["frame"] = {{"center", vec(run.frame.center)}, {"scale", run.frame.scale}};

@@ -12,6 +12,7 @@ namespace foliate {
 struct RunOutputOptions {
   std::string format = "ply";  ///< leaf file format: ply, obj, off or stl
   std::string input_name;      ///< shown in the report ("default" for the embedded shape)
+  std::string input_sha256;    ///< the input file's SHA-256, shown in the report; empty leaves it out
   bool force = false;          ///< replace an existing output folder (only after the new one is complete)
   /// Called with the staging folder after the leaves and the report are written, to add more files
   /// (pictures) that then appear with the run, atomically.
