@@ -77,7 +77,11 @@ PotentialSolverComparison compare_potential_solvers(const SurfaceMesh& boundary,
   tight.relative_tolerance = 1e-10;
   tight.max_iterations = 1000;
   std::vector<double> ref(d.problem.size(), 0.0);
-  if (!solve_dirichlet(d.problem, ref, tight).converged) throw SolverError("solver comparison: reference failed");
+  // Our solves keep their buffers from solve to solve, as the backend does (the reference solve allocates them).
+  SolverWorkspace workspace;
+  if (!solve_dirichlet(d.problem, ref, tight, &workspace).converged) {
+    throw SolverError("solver comparison: reference failed");
+  }
 
   // Stock: the input tree's active voxels are the unknowns, holding b = 0 (Laplace); the boundary functor
   // adds the interface terms.
@@ -117,7 +121,7 @@ PotentialSolverComparison compare_potential_solvers(const SurfaceMesh& boundary,
   ours.relative_tolerance = tolerance;
   auto run_ours = [&](std::vector<double>& x, SolverTiming& t) {
     const auto begin = std::chrono::steady_clock::now();
-    const PotentialSolveResult r = solve_dirichlet(d.problem, x, ours);
+    const PotentialSolveResult r = solve_dirichlet(d.problem, x, ours, &workspace);
     t.seconds = seconds_since(begin);
     if (!r.converged) throw SolverError("solver comparison: the multigrid solve did not converge");
     t.iterations = r.iterations;
