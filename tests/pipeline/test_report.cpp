@@ -113,8 +113,8 @@ TEST_CASE("report.json of a real run has every field docs/report.md documents, a
                                       f.flow.stop_reason == StopReason::Interrupted));
         continue;
       }
-      if (name == "input_sha256") {  // present exactly when the input came from a file (tests/cli)
-        CHECK_FALSE(j.contains(name));
+      if (name == "input_sha256" || name == "same_triangulation") {  // only for a file input (tests/cli) or
+        CHECK_FALSE(j.contains(name));                                 // with --same-triangulation
         continue;
       }
       const bool array = name.size() > 2 && name.substr(name.size() - 2) == "[]";

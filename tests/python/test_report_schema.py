@@ -1,0 +1,88 @@
+"""docs/report.schema.json against real reports of both backends, and against docs/report.md's field list."""
+import copy
+import json
+import pathlib
+import re
+
+import numpy as np
+import pytest
+from jsonschema import Draft202012Validator
+
+import foliate
+
+DOCS = pathlib.Path(__file__).resolve().parents[2] / "docs"
+
+
+@pytest.fixture(scope="module")
+def validator():
+    schema = json.loads((DOCS / "report.schema.json").read_text())
+    Draft202012Validator.check_schema(schema)
+    return Draft202012Validator(schema)
+
+
+def octahedron_sphere(subdivisions=3):
+    """A closed, outward-oriented sphere of radius 0.5: an octahedron subdivided and pushed onto the sphere."""
+    vertices = [np.array(v, float) for v in [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]]
+    faces = [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5), (3, 1, 5), (0, 3, 5)]
+    for _ in range(subdivisions):
+        mid = {}
+
+        def middle(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in mid:
+                mid[key] = len(vertices)
+                m = vertices[a] + vertices[b]
+                vertices.append(m / np.linalg.norm(m))
+            return mid[key]
+
+        new = []
+        for a, b, c in faces:
+            ab, bc, ca = middle(a, b), middle(b, c), middle(c, a)
+            new += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
+        faces = new
+    return 0.5 * np.array(vertices), np.array(faces)
+
+
+@pytest.fixture(scope="module")
+def reports():
+    vertices, faces = octahedron_sphere()
+    fem = foliate.foliate(vertices, faces, backend="fem", leaves=3, injection=(0.1, 0.0, 0.0), max_steps=3)
+    levelset = foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=(0.1, 0.0, 0.0), max_steps=2,
+                               ls_resolution=24, ls_original_resolution=24)
+    return {"fem": fem.report, "levelset": levelset.report}
+
+
+@pytest.mark.parametrize("backend", ["fem", "levelset"])
+def test_real_reports_validate(validator, reports, backend):
+    report = reports[backend]
+    errors = [f"{list(e.path)}: {e.message}" for e in validator.iter_errors(report)]
+    assert errors == []
+    # Not vacuous: the leaves beyond the first carry the nested objects the schema describes.
+    assert len(report["leaves"]) == 3 and "nesting" in report["leaves"][1]
+
+
+def test_the_schema_rejects_what_the_docs_do_not_allow(validator, reports):
+    bad = copy.deepcopy(reports["fem"])
+    bad["undocumented"] = 1
+    assert not validator.is_valid(bad)
+    bad = copy.deepcopy(reports["fem"])
+    bad["leaves"][1]["genus"] = "zero"
+    assert not validator.is_valid(bad)
+    bad = copy.deepcopy(reports["fem"])
+    del bad["metrics"]["moment_drift"]
+    assert not validator.is_valid(bad)
+    bad = copy.deepcopy(reports["fem"])
+    bad["stop_reason"] = "done"
+    assert not validator.is_valid(bad)
+
+
+def test_schema_and_report_md_name_the_same_top_level_fields():
+    schema = json.loads((DOCS / "report.schema.json").read_text())
+    documented = set()
+    for line in (DOCS / "report.md").read_text().splitlines():
+        if not line.startswith("| `"):
+            continue
+        first_cell = line.split(" | ")[0]
+        for name in re.findall(r"`([a-z_.\[\]0-9]+)`", first_cell):
+            documented.add(re.split(r"[.\[]", name)[0])
+    assert documented == set(schema["properties"])
