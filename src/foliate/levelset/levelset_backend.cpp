@@ -240,8 +240,8 @@ class InterfaceSpeed {
 
 // Calls f(i, cell, q, theta) for every unknown cell i (box coordinates `cell`) and each of its neighbours on
 // the leaf's side of the interface (phi >= 0; the Robin faces of the box's outer layer are not crossings):
-// q is the interface point at fraction theta of the way, in box coordinates.
-// The crossings of the unknowns of one interior plane z (planes are independent: the parallel scans).
+// q is the interface point at fraction theta of the way, in box coordinates. The _in_plane form visits one
+// interior plane z: planes are independent, so scans that only read can run them in parallel.
 template <typename F>
 void for_each_crossing_in_plane(const DenseDomain& d, double theta_min, int z, F&& f) {
   const auto& dims = d.dims();
@@ -280,7 +280,7 @@ struct Charge {
 constexpr int kClusterCells = 4;
 constexpr int kFaceStride = 8;
 // Cells between the leaf's band and the Robin faces. 12 instead of 4 changed hand.off's step-1 front by 0.0013
-// of its inverted volume's growth of 2.03 (0.06 %) for 1.6 times the unknowns (2233b47).
+// of its inverted volume's growth of 2.03 (0.06 %) for 1.6 times the unknowns (aed30b5).
 constexpr int kFarFieldMargin = 4;
 
 std::vector<Charge> leaf_charges(const DenseDomain& d, const std::vector<double>& u, double theta_min) {
@@ -726,7 +726,7 @@ class LevelSetBackend final : public FlowBackend {
   void keep_outward(FloatGrid& phi, const FloatGrid& start, const Velocity& v, double dt) {
     const FloatGrid::ConstAccessor old = start.getConstAccessor();
     const Vec3SGrid::ConstAccessor vel = v.field->getConstAccessor();
-    const float half_dt = float(0.5 * dt);
+    const float fdt = float(dt);
     const float s = float(sign_);  // original coordinates: the leaf only shrinks, phi only grows
     const openvdb::math::Transform& xf = start.transform();
     const double h = start.voxelSize()[0];
@@ -734,7 +734,7 @@ class LevelSetBackend final : public FlowBackend {
     for (auto it = phi.tree().beginValueOn(); it; ++it) {
       const Coord c = it.getCoord();
       const float floor = float(front_floor(xf.indexToWorld(c), h));
-      const float was = s * old.getValue(c), move = 2.f * half_dt * vel.getValue(c).length();
+      const float was = s * old.getValue(c), move = fdt * vel.getValue(c).length();
       const float bound = was - std::max(floor, 0.5f * move);
       if (s * *it > bound) {
         it.setValue(s * bound);
