@@ -1,6 +1,8 @@
 // The ParaView series: leaves.pvd is well-formed XML naming every leaf file with its index as timestep,
 // and each .vtp holds exactly the leaf's points and triangles.
 #include <catch2/catch.hpp>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -39,14 +41,53 @@ std::string attribute(const std::string& xml, const std::string& name) {
   return m[1];
 }
 
-/// The numbers inside the DataArray named `name`.
+/// Where the raw appended data of a VTK XML file starts: after the "_" that opens it.
+std::size_t appended_base(const std::string& xml) {
+  const std::size_t section = xml.find("<AppendedData encoding=\"raw\">");
+  REQUIRE(section != std::string::npos);
+  const std::size_t underscore = xml.find('_', section);
+  REQUIRE(underscore != std::string::npos);
+  return underscore + 1;
+}
+
+/// The XML of a file without its raw appended bytes (which may hold '<' and '>'), closing tags kept.
+std::string xml_text(const std::string& xml) {
+  if (xml.find("<AppendedData") == std::string::npos) return xml;
+  const std::size_t close = xml.rfind("</AppendedData>");
+  REQUIRE(close != std::string::npos);
+  return xml.substr(0, appended_base(xml)) + xml.substr(close);
+}
+
+/// The values of the DataArray named `name`: inline ASCII, or raw appended (a UInt64 byte count, then the
+/// values in little-endian order, Float64 or Int32) at its offset from the appended data's start.
 std::vector<double> data_array(const std::string& xml, const std::string& name) {
   const std::size_t at = xml.find("Name=\"" + name + "\"");
   REQUIRE(at != std::string::npos);
-  const std::size_t begin = xml.find('>', at) + 1, end = xml.find("</DataArray>", at);
-  std::istringstream in(xml.substr(begin, end - begin));
+  const std::size_t tag_begin = xml.rfind('<', at), tag_end = xml.find('>', at);
+  const std::string tag = xml.substr(tag_begin, tag_end - tag_begin + 1);
   std::vector<double> out;
-  for (double x; in >> x;) out.push_back(x);
+  if (tag.find("format=\"appended\"") == std::string::npos) {
+    const std::size_t end = xml.find("</DataArray>", at);
+    std::istringstream in(xml.substr(tag_end + 1, end - tag_end - 1));
+    for (double x; in >> x;) out.push_back(x);
+    return out;
+  }
+  const std::size_t start = appended_base(xml) + std::stoul(attribute(tag, "offset"));
+  std::uint64_t bytes = 0;
+  REQUIRE(start + sizeof bytes <= xml.size());
+  std::memcpy(&bytes, xml.data() + start, sizeof bytes);
+  REQUIRE(start + sizeof bytes + bytes <= xml.size());
+  const char* p = xml.data() + start + sizeof bytes;
+  const std::string type = attribute(tag, "type");
+  if (type == "Float64") {
+    out.resize(bytes / sizeof(double));
+    std::memcpy(out.data(), p, bytes);
+  } else {
+    REQUIRE(type == "Int32");
+    std::vector<std::int32_t> v(bytes / sizeof(std::int32_t));
+    std::memcpy(v.data(), p, bytes);
+    out.assign(v.begin(), v.end());
+  }
   return out;
 }
 
@@ -78,7 +119,8 @@ TEST_CASE("the ParaView series names every leaf and each .vtp holds the leaf", "
     CHECK(entries[i].first == static_cast<int>(i));
     const SurfaceMesh& leaf = in.leaves[i];
     const std::string vtp = test::read_file(dir / entries[i].second);
-    CHECK(tags_balance(vtp));
+    CHECK(tags_balance(xml_text(vtp)));
+    CHECK(attribute(vtp, "byte_order") == "LittleEndian");  // the machines foliate builds on
     CHECK(attribute(vtp, "type") == "PolyData");
     CHECK(std::stoul(attribute(vtp, "NumberOfPoints")) == leaf.vertices.size());
     CHECK(std::stoul(attribute(vtp, "NumberOfPolys")) == leaf.faces.size());
@@ -99,7 +141,8 @@ TEST_CASE("the ParaView series names every leaf and each .vtp holds the leaf", "
     CHECK(data_array(vtp, "leaf_index") == std::vector<double>{static_cast<double>(i)});
   }
   const std::string input = test::read_file(dir / "input.vtp");
-  CHECK(tags_balance(input));
+  CHECK(tags_balance(xml_text(input)));
+  CHECK(data_array(input, "Points").size() == 3 * in.input.vertices.size());
   CHECK(std::stoul(attribute(input, "NumberOfPoints")) == in.input.vertices.size());
 }
 

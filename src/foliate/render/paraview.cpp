@@ -1,9 +1,11 @@
 #include "foliate/render/paraview.hpp"
 
-#include <charconv>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "foliate/core/atomic_file.hpp"
 #include "foliate/core/errors.hpp"
@@ -11,20 +13,45 @@
 namespace foliate {
 namespace {
 
-/// Shortest text that reads back to the same double (std::to_chars), so the files lose nothing.
-void put_number(std::string& out, double x) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  out.append(buf, r.ptr);
+bool little_endian() {
+  const std::uint16_t one = 1;
+  unsigned char first = 0;
+  std::memcpy(&first, &one, 1);
+  return first == 1;
 }
 
-/// One closed surface as VTK XML PolyData (ASCII): points, triangles as polys, the leaf parameter
-/// as a point array (ParaView colours by it) and the leaf index as field data.
+/// The appended section of a VTK XML file in raw encoding: each array is its byte count (UInt64, the file's
+/// header_type) followed by its bytes in the machine's order, and a DataArray names its block by the offset of
+/// that count from the first byte after the section's "_".
+class AppendedData {
+ public:
+  /// The DataArray element for `values` (type `type`, `components` per tuple), its data added to the section.
+  template <typename T>
+  std::string array(const char* type, const char* name, int components, const std::vector<T>& values) {
+    std::string element = std::string("<DataArray type=\"") + type + "\" Name=\"" + name + "\"";
+    if (components > 1) element += " NumberOfComponents=\"" + std::to_string(components) + "\"";
+    element += " format=\"appended\" offset=\"" + std::to_string(bytes_.size()) + "\"/>\n";
+    const std::uint64_t n = values.size() * sizeof(T);
+    append(&n, sizeof n);
+    append(values.data(), std::size_t(n));
+    return element;
+  }
+  const std::string& bytes() const { return bytes_; }
+
+ private:
+  void append(const void* data, std::size_t n) { bytes_.append(static_cast<const char*>(data), n); }
+  std::string bytes_;
+};
+
+/// One closed surface as VTK XML PolyData, binary (raw appended data: Float64 points and parameter, exact;
+/// Int32 connectivity and offsets, as the mesh's own indices), the leaf parameter as a point array (ParaView
+/// colours by it) and the leaf index as field data.
 std::string polydata(const SurfaceMesh& mesh, double parameter, int leaf_index) {
+  AppendedData data;
   std::string s;
-  s.reserve(mesh.vertices.size() * 60 + mesh.faces.size() * 30 + 1024);
   s += "<?xml version=\"1.0\"?>\n";
-  s += "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  s += std::string("<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"") +
+       (little_endian() ? "LittleEndian" : "BigEndian") + "\" header_type=\"UInt64\">\n";
   s += "<PolyData>\n";
   if (leaf_index >= 0) {
     s += "<FieldData>\n<DataArray type=\"Int32\" Name=\"leaf_index\" NumberOfTuples=\"1\" format=\"ascii\">";
@@ -35,33 +62,26 @@ std::string polydata(const SurfaceMesh& mesh, double parameter, int leaf_index) 
        "NumberOfStrips=\"0\" NumberOfPolys=\"" +
        std::to_string(mesh.faces.size()) + "\">\n";
   if (leaf_index >= 0) {
-    s += "<PointData Scalars=\"parameter\">\n<DataArray type=\"Float64\" Name=\"parameter\" "
-         "format=\"ascii\">\n";
-    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-      put_number(s, parameter);
-      s += (i % 16 == 15) ? '\n' : ' ';
-    }
-    s += "\n</DataArray>\n</PointData>\n";
+    s += "<PointData Scalars=\"parameter\">\n";
+    s += data.array("Float64", "parameter", 1, std::vector<double>(mesh.vertices.size(), parameter));
+    s += "</PointData>\n";
   }
-  s += "<Points>\n<DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const Vec3& p : mesh.vertices) {
-    put_number(s, p.x());
-    s += ' ';
-    put_number(s, p.y());
-    s += ' ';
-    put_number(s, p.z());
-    s += '\n';
+  std::vector<double> points;
+  points.reserve(3 * mesh.vertices.size());
+  for (const Vec3& p : mesh.vertices) points.insert(points.end(), {p.x(), p.y(), p.z()});
+  s += "<Points>\n" + data.array("Float64", "Points", 3, points) + "</Points>\n";
+  std::vector<std::int32_t> connectivity, offsets;
+  connectivity.reserve(3 * mesh.faces.size());
+  offsets.reserve(mesh.faces.size());
+  for (const Face& f : mesh.faces) {
+    connectivity.insert(connectivity.end(), {f[0], f[1], f[2]});
+    offsets.push_back(std::int32_t(connectivity.size()));
   }
-  s +=
-      "</DataArray>\n</Points>\n<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (const Face& f : mesh.faces)
-    s += std::to_string(f[0]) + ' ' + std::to_string(f[1]) + ' ' + std::to_string(f[2]) + '\n';
-  s += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < mesh.faces.size(); ++i) {
-    s += std::to_string(3 * (i + 1));
-    s += (i % 16 == 15) ? '\n' : ' ';
-  }
-  s += "\n</DataArray>\n</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  s += "<Polys>\n" + data.array("Int32", "connectivity", 1, connectivity) +
+       data.array("Int32", "offsets", 1, offsets) + "</Polys>\n";
+  s += "</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_";
+  s += data.bytes();
+  s += "\n</AppendedData>\n</VTKFile>\n";
   return s;
 }
 

@@ -8,7 +8,7 @@
 
 namespace foliate {
 
-/// Creates `dir` if needed and writes leaves.pvd, leaf_NNNN.vtp (ASCII VTK XML PolyData, Float64 points,
+/// Creates `dir` if needed and writes leaves.pvd, leaf_NNNN.vtp (binary VTK XML PolyData, Float64 points,
 /// a point array "parameter" holding the leaf parameter, a field "leaf_index") and input.vtp. Every file is
 /// written atomically, the .pvd last. Throws UsageError on invalid input, OutputError/IoError on failure.
 void write_paraview_series(const std::filesystem::path& dir, const RenderInput& in);
