@@ -2,3 +2,7 @@
 foliate_add_test(test_cli SOURCES test_cli.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_cli foliate)
 target_compile_definitions(test_cli PRIVATE FOLIATE_TOOL="$<TARGET_FILE:foliate>")
+# docs/batch.md's Slurm array script and GNU parallel recipe, run for real (Debian's parallel).
+add_test(NAME batch_recipes COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test_batch_recipes.sh" "$<TARGET_FILE:foliate>"
+                                    "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/tmp_batch_recipes")
+set_tests_properties(batch_recipes PROPERTIES LABELS batch)
