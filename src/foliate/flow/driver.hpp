@@ -29,8 +29,8 @@ struct FlowOptions {
   /// A round last front counts as converged only while the flow kept Richardson's invariants (method notes,
   /// section 3): the largest first-moment drift |m1(t) - m1(0)| / vol(t)^(4/3) over the steps stays within
   /// this, and so does the volume law's error |vol(T) - vol(0) - injected| / injected. Both are 0 for the
-  /// exact flow; the converged reference runs of both backends reach at most 0.0102 and 0.0097
-  /// (benchmarks/results/reference.json, eight.off FEM and knot1.off level set).
+  /// exact flow; the converged reference runs of both backends reach at most 0.0102 and 0.0081 (0f10d0c)
+  /// (benchmarks/results/reference.json, eight.off FEM and eight.off level set).
   double max_moment_drift = 0.02;
   double max_volume_error = 0.02;
 };
