@@ -4,11 +4,11 @@ import json
 import pathlib
 import re
 
-import numpy as np
 import pytest
 from jsonschema import Draft202012Validator
 
 import foliate
+from meshes import uv_sphere
 
 DOCS = pathlib.Path(__file__).resolve().parents[2] / "docs"
 
@@ -20,34 +20,11 @@ def validator():
     return Draft202012Validator(schema)
 
 
-def octahedron_sphere(subdivisions=3):
-    """A closed, outward-oriented sphere of radius 0.5: an octahedron subdivided and pushed onto the sphere."""
-    vertices = [np.array(v, float) for v in [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]]
-    faces = [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5), (3, 1, 5), (0, 3, 5)]
-    for _ in range(subdivisions):
-        mid = {}
-
-        def middle(a, b):
-            key = (min(a, b), max(a, b))
-            if key not in mid:
-                mid[key] = len(vertices)
-                m = vertices[a] + vertices[b]
-                vertices.append(m / np.linalg.norm(m))
-            return mid[key]
-
-        new = []
-        for a, b, c in faces:
-            ab, bc, ca = middle(a, b), middle(b, c), middle(c, a)
-            new += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
-        faces = new
-    return 0.5 * np.array(vertices), np.array(faces)
-
-
 @pytest.fixture(scope="module")
 def reports():
-    vertices, faces = octahedron_sphere()
-    fem = foliate.foliate(vertices, faces, backend="fem", leaves=3, injection=(0.1, 0.0, 0.0), max_steps=3)
-    levelset = foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=(0.1, 0.0, 0.0), max_steps=2,
+    vertices, faces = uv_sphere()
+    fem = foliate.foliate(vertices, faces, backend="fem", leaves=3, injection=(0.3, 0.1, 0.0), max_steps=3)
+    levelset = foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=(0.3, 0.1, 0.0), max_steps=2,
                                ls_resolution=24, ls_original_resolution=24)
     return {"fem": fem.report, "levelset": levelset.report}
 

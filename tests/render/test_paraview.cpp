@@ -120,7 +120,7 @@ TEST_CASE("the ParaView series names every leaf and each .vtp holds the leaf", "
     const SurfaceMesh& leaf = in.leaves[i];
     const std::string vtp = test::read_file(dir / entries[i].second);
     CHECK(tags_balance(xml_text(vtp)));
-    CHECK(attribute(vtp, "byte_order") == "LittleEndian");  // the machines foliate builds on
+    CHECK(attribute(vtp, "byte_order") == "LittleEndian");
     CHECK(attribute(vtp, "type") == "PolyData");
     CHECK(std::stoul(attribute(vtp, "NumberOfPoints")) == leaf.vertices.size());
     CHECK(std::stoul(attribute(vtp, "NumberOfPolys")) == leaf.faces.size());

@@ -127,8 +127,9 @@ struct HarmonicPart {
   std::vector<unsigned char> defined;
 };
 
-void extend_across_interface(const DenseDomain& d, const std::vector<double>& g, double theta_min, HarmonicPart& part) {
-  part.g = g;
+// Writes the ghost values into part.g in place (its unknowns' values are kept) and marks them defined.
+void extend_across_interface(const DenseDomain& d, double theta_min, HarmonicPart& part) {
+  std::vector<double>& g = part.g;
   part.defined.resize(g.size());
   const auto& dims = d.dims();
   const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
@@ -155,7 +156,7 @@ void extend_across_interface(const DenseDomain& d, const std::vector<double>& g,
           ++count;
         }
         if (count > 0) {
-          part.g[i] = sum / count;
+          g[i] = sum / count;
           part.defined[i] = 1;
         }
       }
@@ -586,9 +587,9 @@ class LevelSetBackend final : public FlowBackend {
   // `time` itself, or (split) the largest time time / n, n integer, over which the front moves at most
   // max_front_move voxels.
   Velocity velocity(const FloatGrid& phi, double q, double time, bool split, Interrupter& interrupter) {
-    // The box, the solution and its extension live in members, so their memory is reused from solve to solve.
+    // The box and the solution live in members, so their memory is reused from solve to solve.
     DenseDomain& d = domain_;
-    std::vector<double>& g = solution_;
+    std::vector<double>& g = solution_.g;
     {
       ScopedTimer timer(stats_, "potential_solve");
       detail::make_dense_domain(phi, options_.theta_min, sign_,
@@ -619,18 +620,12 @@ class LevelSetBackend final : public FlowBackend {
                           " (relative residual " + std::to_string(r.relative_residual) + " after " +
                           std::to_string(r.iterations) + " iterations)");
       }
-      previous_.origin = d.origin;
-      previous_.dims = d.dims();
-      previous_.h = d.h;
-      previous_.g = g;
-      previous_.unknown.resize(g.size());
-      for (std::size_t i = 0; i < g.size(); ++i) previous_.unknown[i] = d.problem.diagonal[i] > 0;
     }
     check_interrupt(interrupter, "levelset potential solve");
 
     ScopedTimer timer(stats_, "speed_extension");
-    extend_across_interface(d, g, options_.theta_min, extended_);
-    const InterfaceSpeed speed(d, extended_, q);
+    extend_across_interface(d, options_.theta_min, solution_);
+    const InterfaceSpeed speed(d, solution_, q);
     // The largest interface speed sets how far the front moves, so how wide the velocity band must be.
     const Vec3 origin(d.origin.x(), d.origin.y(), d.origin.z());
     const double max_speed = tbb::parallel_reduce(
@@ -699,6 +694,14 @@ class LevelSetBackend final : public FlowBackend {
         it.setValue(n * float(std::max(0.0, un)));
       }
     });
+    // The solution is the next solve's warm start, taken over rather than copied (initial_guess reads only
+    // the unknowns, not the ghost values of the extension).
+    previous_.origin = d.origin;
+    previous_.dims = d.dims();
+    previous_.h = d.h;
+    previous_.g.swap(g);
+    previous_.unknown.resize(previous_.g.size());
+    for (std::size_t i = 0; i < previous_.g.size(); ++i) previous_.unknown[i] = d.problem.diagonal[i] > 0;
     return v;
   }
 
@@ -1019,8 +1022,7 @@ class LevelSetBackend final : public FlowBackend {
   Previous previous_;
   SolverWorkspace workspace_;
   DenseDomain domain_;
-  std::vector<double> solution_;
-  HarmonicPart extended_;
+  HarmonicPart solution_;
   int step_ = 0;
 };
 

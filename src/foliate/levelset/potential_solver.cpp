@@ -159,8 +159,6 @@ struct SolverWorkspace::Buffers {
 
 SolverWorkspace::SolverWorkspace() : buffers_(std::make_unique<Buffers>()) {}
 SolverWorkspace::~SolverWorkspace() = default;
-SolverWorkspace::SolverWorkspace(SolverWorkspace&&) noexcept = default;
-SolverWorkspace& SolverWorkspace::operator=(SolverWorkspace&&) noexcept = default;
 
 namespace {
 
@@ -332,8 +330,9 @@ PotentialSolveResult solve_dirichlet(const DirichletProblem& p, std::vector<doub
     result.converged = true;
     return result;
   }
-  SolverWorkspace local;
-  SolverWorkspace::Buffers& buffers = (workspace ? *workspace : local).buffers();
+  std::unique_ptr<SolverWorkspace> own;  // only for a caller that keeps no workspace
+  if (!workspace) workspace = (own = std::make_unique<SolverWorkspace>()).get();
+  SolverWorkspace::Buffers& buffers = workspace->buffers();
   std::unique_ptr<Multigrid> mg;
   if (options.multigrid) mg = std::make_unique<Multigrid>(p, options.smoothing_sweeps, buffers);
   result.levels = mg ? mg->levels() : 1;

@@ -63,8 +63,6 @@ class SolverWorkspace {
  public:
   SolverWorkspace();
   ~SolverWorkspace();
-  SolverWorkspace(SolverWorkspace&&) noexcept;
-  SolverWorkspace& operator=(SolverWorkspace&&) noexcept;
 
   struct Buffers;
   Buffers& buffers() { return *buffers_; }

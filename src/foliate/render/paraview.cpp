@@ -2,27 +2,20 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <system_error>
 #include <vector>
 
 #include "foliate/core/atomic_file.hpp"
 #include "foliate/core/errors.hpp"
+#include "foliate/core/little_endian.hpp"
 
 namespace foliate {
 namespace {
 
-bool little_endian() {
-  const std::uint16_t one = 1;
-  unsigned char first = 0;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
-}
-
 /// The appended section of a VTK XML file in raw encoding: each array is its byte count (UInt64, the file's
-/// header_type) followed by its bytes in the machine's order, and a DataArray names its block by the offset of
-/// that count from the first byte after the section's "_".
+/// header_type) followed by its bytes, little endian, and a DataArray names its block by the offset of that
+/// count from the first byte after the section's "_".
 class AppendedData {
  public:
   /// The DataArray element for `values` (type `type`, `components` per tuple), its data added to the section.
@@ -31,15 +24,13 @@ class AppendedData {
     std::string element = std::string("<DataArray type=\"") + type + "\" Name=\"" + name + "\"";
     if (components > 1) element += " NumberOfComponents=\"" + std::to_string(components) + "\"";
     element += " format=\"appended\" offset=\"" + std::to_string(bytes_.size()) + "\"/>\n";
-    const std::uint64_t n = values.size() * sizeof(T);
-    append(&n, sizeof n);
-    append(values.data(), std::size_t(n));
+    put_le(bytes_, std::uint64_t(values.size() * sizeof(T)));
+    for (const T& v : values) put_le(bytes_, v);
     return element;
   }
   const std::string& bytes() const { return bytes_; }
 
  private:
-  void append(const void* data, std::size_t n) { bytes_.append(static_cast<const char*>(data), n); }
   std::string bytes_;
 };
 
@@ -50,8 +41,7 @@ std::string polydata(const SurfaceMesh& mesh, double parameter, int leaf_index) 
   AppendedData data;
   std::string s;
   s += "<?xml version=\"1.0\"?>\n";
-  s += std::string("<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"") +
-       (little_endian() ? "LittleEndian" : "BigEndian") + "\" header_type=\"UInt64\">\n";
+  s += "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
   s += "<PolyData>\n";
   if (leaf_index >= 0) {
     s += "<FieldData>\n<DataArray type=\"Int32\" Name=\"leaf_index\" NumberOfTuples=\"1\" format=\"ascii\">";

@@ -2,11 +2,11 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <sstream>
 
 #include "foliate/core/atomic_file.hpp"
 #include "foliate/core/errors.hpp"
+#include "foliate/core/little_endian.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/render/detail/base64.hpp"
 #include "foliate/render/detail/viewer_assets.hpp"
@@ -14,27 +14,16 @@
 namespace foliate {
 namespace {
 
-/// Appends the little-endian bytes of a 32-bit word (the byte order JavaScript's typed arrays use on
-/// every platform browsers run on).
-void put_le32(std::string& bytes, std::uint32_t w) {
-  for (int k = 0; k < 4; ++k) bytes += static_cast<char>((w >> (8 * k)) & 0xffu);
-}
-
 /// {"positions": base64 Float32 xyz relative to `centre`, "indices": base64 Uint32 triangles}
 std::string mesh_json(const SurfaceMesh& mesh, const Vec3& centre) {
   std::string positions, indices;
   positions.reserve(mesh.vertices.size() * 12);
   for (const Vec3& p : mesh.vertices) {
-    for (int k = 0; k < 3; ++k) {
-      const float f = static_cast<float>(p[k] - centre[k]);
-      std::uint32_t w;
-      std::memcpy(&w, &f, 4);
-      put_le32(positions, w);
-    }
+    for (int k = 0; k < 3; ++k) put_le(positions, static_cast<float>(p[k] - centre[k]));
   }
   indices.reserve(mesh.faces.size() * 12);
   for (const Face& f : mesh.faces)
-    for (int i : f) put_le32(indices, static_cast<std::uint32_t>(i));
+    for (int i : f) put_le(indices, static_cast<std::uint32_t>(i));
   return "{\"positions\":\"" + detail::base64_encode(positions.data(), positions.size()) +
          "\",\"indices\":\"" + detail::base64_encode(indices.data(), indices.size()) + "\"}";
 }

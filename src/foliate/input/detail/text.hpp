@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <ostream>
 #include <string>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/core/little_endian.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate::detail {
@@ -156,13 +156,6 @@ inline void append_int(std::string& out, long long v) {
   char buf[24];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, r.ptr);
-}
-
-template <class T>
-inline void put_le(std::string& out, T value) {
-  std::uint64_t u = 0;
-  std::memcpy(&u, &value, sizeof(T));
-  for (std::size_t k = 0; k < sizeof(T); ++k) out += char((u >> (8 * k)) & 0xff);
 }
 
 /// Text is built in blocks and flushed so a large mesh never needs its whole file in memory.
