@@ -2,7 +2,9 @@
 // of the injected volume, so the driver's injection-rate control, stopping tests and error handling can be
 // checked exactly, independently of either real backend.
 #include <catch2/catch.hpp>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/flow/driver.hpp"
@@ -15,10 +17,13 @@ using namespace foliate;
 namespace {
 
 // An ellipsoid about the origin with volume V(t) = V0 + injected and semi-axes R (1 + e_i (R0/R)^4): the
-// degree-2 decay rate of a perturbed sphere (method notes, section 3). Optionally fails at a given step.
+// degree-2 decay rate of a perturbed sphere (method notes, section 3). Optionally fails at a given step, or
+// folds (StepRejected) on every try that injects more than `fold_above`.
 class AnalyticBackend : public FlowBackend {
  public:
-  explicit AnalyticBackend(Vec3 eccentricity, int fail_at = -1) : e_(eccentricity), fail_at_(fail_at) {}
+  explicit AnalyticBackend(Vec3 eccentricity, int fail_at = -1,
+                           double fold_above = std::numeric_limits<double>::infinity())
+      : e_(eccentricity), fail_at_(fail_at), fold_above_(fold_above) {}
   std::string name() const override { return "analytic"; }
   void initialize(const SurfaceMesh& boundary, Interrupter&) override {
     r0_ = std::cbrt(3 * enclosed_volume(boundary) / (4 * M_PI));
@@ -27,9 +32,15 @@ class AnalyticBackend : public FlowBackend {
   }
   void advance(double q, double dtau, Interrupter& interrupter) override {
     check_interrupt(interrupter, "analytic step");
-    if (++steps_ == fail_at_) throw SolverError("analytic backend: planned failure");
-    r_ = std::cbrt(r_ * r_ * r_ + 3 * std::abs(q) * dtau / (4 * M_PI));
     stats_.add_count("advance", 1);
+    if (++steps_ == fail_at_) throw SolverError("analytic backend: planned failure");
+    if (std::abs(q) * dtau > fold_above_) throw StepRejected("analytic backend: the front folded");
+    r_ = std::cbrt(r_ * r_ * r_ + 3 * std::abs(q) * dtau / (4 * M_PI));
+  }
+  void save() override { saved_ = {r_, double(steps_)}; }
+  void restore() override {
+    r_ = saved_[0];
+    steps_ = int(saved_[1]);
   }
   SurfaceMesh free_surface() const override {
     const double k = std::pow(r0_ / r_, 4);
@@ -41,10 +52,19 @@ class AnalyticBackend : public FlowBackend {
  private:
   Vec3 e_;
   int fail_at_;
+  double fold_above_;
   double r0_ = 1, r_ = 1;
   int steps_ = 0;
+  std::array<double, 2> saved_{1, 0};
   Stats stats_;
 };
+
+/// Options under which Section 3.1's rule alone sets Q: the step control's volume bound never binds.
+FlowOptions paper_rule_only() {
+  FlowOptions o;
+  o.max_step_volume = 0.99;
+  return o;
+}
 
 class CountdownInterrupter : public Interrupter {
  public:
@@ -59,7 +79,7 @@ class CountdownInterrupter : public Interrupter {
 
 TEST_CASE("a sphere about the source moves its closest point by alpha * rho per step", "[flow]") {
   AnalyticBackend backend(Vec3::Zero());
-  FlowOptions o;
+  FlowOptions o = paper_rule_only();
   o.sphericity_tolerance = 1e-30;  // a sphere never needs to stop: run to the cap
   o.max_steps = 8;
   Interrupter none;
@@ -78,7 +98,7 @@ TEST_CASE("a sphere about the source moves its closest point by alpha * rho per 
 
 TEST_CASE("the driver stops when the sphericity tolerance is reached", "[flow]") {
   AnalyticBackend backend(Vec3(0.3, -0.1, -0.2));
-  FlowOptions o;
+  FlowOptions o = paper_rule_only();
   Interrupter none;
   int calls = 0;
   const FlowResult r = run_flow(backend, make_sphere(1.0, 3), o, none, [&](const FlowStep&) { ++calls; });
@@ -97,7 +117,7 @@ TEST_CASE("the driver stops when the sphericity tolerance is reached", "[flow]")
 }
 
 TEST_CASE("interruptions and solver errors keep the steps computed so far", "[flow]") {
-  FlowOptions o;
+  FlowOptions o = paper_rule_only();
   {
     AnalyticBackend backend(Vec3(0.3, 0, 0), 4);
     Interrupter none;
@@ -120,6 +140,62 @@ TEST_CASE("interruptions and solver errors keep the steps computed so far", "[fl
     bad.alpha = 0;
     Interrupter none;
     REQUIRE_THROWS_AS(run_flow(backend, make_sphere(1.0, 2), bad, none), UsageError);
+  }
+}
+
+TEST_CASE("the step control bounds the volume one step removes, and leaves land near their even spacing",
+          "[flow]") {
+  // A sphere of radius r about the source is one of radius 1 / r in original coordinates: Section 3.1's step
+  // (r to 1.1 r) removes 1 - 1.1^-3 = 25 % of the volume, over six times the default bound of 4 %.
+  // A slight ellipsoid, so that the front is never round to the tolerance (an icosphere's deviation can be 0).
+  AnalyticBackend backend(Vec3(0.05, 0, 0));
+  FlowOptions o;
+  o.sphericity_tolerance = 1e-6;
+  o.max_steps = 30;
+  Interrupter none;
+  const FlowResult r = run_flow(backend, make_sphere(2.0, 3), o, none);
+  REQUIRE(r.stop_reason == StopReason::MaxSteps);
+  const double v0 = r.steps.front().original_volume;
+  REQUIRE(r.steps[1].rejected >= 1);
+  REQUIRE(r.stats.counts.at("rejected_steps") >= 1);
+  for (std::size_t k = 1; k < r.steps.size(); ++k) {
+    const double removed = (r.steps[k - 1].original_volume - r.steps[k].original_volume) / v0;
+    REQUIRE(removed > 0);
+    REQUIRE(removed <= o.max_step_volume);
+    // The first 20 steps are capped (the rule's own step removes more): each lands near 0.8 of the bound,
+    // by the linear model refitted every step; 0.6 and 1 bracket the sphere's third-order departure.
+    if (k <= 20) REQUIRE(removed >= 0.6 * o.max_step_volume);
+  }
+  REQUIRE(r.steps.back().original_volume < 0.4 * v0);
+  const std::vector<int> chosen = select_leaf_steps(r.steps, Frame{}, 6);
+  REQUIRE(chosen.size() == 6);
+  const double vn = r.steps.back().original_volume;
+  for (std::size_t k = 0; k < chosen.size(); ++k) {
+    const double target = v0 + (vn - v0) * double(k) / 5;
+    REQUIRE(std::abs(r.steps[chosen[k]].original_volume - target) / v0 <= o.max_step_volume / 2 + 1e-12);
+  }
+}
+
+TEST_CASE("a folded try is taken back and redone with a quarter of the injection", "[flow]") {
+  FlowOptions o = paper_rule_only();
+  o.sphericity_tolerance = 1e-30;
+  o.max_steps = 3;
+  Interrupter none;
+  const double rule_step = sphere_injection_rate(1.0, o.alpha, o.dtau) * o.dtau;  // step 1's |Q| dt
+  {
+    AnalyticBackend folds_once(Vec3::Zero(), -1, 0.5 * rule_step);
+    const FlowResult r = run_flow(folds_once, make_sphere(1.0, 3), o, none);
+    REQUIRE(r.stop_reason == StopReason::MaxSteps);
+    REQUIRE(r.steps[1].rejected == 1);
+    REQUIRE(std::abs(r.steps[1].injection_rate) * o.dtau == Approx(0.25 * rule_step).epsilon(0.05));
+  }
+  {
+    AnalyticBackend always_folds(Vec3::Zero(), -1, 0.0);
+    const FlowResult r = run_flow(always_folds, make_sphere(1.0, 3), o, none);
+    REQUIRE(r.stop_reason == StopReason::SolverError);
+    REQUIRE(r.error.find("folded") != std::string::npos);
+    REQUIRE(r.steps.size() == 1);
+    REQUIRE(r.stats.counts.at("advance") == 7);  // the first try and six retries
   }
 }
 
@@ -149,6 +225,11 @@ class EndsRoundBackend : public FlowBackend {
     const double growth = fault_ == Fault::Overgrowth ? 2.0 : 1.0;  // twice the volume injected
     r_ = std::cbrt(r_ * r_ * r_ + growth * 3 * std::abs(q) * dtau / (4 * M_PI));
   }
+  void save() override { saved_ = {r_, double(steps_)}; }
+  void restore() override {
+    r_ = saved_[0];
+    steps_ = int(saved_[1]);
+  }
   SurfaceMesh free_surface() const override {
     if (steps_ == 0) return boundary_;
     if (fault_ == Fault::Torus) return make_torus(r_, 0.01 * r_, 64, 8);
@@ -164,6 +245,7 @@ class EndsRoundBackend : public FlowBackend {
   SurfaceMesh boundary_;
   double r_ = 1;
   int steps_ = 0;
+  std::array<double, 2> saved_{1, 0};
   Stats stats_;
 };
 
@@ -172,7 +254,7 @@ class EndsRoundBackend : public FlowBackend {
 TEST_CASE("a round last front is not converged when the flow broke its invariants", "[flow]") {
   Interrupter never;
   const SurfaceMesh start = make_ellipsoid(Vec3(3, 1, 1), 3);  // far from round: no stop at step 0
-  FlowOptions o;
+  FlowOptions o = paper_rule_only();  // these fronts jump by their own rules, whatever the injection
   o.max_steps = 5;
   o.sphericity_tolerance = 0.05;  // the icosphere's own deviation is about 0.02
   {

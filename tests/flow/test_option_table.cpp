@@ -144,6 +144,8 @@ class UnusedBackend : public FlowBackend {
   std::string name() const override { return "unused"; }
   void initialize(const SurfaceMesh&, Interrupter&) override { throw SolverError("unused backend"); }
   void advance(double, double, Interrupter&) override {}
+  void save() override {}
+  void restore() override {}
   SurfaceMesh free_surface() const override { return {}; }
   const Stats& stats() const override { return stats_; }
   std::map<std::string, double> option_values() const override { return {}; }

@@ -36,6 +36,14 @@ class SolverError : public Error {
   using Error::Error;
 };
 
+/// A flow step whose front came out unusable (folded: its enclosed volume did not grow, or self-intersecting),
+/// which a smaller step may avoid: the driver takes the step back and retries it with less injection
+/// (flow/driver.hpp). Exit 70 when the retries run out.
+class StepRejected : public SolverError {
+ public:
+  using SolverError::SolverError;
+};
+
 /// An output file or folder cannot be created. Exit 73.
 class OutputError : public Error {
  public:

@@ -139,6 +139,23 @@ class FemBackend final : public FlowBackend {
     record_sizes();
   }
 
+  void save() override {
+    saved_ = Saved{surface_, step_, rule_, refused_over_t2_, surgeries_.size(), warnings_.size()};
+  }
+
+  void restore() override {
+    surface_ = saved_.surface;
+    step_ = saved_.step;
+    rule_ = saved_.rule;
+    refused_over_t2_ = saved_.refused_over_t2;
+    surgeries_.resize(saved_.surgeries);
+    warnings_.resize(saved_.warnings);
+    // The tets followed the surface through the taken-back step: they are rebuilt on the restored one.
+    stats_.add_count("regenerations", 1);
+    regenerate("fem step " + std::to_string(step_ + 1) + " (tet meshing after a rejected try)");
+    record_sizes();
+  }
+
   SurfaceMesh free_surface() const override { return surface_; }
   const Stats& stats() const override { return stats_; }
 
@@ -183,7 +200,7 @@ class FemBackend final : public FlowBackend {
       x1 = surface_.vertices;
     }
     if (!(enclosed_volume(surface_) > volume_before)) {
-      throw SolverError(stage + ": the free surface folded (its enclosed volume did not grow)");
+      throw StepRejected(stage + ": the free surface folded (its enclosed volume did not grow)");
     }
     follow_surface(samples, x1, stage);
   }
@@ -453,6 +470,15 @@ class FemBackend final : public FlowBackend {
   int refused_over_t2_ = 0;  ///< consecutive refused removals with d > t2
   std::vector<SurgeryEvent> surgeries_;
   std::vector<std::string> warnings_;
+  /// What save() keeps; the tets are rebuilt on restore instead (their factorization is not copied).
+  struct Saved {
+    SurfaceMesh surface;
+    int step = 0;
+    SurgeryRule rule{0, 1};
+    int refused_over_t2 = 0;
+    std::size_t surgeries = 0, warnings = 0;
+  };
+  Saved saved_;
 };
 
 }  // namespace

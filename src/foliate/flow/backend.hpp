@@ -36,8 +36,14 @@ class FlowBackend {
 
   /// One step of the Hele-Shaw injection flow (paper, Eqs. 6 to 8): solve Laplace Phi = Q delta_0 with
   /// Phi = 0 on the free surface, and move the surface by dtau * u_n, u_n = -dPhi/dn. `injection_rate` is
-  /// Q < 0 (injection); the enclosed volume grows by |Q| dtau.
+  /// Q < 0 (injection); the enclosed volume grows by |Q| dtau. Throws StepRejected when the step's front is
+  /// unusable but a smaller step may not be.
   virtual void advance(double injection_rate, double dtau, Interrupter& interrupter) = 0;
+
+  /// Keeps the state that the next advance() starts from; restore() returns to it, so that the driver can take
+  /// back a step that its step control rejects (flow/driver.hpp). Stats keep counting the rejected work.
+  virtual void save() = 0;
+  virtual void restore() = 0;
 
   /// The current free surface in inverted coordinates: closed and outward-oriented.
   virtual SurfaceMesh free_surface() const = 0;

@@ -6,12 +6,17 @@
 #include <iterator>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/inversion/inversion.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/moments.hpp"
 #include "foliate/metrics/shape.hpp"
 
 namespace foliate {
 namespace {
+
+/// Tries of one step after the first that the step control may take back (each scales Q down by at least
+/// 0.8; a fold by 4); the last try is kept, or its StepRejected ends the run.
+constexpr int kMaxRetries = 6;
 
 FlowStep measure(int step, double time, double q, double injected, SurfaceMesh surface) {
   FlowStep s;
@@ -20,6 +25,7 @@ FlowStep measure(int step, double time, double q, double injected, SurfaceMesh s
   s.injection_rate = q;
   s.injected_volume = injected;
   s.inverted_volume = enclosed_volume(surface);
+  s.original_volume = enclosed_volume(invert_mesh(surface));
   const RadialExtent r = radial_extent(surface, Vec3::Zero());
   s.rho = r.min;
   s.sphericity = r.deviation();
@@ -92,14 +98,19 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(); };
 
   FlowResult result;
+  std::vector<std::string> over_bound;  // the driver's warnings: steps kept over the step control's bound
+  int rejected = 0;                     // tries taken back by the step control
   try {
     backend.initialize(inverted_boundary, interrupter);
     result.steps.push_back(measure(0, 0.0, 0.0, 0.0, backend.free_surface()));
     if (on_step) on_step(result.steps.back());
 
     // Section 3.1: |Q| follows the sphere law for the current closest distance rho, times a gain that
-    // corrects for the domain not being a ball: the gain is scaled by requested / achieved move.
+    // corrects for the domain not being a ball: the gain is scaled by requested / achieved move. The step
+    // control caps |Q| where that rule would remove more than max_step_volume of the input in one step.
+    const double volume0 = result.steps.front().original_volume;
     double gain = 1.0;
+    double q_cap = std::numeric_limits<double>::infinity();  // |Q| predicted to remove 0.8 of the bound
     while (true) {
       const FlowStep& last = result.steps.back();
       if (last.sphericity <= options.sphericity_tolerance) {
@@ -115,20 +126,55 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
         break;
       }
       check_interrupt(interrupter, "the flow");
-      const double q = -gain * sphere_injection_rate(last.rho, options.alpha, options.dtau);
+      const double q_rule = gain * sphere_injection_rate(last.rho, options.alpha, options.dtau);
+      double q = std::min(q_rule, q_cap);
       const std::size_t surgeries_before = backend.surgeries().size();
-      backend.advance(q, options.dtau, interrupter);
-      FlowStep next = measure(last.step + 1, last.time + options.dtau, q,
-                              last.injected_volume + std::abs(q) * options.dtau, backend.free_surface());
+      backend.save();
+      FlowStep next;
+      for (int attempt = 0;; ++attempt) {
+        const bool last_try = attempt == kMaxRetries;
+        try {
+          backend.advance(-q, options.dtau, interrupter);
+        } catch (const StepRejected& e) {
+          if (last_try) throw;
+          // A folded front: the explicit update moved too far for the surface's resolution.
+          backend.restore();
+          q *= 0.25;
+          continue;
+        }
+        next = measure(last.step + 1, last.time + options.dtau, -q, last.injected_volume + q * options.dtau,
+                       backend.free_surface());
+        if (!std::isfinite(next.inverted_volume) || next.surface.empty()) {
+          throw SolverError("flow: the free surface became empty or non-finite at step " + std::to_string(next.step));
+        }
+        const double removed = (last.original_volume - next.original_volume) / volume0;
+        // Linear in Q to first order (Eqs. 6 to 8 are linear in Q for a given domain).
+        const double fit = removed > 0 ? 0.8 * options.max_step_volume / removed : options.max_gain_change;
+        if (removed > options.max_step_volume && !last_try) {
+          backend.restore();
+          q *= fit;
+          continue;
+        }
+        next.rejected = attempt;
+        q_cap = q * fit;
+        if (removed > options.max_step_volume) {
+          over_bound.push_back("step " + std::to_string(next.step) + " removed " + std::to_string(removed) +
+                               " of the input's volume after " + std::to_string(attempt) +
+                               " retries (bound --max-step-volume " + std::to_string(options.max_step_volume) +
+                               ")");
+        }
+        break;
+      }
+      rejected += next.rejected;
       const std::vector<SurgeryEvent> all = backend.surgeries();
       next.surgeries.assign(all.begin() + std::ptrdiff_t(std::min(surgeries_before, all.size())), all.end());
-      if (!std::isfinite(next.inverted_volume) || next.surface.empty()) {
-        throw SolverError("flow: the free surface became empty or non-finite at step " + std::to_string(next.step));
-      }
+      // The gain is the Q the rule's move would have needed, over the sphere law's, by the linear model; its
+      // change per step stays within max_gain_change also when the cap, not the rule, set this step's Q.
       const double requested = options.alpha * last.rho;
       const double achieved = next.rho - last.rho;
-      const double ratio = achieved > 0 ? requested / achieved : options.max_gain_change;
-      gain *= std::clamp(ratio, 1.0 / options.max_gain_change, options.max_gain_change);
+      const double needed = q / sphere_injection_rate(last.rho, options.alpha, options.dtau) *
+                            (achieved > 0 ? requested / achieved : options.max_gain_change);
+      gain = std::clamp(needed, gain / options.max_gain_change, gain * options.max_gain_change);
       result.steps.push_back(std::move(next));
       if (on_step) on_step(result.steps.back());
     }
@@ -145,8 +191,10 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
     throw SolverError(result.error);
   }
   result.stats = backend.stats();
+  result.stats.add_count("rejected_steps", rejected);
   result.surgeries = backend.surgeries();
   result.warnings = backend.warnings();
+  result.warnings.insert(result.warnings.end(), over_bound.begin(), over_bound.end());
   measure_invariants(result);
   if (result.stop_reason == StopReason::Sphericity) {
     std::string why;

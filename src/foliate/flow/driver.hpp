@@ -26,6 +26,12 @@ struct FlowOptions {
   double time_budget_s = 0.0;
   /// Bounds of the per-step correction of the injection gain (Section 3.1's "constant factor").
   double max_gain_change = 2.0;
+  /// Step control: no step may remove more than this fraction of the input's volume (original coordinates).
+  /// Section 3.1's rule sizes Q for the closest point as if the domain were a ball; where the rest of the
+  /// front is fast (a body far from a source in a limb), one such step removed 44 % of a shape. A step over
+  /// the bound is taken back and redone with Q scaled to land at 0.8 of it, and the next step starts from
+  /// the Q so predicted. Leaves chosen by even volume spacing then lie within half of it of their targets.
+  double max_step_volume = 0.04;
   /// A round last front counts as converged only while the flow kept Richardson's invariants (method notes,
   /// section 3): the largest first-moment drift |m1(t) - m1(0)| / vol(t)^(4/3) over the steps stays within
   /// this, and so does the volume law's error |vol(T) - vol(0) - injected| / injected. Both are 0 for the
@@ -59,6 +65,9 @@ std::enable_if_t<std::is_same_v<std::remove_const_t<O>, FlowOptions>> visit_opti
                "Bound of the per-step correction of the injection gain (Section 3.1), above 1",
                R{1, std::numeric_limits<double>::infinity(), true, false}},
     o.max_gain_change);
+  v(OptionSpec{"max_step_volume", "--max-step-volume",
+               "Step control: the largest fraction of the input's volume one step may remove", R::open(0, 1)},
+    o.max_step_volume);
   v(OptionSpec{"max_moment_drift", "--max-moment-drift",
                "A round last front counts as converged only if the first-moment drift stayed within this",
                R::positive()},
@@ -75,6 +84,8 @@ struct FlowStep {
   double injection_rate = 0.0;    ///< Q used for the step that produced this state (0 for step 0)
   double injected_volume = 0.0;   ///< integral of |Q| dt since step 0
   double inverted_volume = 0.0;   ///< volume enclosed by `surface`
+  double original_volume = 0.0;   ///< volume enclosed by `surface` inverted back (normalized original frame)
+  int rejected = 0;               ///< tries of the step that produced this state that were taken back
   double rho = 0.0;               ///< distance from the source to the closest vertex of `surface`
   double sphericity = 0.0;        ///< (r_max - r_min) / r_mean of the vertices about the source
   SurfaceMesh surface;            ///< the free surface, inverted coordinates

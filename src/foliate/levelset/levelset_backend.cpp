@@ -530,6 +530,26 @@ class LevelSetBackend final : public FlowBackend {
     if (sign_ < 0) switch_when_resolved(interrupter);
   }
 
+  void save() override {
+    saved_ = Saved{sign_, original_h_, charges_, contain_previous_, phi_, input_, surface_, step_,
+                   stats_.counts["switch_step"]};
+  }
+
+  void restore() override {
+    // The warm start is the taken-back try's last solution, a fair guess still, unless that try moved the flow
+    // to the other grid, whose world coordinates are the other space's.
+    if (sign_ != saved_.sign) previous_ = Previous{};
+    sign_ = saved_.sign;
+    original_h_ = saved_.original_h;
+    charges_ = saved_.charges;
+    contain_previous_ = saved_.contain_previous;
+    phi_ = saved_.phi->deepCopy();
+    input_ = saved_.input;
+    surface_ = saved_.surface;
+    step_ = saved_.step;
+    stats_.counts["switch_step"] = saved_.switch_step;
+  }
+
   SurfaceMesh free_surface() const override { return surface_; }
   const Stats& stats() const override { return stats_; }
 
@@ -1024,6 +1044,18 @@ class LevelSetBackend final : public FlowBackend {
   DenseDomain domain_;
   HarmonicPart solution_;
   int step_ = 0;
+  /// What save() keeps. advance() replaces phi_ rather than writing into it, so the saved grid is shared.
+  struct Saved {
+    int sign = 1;
+    double original_h = 0.0;
+    std::vector<Charge> charges;
+    bool contain_previous = false;
+    FloatGrid::ConstPtr phi;
+    SurfaceMesh input, surface;
+    int step = 0;
+    double switch_step = 0;
+  };
+  Saved saved_;
 };
 
 void check_options(const LevelSetOptions& o) {

@@ -141,6 +141,8 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   json steps = json::array();
   for (const FlowStep& s : run.flow.steps) {
     steps.push_back({{"step", s.step},
+                     {"volume_fraction", s.original_volume / run.flow.steps.front().original_volume},
+                     {"rejected_tries", s.rejected},
                      {"time", s.time},
                      {"injection_rate", s.injection_rate},
                      {"injected_volume", s.injected_volume},
