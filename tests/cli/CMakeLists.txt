@@ -6,3 +6,8 @@ target_compile_definitions(test_cli PRIVATE FOLIATE_TOOL="$<TARGET_FILE:foliate>
 add_test(NAME batch_recipes COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test_batch_recipes.sh" "$<TARGET_FILE:foliate>"
                                     "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/tmp_batch_recipes")
 set_tests_properties(batch_recipes PROPERTIES LABELS batch)
+# The same array script under a private single-node Slurm (controller, node, munge): slow, as the packages
+# come only with FOLIATE_SLOW=1 scripts/setup (docs/batch.md).
+add_test(NAME slurm_array COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test_slurm_array.sh" "$<TARGET_FILE:foliate>"
+                                  "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/tmp_slurm_array")
+set_tests_properties(slurm_array PROPERTIES LABELS "slow;batch" TIMEOUT 600)
