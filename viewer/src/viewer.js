@@ -69,7 +69,8 @@ export function start(container, data) {
   camera.add(headlight);
   scene.add(camera);
 
-  // Clipping keeps the side where normal . p + constant >= 0.
+  // Clipping keeps the side where normal . p + constant >= 0: at first the half below the plane, which the
+  // camera, above it, looks into.
   const clipPlane = new THREE.Plane(new THREE.Vector3(0, 0, -1), 0);
   const clipping = [];
 
@@ -121,7 +122,8 @@ export function start(container, data) {
   $('colourbar').style.background = `linear-gradient(to right, ${gradient.join(', ')})`;
 
   // The clipping plane starts through the injection point, like the PNG sections, and moves back there
-  // when its axis changes.
+  // when its axis changes. The page starts with it on and every leaf shown (viewer.html's checked boxes), so
+  // the first view is the paper's Figure 1: the outer leaves cut open around the inner ones.
   const injectionAt = (axis) => {
     const span = hi.getComponent(axis) - lo.getComponent(axis);
     return span > 0 ? Math.round((1000 * (data.injection[axis] - lo.getComponent(axis))) / span) : 500;

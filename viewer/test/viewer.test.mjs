@@ -1,12 +1,24 @@
 // Browser test of foliate's viewer.html: opens the file from disk in Debian's headless Chromium (driven by
-// playwright-core, never a downloaded browser), checks that the canvas drew the foliation, then moves the
-// leaf slider and the clipping plane as a person would and checks that the picture changes.
+// playwright-core, never a downloaded browser), checks that the first view is cut open with the innermost
+// leaf in sight, then turns the clipping plane off, moves it and the leaf slider as a person would and checks
+// that the picture changes. The page must be one whose innermost leaf has parameter 1 (write_test_viewer.cpp).
 //   node viewer/test/viewer.test.mjs path/to/viewer.html [screenshot-prefix]
 import { existsSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
+import { viridis } from '../src/viewer.js';
 
 const CHROMIUM = '/usr/bin/chromium';
+// A pixel's hue in degrees, or NaN when it is too dark or too grey to have one; shading scales a colour and
+// keeps its hue. The page gets the same function.
+function hueOf(r, g, b) {
+  const hi = Math.max(r, g, b), d = hi - Math.min(r, g, b);
+  if (hi < 0.08 * 255 || d < 0.4 * hi) return NaN;
+  const h = hi === r ? ((g - b) / d + 6) % 6 : hi === g ? (b - r) / d + 2 : (r - g) / d + 4;
+  return 60 * h;
+}
+// The innermost leaf's colour (parameter 1); its neighbour in the test page (6/7) is 27 degrees away.
+const innermostHue = hueOf(...viridis(1).map((c) => 255 * c));
 const [htmlArg, shotPrefix] = process.argv.slice(2);
 let passed = 0;
 let failed = 0;
@@ -55,10 +67,12 @@ try {
   await page.goto(pathToFileURL(html).href);
   await page.waitForFunction(() => window.foliateViewer && window.foliateViewer.frames > 0, null, { timeout: 30000 })
     .catch(() => fail(`the viewer did not draw a frame; page errors: ${errors.join(' | ') || 'none'}`));
+  await page.evaluate(`window.hueOf = ${hueOf.toString()}`);
 
   // Snapshots of the WebGL canvas (drawn with preserveDrawingBuffer) stay in the page under a name;
-  // only pixel counts cross over to node.
-  const grab = (name) => page.evaluate((key) => {
+  // only pixel counts cross over to node: those not background, and those of the innermost leaf's hue (lit
+  // or in shadow).
+  const grab = (name) => page.evaluate(([key, hue]) => {
     const canvas = document.querySelector('#view canvas');
     const copy = document.createElement('canvas');
     copy.width = canvas.width;
@@ -68,9 +82,14 @@ try {
     const px = ctx.getImageData(0, 0, copy.width, copy.height).data;
     (window.testShots ||= {})[key] = px;
     let drawn = 0;
-    for (let i = 0; i < px.length; i += 4) if (px[i] < 245 || px[i + 1] < 245 || px[i + 2] < 245) drawn += 1;
-    return { total: px.length / 4, drawn };
-  }, name);
+    let innermost = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const [r, g, b] = [px[i], px[i + 1], px[i + 2]];
+      if (r < 245 || g < 245 || b < 245) drawn += 1;
+      if (Math.abs(window.hueOf(r, g, b) - hue) < 12) innermost += 1;
+    }
+    return { total: px.length / 4, drawn, innermost };
+  }, [name, innermostHue]);
   const changed = (a, b) => page.evaluate(([ka, kb]) => {
     const pa = window.testShots[ka], pb = window.testShots[kb];
     if (pa.length !== pb.length) return pa.length / 4;
@@ -89,30 +108,44 @@ try {
 
   const leafCount = await page.evaluate(() => window.foliateViewer.leafCount);
   check('the page reports its leaves', leafCount >= 2, `${leafCount} leaves`);
-  const { total, drawn } = await grab('first');
-  check('the canvas drew the foliation', drawn > 0.02 * total, `${drawn} of ${total} pixels not background`);
+  // The first view, as the paper's Figure 1: every leaf, cut open by the plane through the injection point.
+  const first = await grab('first');
+  const { total } = first;
+  check('the canvas drew the foliation', first.drawn > 0.02 * total, `${first.drawn} of ${total} pixels not background`);
+  check('the first view is clipped and shows every leaf',
+        await page.locator('#clip').isChecked() && await page.locator('#nested').isChecked());
+  check('the innermost leaf shows through the cut', first.innermost > 0.002 * total, `${first.innermost} pixels`);
   await shot('first');
 
-  // A person drags the slider to its end: focus it and press End.
+  await act(() => page.locator('#clip').uncheck());
+  const closed = await grab('closed');
+  check('without the plane the outer leaf hides the innermost', closed.innermost < 0.1 * first.innermost,
+        `${closed.innermost} pixels`);
+  check('turning the plane off changes the picture', (await changed('first', 'closed')) > 0.01 * total);
+  await shot('closed');
+
+  // Back on, then moved to the top of the box: nothing is cut away there, so the leaves close again.
+  await act(() => page.locator('#clip').check());
+  await act(() => page.locator('#clip-position').press('End'));
+  const top = await grab('top');
+  check('the plane moved past the leaves cuts nothing', top.innermost < 0.1 * first.innermost &&
+        (await changed('closed', 'top')) < 0.001 * total, `${top.innermost} innermost pixels`);
+  const plane = await page.locator('#clip-readout').textContent();
+  await act(() => page.locator('#clip-position').press('Home'));
+  check('the readout follows the plane', (await page.locator('#clip-readout').textContent()) !== plane, plane);
+  await act(() => page.locator('#clip').uncheck());
+
+  // A person drags the leaf slider to its end: focus it and press End. With the inner leaves shown, only
+  // the innermost is left.
   await act(() => page.locator('#leaf').press('End'));
   await grab('last');
-  const sliderChange = await changed('first', 'last');
+  const sliderChange = await changed('closed', 'last');
   check('moving the leaf slider changes the picture', sliderChange > 0.01 * total, `${sliderChange} pixels changed`);
   const readout = await page.locator('#leaf-readout').textContent();
   check('the readout names the innermost leaf', readout.startsWith(`${leafCount} of ${leafCount}`), readout);
   await shot('last');
-
-  // Show the inner leaves too, then cut them open with the clipping plane.
-  await act(async () => {
-    await page.locator('#leaf').press('Home');
-    await page.locator('#nested').check();
-  });
-  await grab('nested');
-  await act(() => page.locator('#clip').check());
+  await act(() => page.locator('#leaf').press('Home'));
   await grab('clipped');
-  const clipChange = await changed('nested', 'clipped');
-  check('the clipping plane cuts the leaves open', clipChange > 0.01 * total, `${clipChange} pixels changed`);
-  await shot('clipped');
 
   await act(() => page.locator('#show-input').uncheck());
   await grab('no-input');
