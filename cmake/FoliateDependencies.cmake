@@ -21,10 +21,12 @@ foliate_require(CGAL_FOUND libcgal-dev)
 find_package(OpenMesh QUIET CONFIG)
 foliate_require(OpenMesh_FOUND libopenmesh-dev)
 
-# OpenVDB ships only a Find module, and that module needs Boost.Iostreams.
+# OpenVDB ships only a Find module, looked up by FoliateOpenVDB.cmake, and that module needs Boost.Iostreams.
 find_package(Boost 1.74 QUIET COMPONENTS iostreams)
 foliate_require(Boost_FOUND libboost-iostreams-dev)
-list(APPEND CMAKE_MODULE_PATH "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB" "/usr/lib/cmake/OpenVDB")
+include(FoliateOpenVDB)
+foliate_require(FOLIATE_OPENVDB_MODULE_DIR libopenvdb-dev)
+list(APPEND CMAKE_MODULE_PATH "${FOLIATE_OPENVDB_MODULE_DIR}")
 find_package(OpenVDB QUIET)
 foliate_require(OpenVDB_FOUND libopenvdb-dev)
 

@@ -12,5 +12,5 @@ write_basic_package_version_file("${PROJECT_BINARY_DIR}/package/foliateConfigVer
                                  COMPATIBILITY SameMajorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/package/foliateConfig.cmake"
               "${PROJECT_BINARY_DIR}/package/foliateConfigVersion.cmake"
-              "${CMAKE_CURRENT_LIST_DIR}/FoliateCholmod.cmake"
+              "${CMAKE_CURRENT_LIST_DIR}/FoliateCholmod.cmake" "${CMAKE_CURRENT_LIST_DIR}/FoliateOpenVDB.cmake"
         DESTINATION "${FOLIATE_CMAKE_INSTALL_DIR}")
