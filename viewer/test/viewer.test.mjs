@@ -111,7 +111,8 @@ try {
   // The first view, as the paper's Figure 1: every leaf, cut open by the plane through the injection point.
   const first = await grab('first');
   const { total } = first;
-  check('the canvas drew the foliation', first.drawn > 0.02 * total, `${first.drawn} of ${total} pixels not background`);
+  check('the canvas drew the foliation', first.drawn > 0.02 * total,
+        `${first.drawn} of ${total} pixels not background`);
   check('the first view is clipped and shows every leaf',
         await page.locator('#clip').isChecked() && await page.locator('#nested').isChecked());
   check('the innermost leaf shows through the cut', first.innermost > 0.002 * total, `${first.innermost} pixels`);
