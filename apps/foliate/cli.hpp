@@ -11,7 +11,7 @@ namespace foliate::cli {
 
 /// Documented exit codes (docs/cli.md).
 enum ExitCode : int {
-  kOk = 0, kUsage = 64, kDataErr = 65, kNoInput = 66, kSoftware = 70, kCantCreate = 73, kIoErr = 74,
+  kOk = 0, kBatchFailures = 1, kUsage = 64, kDataErr = 65, kNoInput = 66, kSoftware = 70, kCantCreate = 73, kIoErr = 74,
   kInterrupted = 130
 };
 
@@ -47,5 +47,6 @@ void add_run(CLI::App& app, int& exit_code);
 void add_compare(CLI::App& app, int& exit_code);
 void add_map(CLI::App& app, int& exit_code);
 void add_render(CLI::App& app, int& exit_code);
+void add_batch(CLI::App& app, int& exit_code);
 
 }  // namespace foliate::cli

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "backend_flags.hpp"
+#include "run_options.hpp"
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
@@ -17,25 +18,11 @@
 namespace foliate::cli {
 namespace {
 
-struct RunArgs {
-  std::string input, out, injection, format = "ply";
-  bool force = false;
-  bool no_pictures = false;
-  bool same_triangulation = false;
-  double field_voxel = 0.0;
-  Verbosity verbosity;
-  FoliationOptions options;
-};
-
 int run(RunArgs& a) {
   const auto begin = std::chrono::steady_clock::now();
   if (a.out.empty()) throw UsageError("run: --out DIR is required");
-  if (a.format != "ply" && a.format != "obj" && a.format != "off" && a.format != "stl") {
-    throw UsageError("run: --format must be ply, obj, off or stl");
-  }
-  if (a.field_voxel < 0) throw UsageError("run: --field must be a voxel size > 0");
+  check_run_args(a, "run");
   check_output_dir(a.out, a.force);  // before the long run, not after
-  if (!a.injection.empty()) a.options.injection_point = parse_point(a.injection);
   LoadedInput in = load_input(a.input);
   if (a.same_triangulation && !in.uv.face.empty()) {
     // Validate with the UVs so a repair (reorientation) keeps them attached to their corners; the
@@ -127,39 +114,51 @@ int run(RunArgs& a) {
 
 }  // namespace
 
+void check_run_args(RunArgs& a, const std::string& command) {
+  if (a.format != "ply" && a.format != "obj" && a.format != "off" && a.format != "stl") {
+    throw UsageError(command + ": --format must be ply, obj, off or stl");
+  }
+  if (a.field_voxel < 0) throw UsageError(command + ": --field must be a voxel size > 0");
+  if (!a.injection.empty()) a.options.injection_point = parse_point(a.injection);
+}
+
+void add_run_options(CLI::App& cmd, RunArgs& a) {
+  cmd.add_option("--backend", a.options.backend, "fem (the paper's tetrahedral FEM) or levelset (OpenVDB narrow band)")
+      ->check(CLI::IsMember({"fem", "levelset"}))
+      ->capture_default_str();
+  cmd.add_option("--injection", a.injection, "Injection point x,y,z in input coordinates (default: deep interior point)");
+  cmd.add_option("--leaves", a.options.leaves, "Number of leaves written, spread evenly by enclosed volume, first and last included (0: every step)")
+      ->capture_default_str();
+  cmd.add_option("--format", a.format, "Leaf file format: ply, obj, off or stl")->capture_default_str();
+  cmd.add_option("--leaf-edge", a.options.leaf_edge_length,
+                 "Remesh written leaves to this edge length, relative to the input's bounding-box diagonal (0: keep)")
+      ->capture_default_str();
+  cmd.add_flag("!--no-contain-leaves", a.options.contain_leaves,
+               "Write the flow's leaves as they are. By default every leaf that crosses its predecessor is clipped to "
+               "the inside of its predecessors by exact Boolean intersection (the FEM's leaves cross where fronts nearly "
+               "coincide); a leaf that intersects itself is first smoothed or replaced by the region it encloses; "
+               "report.json gives each leaf's cuts and its distance to the flow's leaf");
+  cmd.add_option("--contain-gap", a.options.containment.gap,
+                 "Gap of the leaf containment between consecutive leaves, relative to the input's bounding-box diagonal")
+      ->capture_default_str();
+  cmd.add_flag("--same-triangulation", a.same_triangulation,
+               "Give every leaf the input's connectivity by projecting its vertices leaf by leaf (Section 2.7); with an "
+               "OBJ input that has texture coordinates and --format obj, every leaf carries the input's UVs and material");
+  cmd.add_option("--field", a.field_voxel,
+                 "Also write field.vdb: the leaf parameter (k on leaf k, between leaves in between) and the front's arrival "
+                 "time at every interior point, OpenVDB grids with this voxel size relative to the bounding-box diagonal");
+  cmd.add_flag("--no-pictures", a.no_pictures, "Skip sections.png, viewer.html and paraview/ in the output folder");
+  add_flow_flags(cmd, a.options);
+  add_backend_flags(cmd, a.options);
+}
+
 void add_run(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "Foliate an input: write leaf_NNNN files and report.json into --out");
   cmd->add_option("input", a->input, "Input mesh (.obj .off .ply .stl); the embedded default shape if omitted");
-  cmd->add_option("--backend", a->options.backend, "fem (the paper's tetrahedral FEM) or levelset (OpenVDB narrow band)")
-      ->check(CLI::IsMember({"fem", "levelset"}))
-      ->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder (created; refused if it exists and is not empty)")->required();
   cmd->add_flag("--force", a->force, "Replace an existing output folder once the new run is complete");
-  cmd->add_option("--injection", a->injection, "Injection point x,y,z in input coordinates (default: deep interior point)");
-  cmd->add_option("--leaves", a->options.leaves, "Number of leaves written, spread evenly by enclosed volume, first and last included (0: every step)")
-      ->capture_default_str();
-  cmd->add_option("--format", a->format, "Leaf file format: ply, obj, off or stl")->capture_default_str();
-  cmd->add_option("--leaf-edge", a->options.leaf_edge_length,
-                  "Remesh written leaves to this edge length, relative to the input's bounding-box diagonal (0: keep)")
-      ->capture_default_str();
-  cmd->add_flag("!--no-contain-leaves", a->options.contain_leaves,
-                "Write the flow's leaves as they are. By default every leaf that crosses its predecessor is clipped to "
-                "the inside of its predecessors by exact Boolean intersection (the FEM's leaves cross where fronts nearly "
-                "coincide); a leaf that intersects itself is first smoothed or replaced by the region it encloses; "
-                "report.json gives each leaf's cuts and its distance to the flow's leaf");
-  cmd->add_option("--contain-gap", a->options.containment.gap,
-                  "Gap of the leaf containment between consecutive leaves, relative to the input's bounding-box diagonal")
-      ->capture_default_str();
-  cmd->add_flag("--same-triangulation", a->same_triangulation,
-                "Give every leaf the input's connectivity by projecting its vertices leaf by leaf (Section 2.7); with an "
-                "OBJ input that has texture coordinates and --format obj, every leaf carries the input's UVs and material");
-  cmd->add_option("--field", a->field_voxel,
-                  "Also write field.vdb: the leaf parameter (k on leaf k, between leaves in between) and the front's arrival "
-                  "time at every interior point, OpenVDB grids with this voxel size relative to the bounding-box diagonal");
-  cmd->add_flag("--no-pictures", a->no_pictures, "Skip sections.png, viewer.html and paraview/ in the output folder");
-  add_flow_flags(*cmd, a->options);
-  add_backend_flags(*cmd, a->options);
+  add_run_options(*cmd, *a);
   cmd->add_flag("--quiet,-q", a->verbosity.quiet, "No progress or summary on stderr");
   cmd->add_flag("--verbose,-v", a->verbosity.verbose, "One progress line per step on stderr, even when it is not a terminal");
   cmd->callback([a, &exit_code] { exit_code = run(*a); });

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   CLI::App app{"foliate: decompose the interior of a closed triangle mesh into nested leaves that shrink to a\n"
                "sphere around an injection point (Cohen and Ben-Chen 2019, inverted Hele-Shaw flow).\n"
                "Without an INPUT file the commands use an embedded default shape.\n"
-               "Exit codes: 0 ok, 64 usage, 65 invalid input data, 66 input missing or unreadable,\n"
+               "Exit codes: 0 ok, 1 batch: some inputs failed, 64 usage, 65 invalid input data, 66 input missing or unreadable,\n"
                "70 internal or solver failure, 73 cannot create output, 74 I/O error, 130 interrupted."};
   app.set_version_flag("--version", std::string("foliate ") + version() + " (" + git_commit() + ")");
   app.require_subcommand(1);
@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   add_compare(app, exit_code);
   add_map(app, exit_code);
   add_render(app, exit_code);
+  add_batch(app, exit_code);
   try {
     app.parse(argc, argv);
     return exit_code;

@@ -6,3 +6,8 @@ target_compile_definitions(test_cli PRIVATE FOLIATE_TOOL="$<TARGET_FILE:foliate>
 add_test(NAME batch_recipes COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test_batch_recipes.sh" "$<TARGET_FILE:foliate>"
                                     "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/tmp_batch_recipes")
 set_tests_properties(batch_recipes PROPERTIES LABELS batch)
+# foliate batch for real: a failed input, the summaries against the reports, a rerun, duplicate names, a crash
+# and an interrupt (docs/batch.md).
+add_test(NAME batch_command COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test_batch.sh" "$<TARGET_FILE:foliate>"
+                                    "${CMAKE_CURRENT_BINARY_DIR}/tmp_batch_command")
+set_tests_properties(batch_command PROPERTIES LABELS batch TIMEOUT 120)
