@@ -523,6 +523,8 @@ void add_batch(CLI::App& app, int& exit_code) {
   add_run_options(*cmd, a->run);
   const std::vector<CLI::Option*> all = cmd->get_options();
   a->run_flags.assign(all.begin() + std::ptrdiff_t(before), all.end());
+  cmd->get_option("--threads")->description(
+      "Worker threads (TBB) of each run; default: the usable cores divided by the runs at a time");
   cmd->callback([a, &exit_code] { exit_code = Batch(*a).run(); });
 }
 

@@ -322,7 +322,7 @@ TEST_CASE("run --help and the Options of run table of docs/cli.md name the same 
 TEST_CASE("inspect, compare, map and render --help exit 0 and name the options docs/cli.md gives them", "[cli][help]") {
   const fs::path io = scratch_dir("cli_help_commands");
   std::map<std::string, std::string> help;
-  for (const std::string command : {"inspect", "run", "compare", "map", "render"}) {
+  for (const std::string command : {"inspect", "run", "compare", "map", "render", "batch"}) {
     const ToolResult r = run_tool({command, "--help"}, io);
     INFO(r.describe());
     REQUIRE(r.exit_code == 0);
@@ -343,7 +343,7 @@ TEST_CASE("inspect, compare, map and render --help exit 0 and name the options d
       CHECK(std::regex_search(r.out, std::regex("\\n +" + m[1].str() + " ")));
       ++commands;
     }
-    CHECK(commands == 5);
+    CHECK(commands == 6);
     // The exit codes it lists are those of the table.
     std::set<int> documented, listed;
     for (const std::string& line : doc_section("## Exit codes")) {
@@ -358,7 +358,7 @@ TEST_CASE("inspect, compare, map and render --help exit 0 and name the options d
     for (std::sregex_iterator it(codes.begin(), codes.end(), number), end; it != end; ++it) {
       listed.insert(std::stoi((*it)[1]));
     }
-    CHECK(documented.size() == 8);
+    CHECK(documented.size() == 9);
     CHECK(listed == documented);
     const ToolResult v = run_tool({"--version"}, io);
     INFO(v.describe());
@@ -379,6 +379,22 @@ TEST_CASE("inspect, compare, map and render --help exit 0 and name the options d
   for (const std::string& f : render_doc) {
     INFO("docs/cli.md: render " << f);
     CHECK(render.count(f) == 1);
+  }
+
+  // batch: run's options but INPUT, --out, --force, -q and -v, plus its own, which its table in docs/cli.md lists.
+  {
+    std::set<std::string> expected = help_flags(help["run"]);
+    for (const char* f : {"--force", "--verbose"}) expected.erase(f);
+    std::set<std::string> own;
+    for (const std::string& line : doc_section("## Options of `batch`")) {
+      if (line.rfind("| `", 0) == 0) {
+        const std::set<std::string> f = flags_in(cells(line).at(0));
+        own.insert(f.begin(), f.end());
+      }
+    }
+    CHECK(own == std::set<std::string>({"--out", "--jobs", "--threads", "--quiet"}));
+    expected.insert(own.begin(), own.end());
+    CHECK(help_flags(help["batch"]) == expected);
   }
 
   // compare and map "share the flow and backend options" of run: the same --fem-* / --ls-* flags, and the flow
