@@ -482,7 +482,7 @@ void Batch::write_summary(double wall_s) const {
   std::string options;
   for (const std::string& p : passed_) options += (options.empty() ? "" : " ") + p;
   md << "# foliate batch: " << a_.out << "\n\n"
-     << items_.size() << " inputs, " << jobs_ << " at a time with " << threads_ << " threads each, " << number(wall_s, "%.1f")
+     << items_.size() << " inputs, " << jobs_ << " at a time, each with --threads " << threads_ << ", " << number(wall_s, "%.1f")
      << " s wall time" << (interrupted_ ? ", interrupted" : "") << ". Run options: "
      << (options.empty() ? "none" : "`" + options + "`") << ". foliate " << version() << " (" << git_commit() << ").\n\n"
      << totals["converged"] << " converged, " << totals["not_converged"] << " not converged, " << totals["failed"]
