@@ -11,3 +11,8 @@ set_tests_properties(batch_recipes PROPERTIES LABELS batch)
 add_test(NAME slurm_array COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test_slurm_array.sh" "$<TARGET_FILE:foliate>"
                                   "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/tmp_slurm_array")
 set_tests_properties(slurm_array PROPERTIES LABELS "slow;batch" TIMEOUT 600)
+# foliate batch for real: a failed input, the summaries against the reports, a rerun, duplicate names, a crash
+# and an interrupt (docs/batch.md).
+add_test(NAME batch_command COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/test_batch.sh" "$<TARGET_FILE:foliate>"
+                                    "${CMAKE_CURRENT_BINARY_DIR}/tmp_batch_command")
+set_tests_properties(batch_command PROPERTIES LABELS batch TIMEOUT 120)
