@@ -28,6 +28,7 @@ TEST_CASE("a centred sphere stays a centred sphere and follows R^3 = R0^3 + 3|Q|
   FemOptions fo;
   auto backend = make_fem_backend(fo);
   FlowOptions flow;
+  flow.max_step_volume = 0.99;  // Section 3.1's rule alone: its steps grow the sphere past 2 r0 in 20 steps
   flow.max_steps = 20;
   flow.sphericity_tolerance = 1e-300;  // it is a sphere from the start: run the full 20 steps
   Interrupter none;
@@ -87,6 +88,10 @@ FlowResult check_converged_foliation(const SurfaceMesh& normalized_input, const 
                                      const FemOptions& options = {}) {
   auto backend = make_fem_backend(options);
   FlowOptions flow;
+  // Section 3.1's rule alone. With the step control's early steps (4 % of the volume each, several times
+  // less injection) the worst step's volume error is the first step's fixed loss over a small injection:
+  // 2.5 % to 29 % here (b9a23e7), while the whole run's error stays small (issue 27's note).
+  flow.max_step_volume = 0.99;
   Interrupter none;
   const FlowResult result = run_flow(*backend, invert_mesh(normalized_input), flow, none);
   INFO(name << ": " << result.steps.size() - 1 << " steps, stop: " << to_string(result.stop_reason) << " " << result.error);

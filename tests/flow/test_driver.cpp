@@ -285,3 +285,16 @@ TEST_CASE("a round last front is not converged when the flow broke its invariant
     CHECK(r.stop_reason == StopReason::Genus);
   }
 }
+
+TEST_CASE("a removal that does not follow the injection is kept after one retry, with a warning", "[flow]") {
+  // The detour backend's step 1 jumps from an ellipsoid to a sphere whatever Q is.
+  EndsRoundBackend b(EndsRoundBackend::Fault::Detour);
+  FlowOptions o;
+  o.max_steps = 1;
+  Interrupter none;
+  const FlowResult r = run_flow(b, make_ellipsoid(Vec3(3, 1, 1), 3), o, none);
+  REQUIRE(r.steps.size() == 2);
+  REQUIRE(r.steps[1].rejected == 1);
+  REQUIRE(r.warnings.size() == 1);
+  CHECK(r.warnings[0].find("did not shrink with the injection") != std::string::npos);
+}

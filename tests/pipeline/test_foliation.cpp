@@ -19,6 +19,7 @@ TEST_CASE("leaf 0 is the input and carries the input's own genus and volume", "[
   o.levelset.resolution = 16;
   o.levelset.original_resolution = 0;
   o.flow.max_steps = 1;
+  o.flow.max_step_volume = 0.99;  // the grid's step-1 jump does not follow Q: the step control would warn too
   o.leaves = 0;
   FlagInterrupter none;
   const Foliation f = foliate_mesh(torus, o, none);

@@ -131,6 +131,7 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
       const std::size_t surgeries_before = backend.surgeries().size();
       backend.save();
       FlowStep next;
+      double tried_removed = 0.0, tried_q = 0.0;  // the last try taken back for its removal, and its |Q|
       for (int attempt = 0;; ++attempt) {
         const bool last_try = attempt == kMaxRetries;
         try {
@@ -150,8 +151,14 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
         const double removed = (last.original_volume - next.original_volume) / volume0;
         // Linear in Q to first order (Eqs. 6 to 8 are linear in Q for a given domain).
         const double fit = removed > 0 ? 0.8 * options.max_step_volume / removed : options.max_gain_change;
-        if (removed > options.max_step_volume && !last_try) {
+        // A removal that does not follow Q (a coarse grid's jump, a backend's fixed loss) is kept: smaller tries
+        // would not bound it. It follows Q when it fell by at least half as much as Q did, in ratio.
+        const bool follows_q = attempt == 0 || !(tried_removed > 0 && tried_q > q) ||
+                               std::log(tried_removed / removed) >= 0.5 * std::log(tried_q / q);
+        if (removed > options.max_step_volume && !last_try && follows_q) {
           backend.restore();
+          tried_removed = removed;
+          tried_q = q;
           q *= fit;
           continue;
         }
@@ -159,9 +166,9 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
         q_cap = q * fit;
         if (removed > options.max_step_volume) {
           over_bound.push_back("step " + std::to_string(next.step) + " removed " + std::to_string(removed) +
-                               " of the input's volume after " + std::to_string(attempt) +
-                               " retries (bound --max-step-volume " + std::to_string(options.max_step_volume) +
-                               ")");
+                               " of the input's volume after " + std::to_string(attempt) + " retries (bound " +
+                               "--max-step-volume " + std::to_string(options.max_step_volume) + ")" +
+                               (follows_q ? "" : ": the removal did not shrink with the injection"));
         }
         break;
       }
