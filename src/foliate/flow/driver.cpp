@@ -136,7 +136,7 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
         const bool last_try = attempt == kMaxRetries;
         try {
           backend.advance(-q, options.dtau, interrupter);
-        } catch (const StepRejected& e) {
+        } catch (const StepRejected&) {
           if (last_try) throw;
           // A folded front: the explicit update moved too far for the surface's resolution.
           backend.restore();
