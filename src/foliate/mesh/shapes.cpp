@@ -91,6 +91,39 @@ SurfaceMesh make_torus(double major, double minor, int nu, int nv, const Vec3& c
   return m;
 }
 
+SurfaceMesh make_dumbbell(double bulb, double separation, double neck, int rings, int segments) {
+  const double pole = separation + bulb;
+  auto profile = [&](double z) {
+    const double s1 = std::sqrt(std::max(0.0, bulb * bulb - (z + separation) * (z + separation)));
+    const double s2 = std::sqrt(std::max(0.0, bulb * bulb - (z - separation) * (z - separation)));
+    const double n = std::abs(z) <= separation ? neck : 0.0;
+    return std::pow(std::pow(s1, 8) + std::pow(s2, 8) + std::pow(n, 8), 1.0 / 8);
+  };
+  SurfaceMesh m;
+  m.vertices.push_back(Vec3(0, 0, -pole));
+  for (int i = 1; i < rings; ++i) {
+    const double z = -pole * std::cos(M_PI * i / rings);
+    const double r = profile(z);
+    for (int j = 0; j < segments; ++j) {
+      const double a = 2.0 * M_PI * j / segments;
+      m.vertices.push_back(Vec3(r * std::cos(a), r * std::sin(a), z));
+    }
+  }
+  m.vertices.push_back(Vec3(0, 0, pole));
+  const int top = int(m.vertices.size()) - 1, last = 1 + (rings - 2) * segments;
+  auto id = [&](int ring, int j) { return 1 + ring * segments + (j + segments) % segments; };
+  for (int j = 0; j < segments; ++j) {
+    // Orientation: outward, as for a sphere meshed from its south pole up.
+    m.faces.push_back({0, id(0, j + 1), id(0, j)});
+    for (int i = 0; i + 2 < rings; ++i) {
+      m.faces.push_back({id(i, j), id(i, j + 1), id(i + 1, j + 1)});
+      m.faces.push_back({id(i, j), id(i + 1, j + 1), id(i + 1, j)});
+    }
+    m.faces.push_back({last + j, last + (j + 1) % segments, top});
+  }
+  return m;
+}
+
 SurfaceMesh make_default_shape(int subdivisions) {
   SurfaceMesh m = unit_icosphere(subdivisions);
   // Smooth Gaussian bumps (positive) and dents (negative) on the unit sphere; amplitudes stay well

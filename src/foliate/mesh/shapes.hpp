@@ -17,6 +17,12 @@ SurfaceMesh make_harmonic_sphere(double radius, int degree, double amplitude, in
 /// Solid torus about the z axis with tube radius `minor` < `major`; `nu` x `nv` quads split in two.
 SurfaceMesh make_torus(double major, double minor, int nu, int nv, const Vec3& center = Vec3::Zero());
 
+/// Two balls of radius `bulb` centred at z = -separation and z = +separation (separation > bulb), joined by a
+/// neck of radius `neck` < bulb: the surface of revolution whose profile is the smooth maximum
+/// (s1^8 + s2^8 + n^8)^(1/8) of the balls' profiles s1, s2 and the neck's n (neck between the centres only).
+/// `rings` latitude rings (denser at the poles) of `segments` vertices each.
+SurfaceMesh make_dumbbell(double bulb, double separation, double neck, int rings, int segments);
+
 /// The embedded default input: a unit-size genus-0 solid, star-shaped about the origin but clearly
 /// non-convex (a sphere with three large smooth bumps and two dents). `subdivisions` sets the density.
 SurfaceMesh make_default_shape(int subdivisions = 4);
