@@ -17,10 +17,6 @@ foliate_require(TBB_FOUND libtbb-dev)
 find_package(CGAL QUIET)
 foliate_require(CGAL_FOUND libcgal-dev)
 
-# Without CONFIG, CGAL's own FindOpenMesh.cmake is picked up and fails (method notes, section 6).
-find_package(OpenMesh QUIET CONFIG)
-foliate_require(OpenMesh_FOUND libopenmesh-dev)
-
 # OpenVDB ships only a Find module, and that module needs Boost.Iostreams.
 find_package(Boost 1.74 QUIET COMPONENTS iostreams)
 foliate_require(Boost_FOUND libboost-iostreams-dev)

@@ -248,6 +248,7 @@ void apply_options(FoliationOptions& o, const py::kwargs& kwargs) {
   };
   add("margin", &o.frame.margin);
   add("leaf_edge", &o.leaf_edge_length);
+  add("leaf_faces", &o.simplify.target_faces);
   add("contain_leaves", &o.contain_leaves);
   add("contain_gap", &o.containment.gap);
   add("self_intersection_check", &o.validation.check_self_intersections);
@@ -466,7 +467,7 @@ PYBIND11_MODULE(foliate, m) {
         "Foliates the solid bounded by the closed mesh (vertices (n, 3), faces (m, 3)) with the backend 'fem' or\n"
         "'levelset' into `leaves` nested leaves (0 keeps every step) around `injection` (default: a deep interior\n"
         "point). `options` are the CLI's flags without the dashes, '-' as '_': the flow's (dtau, alpha,\n"
-        "sphericity, max_steps, time_budget, ...), margin, leaf_edge, contain_leaves, contain_gap,\n"
+        "sphericity, max_steps, time_budget, ...), margin, leaf_edge, leaf_faces, contain_leaves, contain_gap,\n"
         "self_intersection_check, flatten_folds, and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
         "the run; Ctrl-C raises foliate.Interrupted.");
   m.def("inspect", &inspect, py::arg("vertices"), py::arg("faces"), py::arg("injection") = py::none(),

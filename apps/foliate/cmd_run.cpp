@@ -34,6 +34,11 @@ int run(RunArgs& a) {
     throw UsageError("run: --format must be ply, obj, off or stl");
   }
   if (a.field_voxel < 0) throw UsageError("run: --field must be a voxel size > 0");
+  if (a.same_triangulation && a.options.simplify.target_faces > 0) {
+    // Same-triangulation leaves have the input's connectivity by definition; decimating them would break it.
+    throw UsageError("run: --leaf-faces and --same-triangulation exclude each other (the leaves then have the "
+                     "input's connectivity: decimate the input instead)");
+  }
   check_output_dir(a.out, a.force);  // before the long run, not after
   if (!a.injection.empty()) a.options.injection_point = parse_point(a.injection);
   LoadedInput in = load_input(a.input);
@@ -142,6 +147,12 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--format", a->format, "Leaf file format: ply, obj, off or stl")->capture_default_str();
   cmd->add_option("--leaf-edge", a->options.leaf_edge_length,
                   "Remesh written leaves to this edge length, relative to the input's bounding-box diagonal (0: keep)")
+      ->capture_default_str();
+  cmd->add_option("--leaf-faces", a->options.simplify.target_faces,
+                  "Decimate every written leaf to about N faces (CGAL edge collapse, Garland-Heckbert quadrics) after the "
+                  "containment, keeping consecutive leaves nested: a leaf whose decimation crosses a neighbour is decimated "
+                  "again within the clearance to its neighbours, or else kept whole; report.json gives each leaf's "
+                  "simplification (0: keep every face)")
       ->capture_default_str();
   cmd->add_flag("!--no-contain-leaves", a->options.contain_leaves,
                 "Write the flow's leaves as they are. By default every leaf that crosses its predecessor is clipped to "

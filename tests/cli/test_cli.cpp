@@ -549,6 +549,8 @@ TEST_CASE("exit 64: unknown options and bad values, before anything is written",
       {"run", "builtin:sphere", "--out", out.string(), "--format", "vtk"},
       {"run", "builtin:sphere", "--out", out.string(), "--injection", "0,0"},
       {"run", "builtin:sphere", "--out", out.string(), "--threads", "0"},
+      {"run", "builtin:sphere", "--out", out.string(), "--leaf-faces", "3"},
+      {"run", "builtin:sphere", "--out", out.string(), "--leaf-faces", "500", "--same-triangulation"},
       {"run", "builtin:sphere", "--out", out.string(), "--ls-resolution", "8", "--backend", "levelset"},
       {"run", "builtin:cylinder", "--out", out.string()},
       {"run", (dir / "mesh.txt").string(), "--out", out.string()},  // unknown file extension

@@ -1,1 +1,1 @@
-foliate_add_test(test_leaves SOURCES test_leaf.cpp test_containment.cpp LIBS foliate::leaves foliate::metrics)
+foliate_add_test(test_leaves SOURCES test_leaf.cpp test_containment.cpp test_simplify.cpp LIBS foliate::leaves foliate::metrics)

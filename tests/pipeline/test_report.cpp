@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -91,6 +92,7 @@ bool is_name(const std::string& s) {
 TEST_CASE("report.json of a real run has every field docs/report.md documents, and they agree", "[pipeline]") {
   FoliationOptions options;
   options.leaves = 5;
+  options.simplify.target_faces = 400;  // below every leaf's faces: each carries `simplification`
   Interrupter never;
   const Foliation f = foliate_mesh(make_default_shape(3), options, never);
   const fs::path dir = test::scratch_dir("report_contract") / "run";
@@ -125,7 +127,8 @@ TEST_CASE("report.json of a real run has every field docs/report.md documents, a
       REQUIRE(value.is_array());
       if (name == "surgeries") continue;  // its fields are checked where surgeries happen (tests/fem)
       REQUIRE(!value.empty());
-      // Every plain name of the row is a field of each entry, or of its `nesting` or `containment` object;
+      // Every plain name of the row is a field of each entry, or of its `nesting`, `containment` or
+      // `simplification` object;
       // the names after "from leaf 1 on" only from leaf 1 on, `failure` only where a leaf still crosses, and
       // names of other top-level fields (`surgeries`) are references.
       const std::size_t later = meaning.find("from leaf 1 on");
@@ -135,7 +138,8 @@ TEST_CASE("report.json of a real run has every field docs/report.md documents, a
           if (!is_name(field) || field == "failure" || j.contains(field)) continue;
           const nlohmann::json& e = value[k];
           const bool found = e.contains(field) || (e.contains("nesting") && e["nesting"].contains(field)) ||
-                             (e.contains("containment") && e["containment"].contains(field));
+                             (e.contains("containment") && e["containment"].contains(field)) ||
+                             (e.contains("simplification") && e["simplification"].contains(field));
           INFO(name << "[" << k << "]." << field);
           CHECK(found);
         }
@@ -154,10 +158,15 @@ TEST_CASE("report.json of a real run has every field docs/report.md documents, a
   for (std::size_t k = 0; k < leaves.size(); ++k) {
     CHECK(leaves[k].at("genus") == j.at("metrics").at("genus_sequence")[k]);
     CHECK(fs::is_regular_file(dir / leaves[k].at("file").get<std::string>()));
+    const nlohmann::json& s = leaves[k].at("simplification");
+    CHECK(s.at("faces_after") == leaves[k].at("faces"));
+    CHECK(s.at("faces_before").get<int>() > 400);
+    if (s.at("mode") == "free") CHECK(std::abs(s.at("faces_after").get<int>() - 400) <= 2);
     if (k == 0) continue;
     CHECK(leaves[k].at("volume").get<double>() < leaves[k - 1].at("volume").get<double>());
     crossing += !leaves[k].at("nesting").at("nested").get<bool>();
   }
   CHECK(crossing == j.at("metrics").at("nesting_violations"));
   CHECK(j.at("options").at("fem").size() == f.backend_options.size());
+  CHECK(j.at("options").at("leaf_faces") == 400);
 }

@@ -98,6 +98,22 @@ def test_levelset_options_reach_the_backend():
     assert result.stop_reason == "max_steps" and not result.converged
 
 
+def test_leaf_faces_decimates_the_leaves_and_keeps_them_nested():
+    vertices, faces = uv_sphere()
+    result = foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=[0.2, 0.0, 0.0],
+                             max_steps=2, ls_resolution=40, ls_original_resolution=40, leaf_faces=300)
+    assert result.report["options"]["leaf_faces"] == 300
+    assert result.report["metrics"]["nesting_violations"] == 0
+    for leaf, entry in zip(result.leaves, result.report["leaves"]):
+        s = entry["simplification"]
+        assert s["faces_before"] > 300  # uv_sphere has 528 faces, the level set's leaves more
+        assert s["faces_after"] == len(leaf.faces) == entry["faces"]
+        if s["mode"] == "free":
+            assert abs(len(leaf.faces) - 300) <= 2
+    with pytest.raises(foliate.UsageError, match="leaf faces"):
+        foliate.foliate(vertices, faces, leaf_faces=3)
+
+
 def test_unknown_and_ill_typed_options_raise_type_error():
     vertices, faces = uv_sphere()
     with pytest.raises(TypeError, match="fem_epsilon1"):

@@ -1,7 +1,7 @@
 #pragma once
 // The one triangle-mesh type passed between stages: plain arrays, double precision.
 // Inverted coordinates span several orders of magnitude, so float is never enough (method notes, 6).
-// Stages that need a halfedge structure (CGAL, OpenMesh) build one inside their own .cpp.
+// Stages that need a halfedge structure (CGAL) build one inside their own .cpp.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>

@@ -53,6 +53,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   Foliation out;
   auto backend = make_backend(options.backend, options);  // bad names fail before any work
   if (options.contain_leaves) check_options(options.containment);  // before the flow, not after it
+  check_options(options.simplify);
   {
     ScopedTimer t(out.stats, "validation");
     out.validation = validate(input, options.validation);
@@ -138,6 +139,19 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
       leaf.mesh = std::move(meshes[k]);
       leaf.volume = enclosed_volume(leaf.mesh);
       leaf.genus = genus(leaf.mesh);
+    }
+  }
+  if (options.simplify.target_faces > 0 && out.flow.stop_reason == StopReason::Interrupted) {
+    out.warnings.push_back("the leaves are not simplified (the run was interrupted): they keep every face");
+  } else if (options.simplify.target_faces > 0) {
+    ScopedTimer t(out.stats, "leaf_simplification");
+    std::vector<SurfaceMesh> meshes;
+    for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);
+    out.simplification = simplify_leaves(meshes, options.simplify, interrupter);
+    for (std::size_t k = 0; k < meshes.size(); ++k) {
+      Leaf& leaf = out.leaves[k];
+      leaf.mesh = std::move(meshes[k]);
+      leaf.volume = enclosed_volume(leaf.mesh);  // edge collapses keep the genus
     }
   }
   {

@@ -10,6 +10,7 @@
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/leaves/containment.hpp"
 #include "foliate/leaves/leaf.hpp"
+#include "foliate/leaves/simplify.hpp"
 #include "foliate/levelset/levelset_backend.hpp"
 #include "foliate/input/injection.hpp"
 #include "foliate/input/validate.hpp"
@@ -30,6 +31,11 @@ struct FoliationOptions {
   /// that nest, as the level set's do, are left as they are.
   bool contain_leaves = true;
   ContainmentOptions containment;
+  /// Decimate every written leaf to about simplify.target_faces faces, after the containment, keeping the
+  /// nesting (leaves/simplify.hpp). Off (0) by default: decimation costs fidelity (report.json gives each
+  /// leaf's deviation) and a few seconds per level-set leaf, and the leaves' own resolution is what the
+  /// quality figures describe.
+  SimplifyOptions simplify;
   ValidationOptions validation;
   InjectionOptions injection;
   FrameOptions frame;
@@ -64,6 +70,7 @@ struct Foliation {
   FlowResult flow;
   std::vector<Leaf> leaves;  ///< the written leaves, outermost to innermost; leaf 0 is the input boundary
   std::vector<LeafContainment> containment;  ///< per leaf, with contain_leaves; empty otherwise
+  std::vector<LeafSimplification> simplification;  ///< per leaf, with simplify.target_faces > 0; empty otherwise
   FoliationMetrics metrics;
   /// Findings about the run that do not stop it (report.json `warnings`, after the validation's).
   std::vector<std::string> warnings;

@@ -60,6 +60,7 @@ json options_json(const FoliationOptions& o, const std::map<std::string, double>
   j["leaves"] = o.leaves;
   j["format"] = out.format;
   j["leaf_edge_length"] = o.leaf_edge_length;
+  j["leaf_faces"] = o.simplify.target_faces;
   j["contain_leaves"] = o.contain_leaves;
   j["contain_gap"] = o.containment.gap;
   j["injection_point"] = o.injection_point ? vec(*o.injection_point) : json("default");
@@ -133,6 +134,14 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
       const LeafContainment& c = run.containment[leaf.index];
       entry["containment"] = {{"cuts", c.cuts}, {"unfolded", c.unfolded}, {"untangled", c.untangled}, {"distance", c.distance}};
       if (!c.failure.empty()) entry["containment"]["failure"] = c.failure;
+    }
+    if (std::size_t(leaf.index) < run.simplification.size()) {
+      const LeafSimplification& s = run.simplification[leaf.index];
+      entry["simplification"] = {{"mode", s.mode},
+                                 {"faces_before", s.faces_before},
+                                 {"faces_after", s.faces_after},
+                                 {"deviation", s.deviation},
+                                 {"self_intersections", s.self_intersections}};
     }
     leaves.push_back(entry);
   }
