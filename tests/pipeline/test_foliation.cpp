@@ -1,5 +1,8 @@
 // foliate_mesh: the stage that ties validation, inversion, the flow and leaf extraction together.
 #include <catch2/catch.hpp>
+#include <algorithm>
+#include <map>
+#include <string>
 
 #include "foliate/core/progress.hpp"
 #include "foliate/mesh/measures.hpp"
@@ -37,4 +40,42 @@ TEST_CASE("leaf 0 is the input and carries the input's own genus and volume", "[
   int genus_warnings = 0;
   for (const std::string& w : f.warnings) genus_warnings += w.find("genus 0 but the input has genus 1") != std::string::npos;
   REQUIRE(genus_warnings == 1);
+}
+
+TEST_CASE("a dumbbell with the source in one bulb: the far bulb drains through its neck in both backends",
+          "[pipeline]") {
+  // Two balls of radius 0.4 at z = -0.5 and 0.5, a neck of radius 0.1, the source in the lower ball. The far ball
+  // does not pinch off: in both backends every front stays one genus-0 piece and retreats down the neck (the
+  // documented outcome, docs/fem.md "Tests"), and the two backends agree on how far.
+  const SurfaceMesh dumbbell = make_dumbbell(0.4, 0.5, 0.1, 64, 24);
+  FlagInterrupter none;
+  std::map<std::string, std::vector<double>> top;  // z of each leaf's highest point, per backend
+  for (const std::string backend : {"fem", "levelset"}) {
+    FoliationOptions o;
+    o.backend = backend;
+    o.injection_point = Vec3(0, 0, -0.5);
+    o.levelset.original_resolution = 48;
+    o.levelset.resolution = 48;
+    const Foliation f = foliate_mesh(dumbbell, o, none);
+    INFO(backend << ": " << to_string(f.flow.stop_reason) << " " << f.flow.error);
+    REQUIRE(f.flow.converged);
+    for (const FlowStep& s : f.flow.steps) {
+      CHECK(edge_connected_components(s.surface) == 1);
+      CHECK(genus(s.surface) == 0);
+    }
+    REQUIRE(f.leaves.size() == 10);
+    for (const Leaf& l : f.leaves) top[backend].push_back(bounding_box(l.mesh).max.z());
+    // Leaf 5 holds about half the volume: the far ball's centre is gone, the neck above the near ball
+    // (whose top is at z = -0.1) is not.
+    CHECK(top[backend][5] < 0.5);
+    CHECK(top[backend][5] > -0.1);
+  }
+  // The first leaf without the far ball's centre (z = 0.5). Where the retreating tip sits in the neck depends
+  // on the discretization (0.21 to 0.39 at leaf 5 between these two, 2026-12-18), the leaf that loses the
+  // ball less so: measured the same leaf at both backends' defaults and here.
+  auto first_drained = [](const std::vector<double>& z) {
+    return int(std::find_if(z.begin(), z.end(), [](double t) { return t < 0.5; }) - z.begin());
+  };
+  INFO("fem drains at leaf " << first_drained(top["fem"]) << ", levelset at " << first_drained(top["levelset"]));
+  CHECK(std::abs(first_drained(top["fem"]) - first_drained(top["levelset"])) <= 1);
 }
