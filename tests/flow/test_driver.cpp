@@ -146,7 +146,7 @@ TEST_CASE("interruptions and solver errors keep the steps computed so far", "[fl
 TEST_CASE("the step control bounds the volume one step removes, and leaves land near their even spacing",
           "[flow]") {
   // A sphere of radius r about the source is one of radius 1 / r in original coordinates: Section 3.1's step
-  // (r to 1.1 r) removes 1 - 1.1^-3 = 25 % of the volume, over six times the default bound of 4 %.
+  // (r to 1.1 r) removes 1 - 1.1^-3 = 25 % of the volume, five times the default bound of 5 %.
   // A slight ellipsoid, so that the front is never round to the tolerance (an icosphere's deviation can be 0).
   AnalyticBackend backend(Vec3(0.05, 0, 0));
   FlowOptions o;
@@ -162,9 +162,9 @@ TEST_CASE("the step control bounds the volume one step removes, and leaves land 
     const double removed = (r.steps[k - 1].original_volume - r.steps[k].original_volume) / v0;
     REQUIRE(removed > 0);
     REQUIRE(removed <= o.max_step_volume);
-    // The first 20 steps are capped (the rule's own step removes more): each lands near 0.8 of the bound,
+    // The first 12 steps are capped (the rule's own step removes more): each lands near 0.8 of the bound,
     // by the linear model refitted every step; 0.6 and 1 bracket the sphere's third-order departure.
-    if (k <= 20) REQUIRE(removed >= 0.6 * o.max_step_volume);
+    if (k <= 12) REQUIRE(removed >= 0.6 * o.max_step_volume);
   }
   REQUIRE(r.steps.back().original_volume < 0.4 * v0);
   const std::vector<int> chosen = select_leaf_steps(r.steps, Frame{}, 6);

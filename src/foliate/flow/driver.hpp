@@ -30,8 +30,9 @@ struct FlowOptions {
   /// Section 3.1's rule sizes Q for the closest point as if the domain were a ball; where the rest of the
   /// front is fast (a body far from a source in a limb), one such step removed 44 % of a shape. A step over
   /// the bound is taken back and redone with Q scaled to land at 0.8 of it, and the next step starts from
-  /// the Q so predicted. Leaves chosen by even volume spacing then lie within half of it of their targets.
-  double max_step_volume = 0.04;
+  /// the Q so predicted. Leaves chosen by even volume spacing then lie within half of it of their targets:
+  /// 0.025 at 0.05, inside the 0.03 that issue 27 asks.
+  double max_step_volume = 0.05;
   /// A round last front counts as converged only while the flow kept Richardson's invariants (method notes,
   /// section 3): the largest first-moment drift |m1(t) - m1(0)| / vol(t)^(4/3) over the steps stays within
   /// this, and so does the volume law's error |vol(T) - vol(0) - injected| / injected. Both are 0 for the
