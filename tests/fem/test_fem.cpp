@@ -90,7 +90,7 @@ FlowResult check_converged_foliation(const SurfaceMesh& normalized_input, const 
   FlowOptions flow;
   // Section 3.1's rule alone. With the step control's early steps (5 % of the volume each, several times
   // less injection) the worst step's volume error is the first step's fixed loss over a small injection:
-  // 2.5 % to 29 % here (b9a23e7, at a bound of 0.04), while the whole run's error stays small (issue 27's note).
+  // 2.5 % to 29 % here (b9a23e7, at a bound of 0.04), while the whole run's error stays small (docs/fem.md).
   flow.max_step_volume = 0.99;
   Interrupter none;
   const FlowResult result = run_flow(*backend, invert_mesh(normalized_input), flow, none);
