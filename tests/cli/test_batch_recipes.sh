@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # docs/batch.md's two recipes, run for real on two small inputs written here: the Slurm array script's task
-# logic (SLURM_ARRAY_TASK_ID set by hand, as sbatch would) and the GNU parallel command with its --resume.
+# logic (SLURM_ARRAY_TASK_ID set by hand, as sbatch would) and the GNU parallel command with its --resume-failed.
 # usage: test_batch_recipes.sh FOLIATE_BINARY SOURCE_DIR SCRATCH_DIR
 set -euo pipefail
 tool=$1
@@ -55,8 +55,9 @@ set -e
 # GNU parallel: docs/batch.md's command; a second run with the same joblog redoes nothing.
 mkdir -p "$dir/parallel"
 run_parallel() {
-  parallel -j 2 --joblog "$dir/joblog" --resume-failed "$tool" run {} --out "$dir/parallel/{/.}" --threads 1 \
-    "${opts[@]}" :::: "$dir/list.txt"
+  parallel -j 2 --joblog "$dir/joblog" --resume-failed \
+    "test -f $dir/parallel/{/.}/report.json || $tool run {} --out $dir/parallel/{/.} --threads 1 ${opts[*]}" \
+    :::: "$dir/list.txt"
 }
 run_parallel || fail "parallel"
 for name in a b; do
@@ -67,4 +68,8 @@ before=$(stat -c %Y "$dir/parallel/b/report.json")
 run_parallel || fail "parallel rerun"
 [ "$(stat -c %Y "$dir/parallel/b/report.json")" = "$before" ] || fail "parallel: the rerun redid a finished input"
 [ "$(grep -c . "$dir/joblog")" = 3 ] || fail "parallel: the joblog should hold a header and two jobs"
+# Without the joblog every job runs again, and the report.json test skips the finished folders.
+rm "$dir/joblog"
+run_parallel || fail "parallel rerun without the joblog"
+[ "$(stat -c %Y "$dir/parallel/b/report.json")" = "$before" ] || fail "parallel: a rerun without the joblog redid b"
 echo "batch recipes: slurm array task logic and GNU parallel pass"
