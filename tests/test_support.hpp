@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the tests: a cube built in code, where the real meshes are, and a scratch folder.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -30,6 +31,13 @@ inline SurfaceMesh make_cube(double s, bool centres = false, double dent = 0.0) 
     m.vertices.push_back(c);
     for (int e = 0; e < 4; ++e) m.faces.push_back({q[e], q[(e + 1) % 4], k});
   }
+  return m;
+}
+
+/// `m` rotated by `angle` about z: nested shapes with different triangulations.
+inline SurfaceMesh rotated(SurfaceMesh m, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  for (Vec3& p : m.vertices) p = Vec3(c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z());
   return m;
 }
 

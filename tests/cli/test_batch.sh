@@ -9,35 +9,26 @@ tool=$1
 dir=$2
 rm -rf "$dir"
 mkdir -p "$dir/sub"
+source "$(dirname "${BASH_SOURCE[0]}")/batch_inputs.sh"
 cd "$dir"
-fail() {
-  echo "FAILED: $*" >&2
-  exit 1
+# Runs foliate batch with stderr to ERR_FILE and leaves its exit code in $code.
+batch() {  # ERR_FILE batch-arguments...
+  local err=$1
+  shift
+  set +e
+  "$tool" batch "$@" 2> "$err"
+  code=$?
+  set -e
 }
 py=/usr/bin/python3
 
-# Octahedra (closed, outward oriented): a, b (scaled and moved), sub/a (a second "a"); open.off lacks a face (65).
-octahedron() {  # scale dx faces
-  awk -v s="$1" -v dx="$2" -v nf="$3" 'BEGIN {
-    print "OFF"; print "6 " nf " 0"
-    split("1 0 0 -1 0 0 0 1 0 0 -1 0 0 0 1 0 0 -1", c, " ")
-    for (i = 0; i < 6; ++i) print c[3 * i + 1] * s + dx, c[3 * i + 2] * s, c[3 * i + 3] * s
-    split("0 2 4 2 1 4 1 3 4 3 0 4 2 0 5 1 2 5 3 1 5 0 3 5", f, " ")
-    for (i = 0; i < nf; ++i) print 3, f[3 * i + 1], f[3 * i + 2], f[3 * i + 3]
-  }'
-}
-octahedron 1 0 8 > a.off
-octahedron 0.5 2 8 > b.off
-octahedron 1 0 8 > sub/a.off
+# a, b (scaled and moved), sub/a (a second "a"); open.off lacks a face (65).
+two_inputs .
+octahedron 1 0 > sub/a.off
 octahedron 1 0 7 > open.off
-quick=(--backend levelset --ls-resolution 16 --ls-original-resolution 16 --leaves 2 --max-steps 1 --sphericity 1e-9
-       --no-pictures)
 
 # 1. Two good inputs and a bad one, two at a time: the bad one fails with 65, the others finish; exit 1.
-set +e
-"$tool" batch a.off open.off b.off --out out -j 2 "${quick[@]}" 2> first.err
-code=$?
-set -e
+batch first.err a.off open.off b.off --out out -j 2 "${quick[@]}"
 [ $code = 1 ] || fail "a batch with a failed input exited $code, not 1: $(cat first.err)"
 grep -q "open failed, exit 65" first.err || fail "no progress line for the failed input: $(cat first.err)"
 [ -f out/summary.md ] || fail "no summary.md"
@@ -73,10 +64,7 @@ EOF
 
 # 2. The same batch again: a and b are skipped, their folders untouched; the bad input fails again.
 before=$(stat -c '%i %Y' out/a/report.json out/b/report.json)
-set +e
-"$tool" batch a.off open.off b.off --out out -j 2 "${quick[@]}" 2> second.err
-code=$?
-set -e
+batch second.err a.off open.off b.off --out out -j 2 "${quick[@]}"
 [ $code = 1 ] || fail "the rerun exited $code, not 1"
 grep -q "2 of 3 inputs already finished" second.err || fail "the rerun did not say what it skipped: $(cat second.err)"
 [ "$(stat -c '%i %Y' out/a/report.json out/b/report.json)" = "$before" ] || fail "the rerun rewrote a finished folder"
@@ -94,10 +82,7 @@ assert by["open"]["exit_code"] == 65
 EOF
 
 # 3. Two inputs named a: refused before anything is written (64).
-set +e
-"$tool" batch a.off sub/a.off --out dup "${quick[@]}" 2> dup.err
-code=$?
-set -e
+batch dup.err a.off sub/a.off --out dup "${quick[@]}"
 [ $code = 64 ] || fail "duplicate names gave $code, not 64"
 grep -q "a.off and sub/a.off would both write dup/a" dup.err || fail "duplicate names: $(cat dup.err)"
 [ ! -e dup ] || fail "a refused batch created its folder"

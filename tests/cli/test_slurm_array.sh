@@ -9,10 +9,7 @@ src=$(realpath "$2")
 dir=$3
 rm -rf "$dir"
 mkdir -p "$dir"
-fail() {
-  echo "FAILED: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/batch_inputs.sh"
 for program in slurmctld slurmd sbatch squeue scancel sinfo munged; do
   command -v "$program" > /dev/null || fail "$program not found: install Slurm with FOLIATE_SLOW=1 scripts/setup"
 done
@@ -117,22 +114,8 @@ for _ in $(seq 60); do
 done
 [ "$state" = idle ] || fail "the Slurm node did not come up (state '${state:-none}')"
 
-# Two octahedra, as in test_batch_recipes.sh.
-octahedron() {  # scale dx
-  awk -v s="$1" -v dx="$2" 'BEGIN {
-    print "OFF"; print "6 8 0"
-    split("1 0 0 -1 0 0 0 1 0 0 -1 0 0 0 1 0 0 -1", c, " ")
-    for (i = 0; i < 6; ++i) print c[3 * i + 1] * s + dx, c[3 * i + 2] * s, c[3 * i + 3] * s
-    print "3 0 2 4"; print "3 2 1 4"; print "3 1 3 4"; print "3 3 0 4"
-    print "3 2 0 5"; print "3 1 2 5"; print "3 3 1 5"; print "3 0 3 5"
-  }'
-}
-octahedron 1 0 > "$dir/a.off"
-octahedron 0.5 2 > "$dir/b.off"
-printf '%s\n' "$dir/a.off" "$dir/b.off" > "$dir/list.txt"
-opts=(--backend levelset --ls-resolution 16 --ls-original-resolution 16 --leaves 2 --max-steps 1
-      --sphericity 1e-9 --no-pictures --quiet)
-threads() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["threads"])' "$1"; }
+two_inputs "$dir"
+opts=("${quick[@]}" --quiet)
 
 # docs/batch.md's command; sbatch passes FOLIATE on (its default --export=ALL). --wait returns the largest
 # exit code of the array's tasks.

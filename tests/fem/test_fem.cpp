@@ -80,7 +80,7 @@ InvariantReport check_invariants(const FlowResult& result) {
 /// The leaves of `count` steps spread by volume, in normalized coordinates (identity frame), outer to inner.
 std::vector<SurfaceMesh> leaves(const FlowResult& result, const Frame& frame, int count) {
   std::vector<SurfaceMesh> out;
-  for (int i : select_leaf_steps(result.steps, frame, count)) out.push_back(extract_leaf(result.steps[i], frame).mesh);
+  for (int i : select_leaf_steps(result.steps, count)) out.push_back(extract_leaf(result.steps[i], frame).mesh);
   return out;
 }
 

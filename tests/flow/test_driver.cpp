@@ -167,7 +167,7 @@ TEST_CASE("the step control bounds the volume one step removes, and leaves land 
     if (k <= 12) REQUIRE(removed >= 0.6 * o.max_step_volume);
   }
   REQUIRE(r.steps.back().original_volume < 0.4 * v0);
-  const std::vector<int> chosen = select_leaf_steps(r.steps, Frame{}, 6);
+  const std::vector<int> chosen = select_leaf_steps(r.steps, 6);
   REQUIRE(chosen.size() == 6);
   const double vn = r.steps.back().original_volume;
   for (std::size_t k = 0; k < chosen.size(); ++k) {

@@ -6,19 +6,10 @@
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/nesting.hpp"
+#include "test_support.hpp"
 
 using namespace foliate;
-
-namespace {
-
-// Rotates a mesh about z, so that two leaves of the same shape have different triangulations.
-SurfaceMesh rotated(SurfaceMesh m, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  for (Vec3& p : m.vertices) p = Vec3(c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z());
-  return m;
-}
-
-}  // namespace
+using test::rotated;
 
 TEST_CASE("containment clips a leaf that pokes out of its predecessor to its inside", "[leaves]") {
   // The unit sphere, then an ellipsoid that pokes 2 % out of it along x and lies inside elsewhere.

@@ -19,6 +19,7 @@ std::vector<FlowStep> sphere_steps(const std::vector<double>& leaf_radii) {
     s.time = 0.1 * k;
     s.surface = make_sphere(1.0 / leaf_radii[k], 3);
     s.inverted_volume = enclosed_volume(s.surface);
+    s.original_volume = enclosed_volume(invert_mesh(s.surface));  // as the driver measures it
     steps.push_back(std::move(s));
   }
   return steps;
@@ -43,8 +44,7 @@ TEST_CASE("leaves are chosen evenly by enclosed original volume, first and last 
   std::vector<double> radii;
   for (int k = 0; k <= 40; ++k) radii.push_back(0.9 * std::pow(0.97, k));
   const auto steps = sphere_steps(radii);
-  const Frame frame{Vec3::Zero(), 1.0};
-  const std::vector<int> chosen = select_leaf_steps(steps, frame, 5);
+  const std::vector<int> chosen = select_leaf_steps(steps, 5);
   REQUIRE(chosen.size() == 5);
   REQUIRE(chosen.front() == 0);
   REQUIRE(chosen.back() == 40);
@@ -57,7 +57,7 @@ TEST_CASE("leaves are chosen evenly by enclosed original volume, first and last 
     // the choice is r^3's.
     for (int i = 1; i < 40; ++i) REQUIRE(std::abs(got - target) <= std::abs(std::pow(radii[i], 3) - target) + 1e-3);
   }
-  REQUIRE(select_leaf_steps(steps, frame, 0).size() == steps.size());
-  REQUIRE(select_leaf_steps(steps, frame, 100).size() == steps.size());
-  REQUIRE(select_leaf_steps(steps, frame, 1) == std::vector<int>{40});
+  REQUIRE(select_leaf_steps(steps, 0).size() == steps.size());
+  REQUIRE(select_leaf_steps(steps, 100).size() == steps.size());
+  REQUIRE(select_leaf_steps(steps, 1) == std::vector<int>{40});
 }

@@ -9,16 +9,18 @@
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/nesting.hpp"
+#include "test_support.hpp"
 
 using namespace foliate;
+using test::rotated;
 
 namespace {
 
-// Rotates a mesh about z, so that nested spheres have different triangulations.
-SurfaceMesh rotated(SurfaceMesh m, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  for (Vec3& p : m.vertices) p = Vec3(c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z());
-  return m;
+std::vector<LeafSimplification> simplify_to(std::vector<SurfaceMesh>& leaves, int faces) {
+  SimplifyOptions o;
+  o.target_faces = faces;
+  Interrupter never;
+  return simplify_leaves(leaves, o, never);
 }
 
 int violations(const std::vector<SurfaceMesh>& leaves) {
@@ -55,10 +57,7 @@ TEST_CASE("leaves far apart are decimated freely to the budget, within the chord
                                      rotated(make_sphere(0.8, 6), 0.4), make_sphere(0.1, 1)};
   REQUIRE(violations(leaves) == 0);
   const SurfaceMesh small = leaves[3];
-  SimplifyOptions o;
-  o.target_faces = 2000;
-  Interrupter never;
-  const std::vector<LeafSimplification> r = simplify_leaves(leaves, o, never);
+  const std::vector<LeafSimplification> r = simplify_to(leaves, 2000);
   REQUIRE(r.size() == 4);
   CHECK(violations(leaves) == 0);
   const double radius[3] = {1.0, 0.9, 0.8};
@@ -92,10 +91,7 @@ TEST_CASE("leaves closer than the chords' sagitta fall back to collapses bounded
   std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 5), rotated(make_sphere(0.9985, 5), 0.2),
                                      rotated(make_sphere(0.7, 5), 0.4)};
   REQUIRE(violations(leaves) == 0);
-  SimplifyOptions o;
-  o.target_faces = 2000;
-  Interrupter never;
-  const std::vector<LeafSimplification> r = simplify_leaves(leaves, o, never);
+  const std::vector<LeafSimplification> r = simplify_to(leaves, 2000);
   CHECK(violations(leaves) == 0);
   CHECK(r[0].mode == "bounded");
   CHECK(r[1].mode == "bounded");
@@ -125,10 +121,7 @@ TEST_CASE("a bounded decimation does not pass through a ridge narrower than its 
   }
   std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 5), inner};
   REQUIRE(violations(leaves) == 0);
-  SimplifyOptions o;
-  o.target_faces = 500;
-  Interrupter never;
-  const std::vector<LeafSimplification> r = simplify_leaves(leaves, o, never);
+  const std::vector<LeafSimplification> r = simplify_to(leaves, 500);
   CHECK(violations(leaves) == 0);
   for (int k = 0; k < 2; ++k) {
     INFO("leaf " << k);

@@ -20,7 +20,7 @@ Leaf extract_leaf(const FlowStep& step, const Frame& frame) {
   return leaf;
 }
 
-std::vector<int> select_leaf_steps(const std::vector<FlowStep>& steps, const Frame& frame, int count) {
+std::vector<int> select_leaf_steps(const std::vector<FlowStep>& steps, int count) {
   const int n = int(steps.size());
   std::vector<int> all(n);
   std::iota(all.begin(), all.end(), 0);
@@ -29,7 +29,7 @@ std::vector<int> select_leaf_steps(const std::vector<FlowStep>& steps, const Fra
 
   // Original enclosed volume per step; the flow makes it decrease (leaves are nested).
   std::vector<double> vol(n);
-  for (int i = 0; i < n; ++i) vol[i] = enclosed_volume(from_inverted(steps[i].surface, frame));
+  for (int i = 0; i < n; ++i) vol[i] = steps[i].original_volume;
 
   std::vector<int> chosen{0};
   for (int k = 1; k < count - 1; ++k) {

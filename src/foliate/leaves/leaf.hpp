@@ -22,8 +22,9 @@ struct Leaf {
 /// The leaf of one flow state: invert back and un-normalize (the orientation is kept: inversion.hpp).
 Leaf extract_leaf(const FlowStep& step, const Frame& frame);
 
-/// Indices into `steps` of `count` leaves spread evenly by enclosed original volume, first and last
-/// included (fewer when the run has fewer distinct steps). `count` <= 0 keeps every step.
-std::vector<int> select_leaf_steps(const std::vector<FlowStep>& steps, const Frame& frame, int count);
+/// Indices into `steps` of `count` leaves spread evenly by enclosed original volume (FlowStep::original_volume:
+/// the frame only scales it), first and last included (fewer when the run has fewer distinct steps). `count`
+/// <= 0 keeps every step.
+std::vector<int> select_leaf_steps(const std::vector<FlowStep>& steps, int count);
 
 }  // namespace foliate

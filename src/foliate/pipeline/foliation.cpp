@@ -103,7 +103,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
 
   {
     ScopedTimer t(out.stats, "leaf_extraction");
-    const std::vector<int> chosen = select_leaf_steps(out.flow.steps, out.frame, options.leaves);
+    const std::vector<int> chosen = select_leaf_steps(out.flow.steps, options.leaves);
     const double edge = options.leaf_edge_length * bounding_box(out.input).diagonal();
     for (int i : chosen) {
       Leaf leaf = extract_leaf(out.flow.steps[i], out.frame);
