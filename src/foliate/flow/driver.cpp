@@ -151,25 +151,25 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
         const double removed = (last.original_volume - next.original_volume) / volume0;
         // Linear in Q to first order (Eqs. 6 to 8 are linear in Q for a given domain).
         const double fit = removed > 0 ? 0.8 * options.max_step_volume / removed : options.max_gain_change;
-        // A removal that does not follow Q (a coarse grid's jump, a backend's fixed loss) is kept: smaller tries
-        // would not bound it. It follows Q when it fell by at least half as much as Q did, in ratio.
-        const bool follows_q = attempt == 0 || !(tried_removed > 0 && tried_q > q) ||
-                               std::log(tried_removed / removed) >= 0.5 * std::log(tried_q / q);
-        if (removed > options.max_step_volume && !last_try && follows_q) {
-          backend.restore();
-          tried_removed = removed;
-          tried_q = q;
-          q *= fit;
-          continue;
-        }
-        next.rejected = attempt;
-        q_cap = q * fit;
         if (removed > options.max_step_volume) {
+          // A removal that does not follow Q (a coarse grid's jump, a backend's fixed loss) is kept: smaller
+          // tries would not bound it. It follows Q when it fell by at least half as much as Q did, in ratio.
+          const bool follows_q =
+              tried_removed == 0 || std::log(tried_removed / removed) >= 0.5 * std::log(tried_q / q);
+          if (follows_q && !last_try) {
+            backend.restore();
+            tried_removed = removed;
+            tried_q = q;
+            q *= fit;
+            continue;
+          }
           over_bound.push_back("step " + std::to_string(next.step) + " removed " + std::to_string(removed) +
                                " of the input's volume after " + std::to_string(attempt) + " retries (bound " +
                                "--max-step-volume " + std::to_string(options.max_step_volume) + ")" +
                                (follows_q ? "" : ": the removal did not shrink with the injection"));
         }
+        next.rejected = attempt;
+        q_cap = q * fit;
         break;
       }
       rejected += next.rejected;
