@@ -140,8 +140,8 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
       ->capture_default_str();
   cmd.add_option("--leaf-faces", a.options.simplify.target_faces,
                  "Decimate every written leaf to about N faces (CGAL edge collapse, Garland-Heckbert quadrics) after the "
-                 "containment, keeping consecutive leaves nested: a leaf whose decimation crosses a neighbour is decimated "
-                 "again within the clearance to its neighbours, or else kept whole; report.json gives each leaf's "
+                 "containment, refusing every collapse that would meet a neighbouring leaf or the leaf itself, so leaves "
+                 "stay nested and keep more faces only where a neighbour is near; report.json gives each leaf's "
                  "simplification (0: keep every face)")
       ->capture_default_str();
   cmd.add_flag("!--no-contain-leaves", a.options.contain_leaves,

@@ -50,7 +50,7 @@ TEST_CASE("leaf simplification refuses budgets that are not a mesh", "[leaves]")
   CHECK_THROWS_AS(check_options(o), UsageError);
 }
 
-TEST_CASE("leaves far apart are decimated freely to the budget, within the chords' sagitta, and keep nesting",
+TEST_CASE("leaves far apart are decimated to the budget, within the chords' sagitta, and keep nesting",
           "[leaves]") {
   // Three spheres of 81920 faces, 0.1 apart: a 2000-face sphere's chords sag by about 0.003, far below the gaps.
   std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 6), rotated(make_sphere(0.9, 6), 0.2),
@@ -64,7 +64,7 @@ TEST_CASE("leaves far apart are decimated freely to the budget, within the chord
   const double diagonal = 2 * std::sqrt(3.0);
   for (int k = 0; k < 3; ++k) {
     INFO("leaf " << k);
-    CHECK(r[k].mode == "free");
+    CHECK(r[k].mode == "decimated");
     CHECK(r[k].faces_before == 81920);
     CHECK(r[k].faces_after == int(leaves[k].faces.size()));
     CHECK(std::abs(r[k].faces_after - 2000) <= 2);
@@ -84,37 +84,61 @@ TEST_CASE("leaves far apart are decimated freely to the budget, within the chord
   CHECK(leaves[3].vertices == small.vertices);
 }
 
-TEST_CASE("leaves closer than the chords' sagitta fall back to collapses bounded by the clearance", "[leaves]") {
-  // Spheres 0.0015 apart: a free 2000-face decimation sags by about 0.002 (above), so the outer one dips below
-  // the inner one's vertices. The bounded decimation keeps each within 0.4 of the clearance (6e-4) of its
-  // sphere at samples, which takes more faces than the budget.
+TEST_CASE("leaves closer than the chords' sagitta keep the detail that holds them apart", "[leaves]") {
+  // Spheres 0.0015 apart: a 2000-face decimation sags by about 0.002 (above), so the outer one would dip below
+  // the inner one. Every collapse that would meet a neighbour is refused, so both stop above the budget, and no
+  // coarser than a free decimation to it.
   std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 5), rotated(make_sphere(0.9985, 5), 0.2),
                                      rotated(make_sphere(0.7, 5), 0.4)};
   REQUIRE(violations(leaves) == 0);
   const std::vector<LeafSimplification> r = simplify_to(leaves, 2000);
   CHECK(violations(leaves) == 0);
-  CHECK(r[0].mode == "bounded");
-  CHECK(r[1].mode == "bounded");
-  CHECK(r[2].mode == "free");  // 0.3 inside: its free decimation nests
-  CHECK(std::abs(r[2].faces_after - 2000) <= 2);
-  const double diagonal = 2 * std::sqrt(3.0);
+  const double radius[3] = {1.0, 0.9985, 0.7};
+  for (int k = 0; k < 3; ++k) {
+    INFO("leaf " << k << ": " << r[k].faces_after << " faces");
+    CHECK(r[k].mode == "decimated");
+    CHECK(r[k].self_intersections == 0);
+    CHECK(off_sphere(leaves[k], radius[k]) < 0.003 * radius[k]);  // the free decimation's bound, above
+  }
   for (int k = 0; k < 2; ++k) {
     INFO("leaf " << k << ": " << r[k].faces_after << " faces");
-    CHECK(r[k].faces_after > 2000);      // the bound stops it above the budget...
+    CHECK(r[k].faces_after > 2000);       // the neighbour stops it above the budget...
     CHECK(r[k].faces_after < 20480 / 2);  // ...but it still decimates
-    // The bound, 0.4 of the clearance 0.0015 at samples; the symmetric distance also counts the unsimplified
-    // leaf's distance to the triangles and what lies between samples (measured: 0.53 of the clearance).
-    CHECK(r[k].deviation < 0.6 * 0.0015 / diagonal);
-    CHECK(r[k].self_intersections == int(detail::find_self_intersections(leaves[k]).pairs));
   }
-  CHECK(off_sphere(leaves[0], 1.0) < 0.6 * 0.0015);
-  CHECK(off_sphere(leaves[1], 0.9985) < 0.6 * 0.0015);
+  CHECK(std::abs(r[2].faces_after - 2000) <= 2);  // 0.3 inside: nothing stops it
 }
 
-TEST_CASE("a bounded decimation does not pass through a ridge narrower than its samples", "[leaves]") {
-  // A ridge of the inner sphere, one ring of vertices wide, reaches to 5e-4 below the outer one. The outer
-  // leaf's triangles are sampled about a third of their edge apart, several times the ridge's width; the exact
-  // test against the unsimplified inner leaf keeps them off it, so the pair nests without being kept whole.
+TEST_CASE("a leaf keeps fine triangles only where its neighbour nearly touches it", "[leaves]") {
+  // The inner sphere is off centre: it comes within 2e-4 of the outer one at +x, and 0.1 away at -x. The
+  // outer leaf is free to reach the budget's level of detail away from the contact.
+  std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 6), rotated(make_sphere(0.95, 6, Vec3(0.0498, 0, 0)), 0.2)};
+  REQUIRE(violations(leaves) == 0);
+  const std::vector<LeafSimplification> r = simplify_to(leaves, 2000);
+  CHECK(violations(leaves) == 0);
+  for (int k = 0; k < 2; ++k) {
+    INFO("leaf " << k << ": " << r[k].faces_after << " faces");
+    CHECK(r[k].mode == "decimated");
+    CHECK(r[k].faces_after < 3000);
+    CHECK(r[k].self_intersections == 0);
+  }
+  // Mean triangle area near the contact (x > 0.98) and far from it (x < 0): the contact keeps smaller ones.
+  const SurfaceMesh& outer = leaves[0];
+  double near_area = 0, far_area = 0;
+  int near = 0, far = 0;
+  for (const Face& f : outer.faces) {
+    const Vec3 &a = outer.vertices[f[0]], &b = outer.vertices[f[1]], &c = outer.vertices[f[2]];
+    const double area = 0.5 * (b - a).cross(c - a).norm(), x = (a + b + c).x() / 3;
+    if (x > 0.98) near_area += area, ++near;
+    if (x < 0) far_area += area, ++far;
+  }
+  REQUIRE(near > 0);
+  REQUIRE(far > 0);
+  CHECK(near_area / near < 0.5 * far_area / far);
+}
+
+TEST_CASE("a decimation does not pass through a ridge narrower than its triangles", "[leaves]") {
+  // A ridge of the inner sphere, one ring of vertices wide, reaches to 5e-4 below the outer one: the outer
+  // leaf's triangles must not cut it, though they grow far wider than it.
   SurfaceMesh inner = rotated(make_sphere(0.9, 5), 0.2);
   for (Vec3& p : inner.vertices) {
     if (std::abs(p.z()) < 0.008 && p.x() > 0) p *= 0.9995 / p.norm();
@@ -122,12 +146,39 @@ TEST_CASE("a bounded decimation does not pass through a ridge narrower than its 
   std::vector<SurfaceMesh> leaves = {make_sphere(1.0, 5), inner};
   REQUIRE(violations(leaves) == 0);
   const std::vector<LeafSimplification> r = simplify_to(leaves, 500);
-  CHECK(violations(leaves) == 0);
+  CHECK(check_nesting(leaves[0], leaves[1], kEveryVertex).nested());
   for (int k = 0; k < 2; ++k) {
     INFO("leaf " << k);
-    CHECK(r[k].mode == "bounded");
+    CHECK(r[k].mode == "decimated");
     CHECK(r[k].faces_after < 20480 / 4);
   }
+}
+
+TEST_CASE("a decimation neither swallows a small component of its neighbour nor meets its own sheets",
+          "[leaves]") {
+  // The inner leaf has a second, tiny component (radius 5e-4) 0.0015 below the outer sphere, narrower than the
+  // outer's 500-face chords sag (about 0.005): without the enclosure test a collapse would leave it outside,
+  // meeting no triangle. The outer leaf has two sheets 4e-4 apart: two spheres side by side.
+  SurfaceMesh outer = make_sphere(0.5, 5, Vec3(-0.5002, 0, 0));
+  const SurfaceMesh twin = make_sphere(0.5, 5, Vec3(0.5002, 0, 0));
+  const int offset = int(outer.vertices.size());
+  outer.vertices.insert(outer.vertices.end(), twin.vertices.begin(), twin.vertices.end());
+  for (Face f : twin.faces) outer.faces.push_back({f[0] + offset, f[1] + offset, f[2] + offset});
+  SurfaceMesh inner = rotated(make_sphere(0.4, 5, Vec3(-0.5002, 0, 0)), 0.2);
+  const SurfaceMesh speck = make_sphere(0.0005, 1, Vec3(0.5002, 0, 0.498));
+  const int base = int(inner.vertices.size());
+  inner.vertices.insert(inner.vertices.end(), speck.vertices.begin(), speck.vertices.end());
+  for (Face f : speck.faces) inner.faces.push_back({f[0] + base, f[1] + base, f[2] + base});
+  std::vector<SurfaceMesh> leaves = {outer, inner};
+  REQUIRE(check_nesting(leaves[0], leaves[1], kEveryVertex).nested());
+  REQUIRE(detail::find_self_intersections(leaves[0]).pairs == 0);
+  const std::vector<LeafSimplification> r = simplify_to(leaves, 500);
+  CHECK(r[0].mode == "decimated");
+  CHECK(r[0].faces_after < 40960 / 4);
+  CHECK(check_nesting(leaves[0], leaves[1], kEveryVertex).nested());
+  CHECK(detail::find_self_intersections(leaves[0]).pairs == 0);
+  CHECK(connected_components(leaves[0]) == 2);
+  CHECK(connected_components(leaves[1]) == 2);
 }
 
 TEST_CASE("leaf simplification answers an interrupt within a second", "[leaves][interrupt]") {

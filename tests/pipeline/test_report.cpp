@@ -161,7 +161,10 @@ TEST_CASE("report.json of a real run has every field docs/report.md documents, a
     const nlohmann::json& s = leaves[k].at("simplification");
     CHECK(s.at("faces_after") == leaves[k].at("faces"));
     CHECK(s.at("faces_before").get<int>() > 400);
-    if (s.at("mode") == "free") CHECK(std::abs(s.at("faces_after").get<int>() - 400) <= 2);
+    if (s.at("mode") == "decimated") {  // to the budget, or above it where a neighbour is near
+      CHECK(s.at("faces_after").get<int>() >= 399);
+      CHECK(s.at("faces_after").get<int>() < s.at("faces_before").get<int>());
+    }
     if (k == 0) continue;
     CHECK(leaves[k].at("volume").get<double>() < leaves[k - 1].at("volume").get<double>());
     crossing += !leaves[k].at("nesting").at("nested").get<bool>();

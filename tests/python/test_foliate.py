@@ -108,8 +108,8 @@ def test_leaf_faces_decimates_the_leaves_and_keeps_them_nested():
         s = entry["simplification"]
         assert s["faces_before"] > 300  # uv_sphere has 528 faces, the level set's leaves more
         assert s["faces_after"] == len(leaf.faces) == entry["faces"]
-        if s["mode"] == "free":
-            assert abs(len(leaf.faces) - 300) <= 2
+        if s["mode"] == "decimated":  # to the budget, or above it where a neighbour is near
+            assert 299 <= len(leaf.faces) < s["faces_before"]
     with pytest.raises(foliate.UsageError, match="leaf faces"):
         foliate.foliate(vertices, faces, leaf_faces=3)
 

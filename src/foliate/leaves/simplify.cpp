@@ -9,15 +9,17 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/Surface_mesh_simplification/Edge_collapse_visitor_base.h>
-#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/GarlandHeckbert_plane_policies.h>
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
-#include <optional>
-#include <utility>
+#include <numeric>
+#include <array>
+#include <unordered_map>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/cgal_bridge.hpp"
@@ -32,169 +34,351 @@ namespace {
 namespace SMS = CGAL::Surface_mesh_simplification;
 using K = CgalKernel;
 using Mesh = CgalMesh;
+using Point = K::Point_3;
+using Triangle = K::Triangle_3;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<Mesh>>>;
-
-/// Below 1/2, two bounded leaves cannot meet: a common point p would be within f times the clearance of the
-/// closest points a and b on both leaves, so |a - b| <= f (d(a, leaf b) + d(b, leaf a)) <= 2 f |a - b|. Between
-/// the samples the triangles stray up to 1.2 times as far (measured on nested spheres), hence 0.4.
-constexpr double kClearanceFraction = 0.4;
-
-/// Samples of a new triangle: the barycentric grid of this order (15 points, 10 off the opposite edge).
-constexpr int kSampleOrder = 4;
+using VertexIndex = Mesh::Vertex_index;
+using FaceIndex = Mesh::Face_index;
 
 /// Interrupt polls per collapse candidate: one in this many (a candidate costs microseconds).
 constexpr int kPollEvery = 1024;
 
-// The fallback levels of a leaf, in the order a crossing pair raises them.
-enum Level { kFree = 0, kBounded = 1, kKept = 2 };
+/// The grid's cell, relative to the leaf's current edge length (the grid is rebuilt each time the face count
+/// halves): a few faces a cell, and a new triangle within a few cells.
+constexpr double kCellPerEdge = 1.0;
 
-const char* mode_name(Level level) {
-  switch (level) {
-    case kFree: return "free";
-    case kBounded: return "bounded";
-    case kKept: return "kept";
-  }
-  return "kept";
-}
-
-K::Point_3 point(const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); }
-
-/// The unsimplified leaf with its AABB tree and, per face, how far a decimated triangle may stray from it; the
-/// unsimplified neighbours, which no decimated triangle may meet.
-/// The meshes are held by pointer: a tree refers to its mesh, which must not move.
-struct Envelope {
-  std::unique_ptr<Mesh> mesh;
+/// A closed surface of the decimated leaf's pair, static while the leaf is decimated, with one vertex of each
+/// of its components: a collapse must not meet the surface, nor enclose a whole component between the faces it
+/// removes and the ones it makes.
+struct Neighbour {
+  std::unique_ptr<Mesh> mesh;  // held by pointer: the tree refers to it
   std::unique_ptr<Tree> tree;
-  std::vector<double> tolerance;  ///< per face: kClearanceFraction times the smallest clearance of its vertices
-  std::vector<std::unique_ptr<Mesh>> neighbours;
-  std::vector<std::unique_ptr<Tree>> neighbour_trees;
+  std::vector<Point> pieces;
 };
 
-std::unique_ptr<Tree> make_tree(const Mesh& mesh) {
-  auto tree = std::make_unique<Tree>(faces(mesh).first, faces(mesh).second, mesh);
-  tree->accelerate_distance_queries();
-  return tree;
+/// Vertex-connected components of `mesh`: the component of each vertex.
+std::vector<int> components(const std::vector<Vec3>& vertices, const std::vector<Face>& faces, int& count) {
+  std::vector<int> parent(vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const Face& f : faces) {
+    for (int i = 1; i < 3; ++i) parent[find(f[i])] = find(f[0]);
+  }
+  std::vector<int> id(vertices.size(), -1), component(vertices.size());
+  count = 0;
+  for (std::size_t v = 0; v < vertices.size(); ++v) {
+    int& c = id[find(int(v))];
+    if (c < 0) c = count++;
+    component[v] = c;
+  }
+  return component;
 }
 
-/// The envelope of `leaf` between its unsimplified neighbours (one or two). A vertex's clearance is its distance
-/// to the neighbours and to the leaf's own sheets across it (the nearest hit of the rays along its normal, both
-/// ways): two sheets of one leaf nearly touch between fingers or across a thin part, and their decimations
-/// would cross.
-Envelope make_envelope(const SurfaceMesh& leaf, const std::vector<const SurfaceMesh*>& neighbours,
-                       Interrupter& interrupter) {
-  Envelope e;
-  e.mesh = std::make_unique<Mesh>(to_cgal_mesh(leaf, "leaf simplification"));
-  e.tree = make_tree(*e.mesh);
-  std::vector<double> clearance(leaf.vertices.size(), std::numeric_limits<double>::infinity());
-  for (const SurfaceMesh* n : neighbours) {
-    e.neighbours.push_back(std::make_unique<Mesh>(to_cgal_mesh(*n, "leaf simplification")));
-    e.neighbour_trees.push_back(make_tree(*e.neighbours.back()));
-    for (std::size_t v = 0; v < leaf.vertices.size(); ++v) {
-      if (v % 4096 == 0) check_interrupt(interrupter, "leaf simplification");
-      const double d = std::sqrt(e.neighbour_trees.back()->squared_distance(point(leaf.vertices[v])));
-      clearance[v] = std::min(clearance[v], d);
-    }
+Point point(const Vec3& p) { return Point(p.x(), p.y(), p.z()); }
+
+Neighbour make_neighbour(const SurfaceMesh& leaf) {
+  Neighbour n;
+  n.mesh = std::make_unique<Mesh>(to_cgal_mesh(leaf, "leaf simplification"));
+  n.tree = std::make_unique<Tree>(faces(*n.mesh).first, faces(*n.mesh).second, *n.mesh);
+  int count = 0;
+  const std::vector<int> component = components(leaf.vertices, leaf.faces, count);
+  n.pieces.resize(count);
+  std::vector<char> seen(count, 0);
+  for (std::size_t v = 0; v < leaf.vertices.size(); ++v) {
+    if (!seen[component[v]]) seen[component[v]] = 1, n.pieces[component[v]] = point(leaf.vertices[v]);
   }
-  const std::vector<Vec3> normal = vertex_normals(leaf);
-  const Mesh& mesh = *e.mesh;
-  for (const Mesh::Vertex_index v : vertices(mesh)) {
-    if (v.idx() % 4096 == 0) check_interrupt(interrupter, "leaf simplification");
-    const Vec3& n = normal[v.idx()];
-    if (!n.allFinite() || n.squaredNorm() == 0) continue;
-    const K::Point_3 p = point(leaf.vertices[v.idx()]);
-    auto incident = [&](const Mesh::Face_index f) {
-      for (const Mesh::Vertex_index w : vertices_around_face(mesh.halfedge(f), mesh)) {
-        if (w == v) return true;
-      }
-      return false;
-    };
-    for (const double sign : {1.0, -1.0}) {
-      const K::Ray_3 ray(p, K::Vector_3(sign * n.x(), sign * n.y(), sign * n.z()));
-      const auto hit = e.tree->first_intersection(ray, incident);
-      if (!hit) continue;
-      if (const K::Point_3* q = boost::get<K::Point_3>(&hit->first)) {
-        clearance[v.idx()] = std::min(clearance[v.idx()], std::sqrt(CGAL::squared_distance(p, *q)));
-      }
-    }
-  }
-  e.tolerance.resize(leaf.faces.size());
-  for (std::size_t f = 0; f < leaf.faces.size(); ++f) {
-    const Face& t = leaf.faces[f];
-    e.tolerance[f] = kClearanceFraction * std::min({clearance[t[0]], clearance[t[1]], clearance[t[2]]});
-  }
-  return e;
+  return n;
 }
 
-/// Rejects a collapse when a sample of a new triangle lies farther from the unsimplified leaf than the
-/// tolerance of its closest face. The samples are the barycentric grid points with a weight on the placed
-/// vertex: the edge opposite it is an edge of the current mesh, checked when it was made.
-struct BoundedFilter {
-  const Envelope* envelope;
+/// The solid angle of triangle (a, b, c) seen from x, signed by its orientation (Van Oosterom and Strackee).
+double solid_angle(const Point& x, const Point& a, const Point& b, const Point& c) {
+  const K::Vector_3 u = a - x, v = b - x, w = c - x;
+  const double lu = std::sqrt(u.squared_length()), lv = std::sqrt(v.squared_length()),
+               lw = std::sqrt(w.squared_length());
+  const double det = CGAL::determinant(u, v, w);
+  const double den = lu * lv * lw + (u * v) * lw + (v * w) * lu + (w * u) * lv;
+  return 2.0 * std::atan2(det, den);
+}
+
+/// The faces of the mesh being decimated, bucketed by the cells of a uniform grid that their bounding boxes
+/// cover. Entries go stale when a face moves or is removed; a query tests the current faces, so stale entries
+/// cost a test, not a wrong answer.
+class FaceGrid {
+ public:
+  FaceGrid(const Mesh& mesh, double cell)
+      : mesh_(mesh), cell_(cell), stamp_(mesh.number_of_faces() + mesh.number_of_removed_faces(), 0) {
+    for (const FaceIndex f : faces(mesh)) insert(f);
+  }
+
+  void insert(FaceIndex f) {
+    for_cells(box(f), [&](std::uint64_t key) { cells_[key].push_back(f); });
+  }
+
+  /// Calls `visit(f)` once for every live face whose bounding box overlaps `b`.
+  template <class Visit>
+  void query(const CGAL::Bbox_3& b, Visit&& visit) {
+    ++query_;
+    for_cells(b, [&](std::uint64_t key) {
+      const auto it = cells_.find(key);
+      if (it == cells_.end()) return;
+      for (const FaceIndex f : it->second) {
+        if (stamp_[f.idx()] == query_ || mesh_.is_removed(f)) continue;
+        stamp_[f.idx()] = query_;
+        if (CGAL::do_overlap(box(f), b)) visit(f);
+      }
+    });
+  }
+
+  /// The corners of face `f`, in the order of vertices_around_face.
+  std::array<VertexIndex, 3> corners(FaceIndex f) const {
+    const auto h = mesh_.halfedge(f);
+    return {mesh_.target(h), mesh_.target(mesh_.next(h)), mesh_.source(h)};
+  }
+
+  Triangle triangle(FaceIndex f) const {
+    const std::array<VertexIndex, 3> c = corners(f);
+    return Triangle(mesh_.point(c[0]), mesh_.point(c[1]), mesh_.point(c[2]));
+  }
+
+ private:
+  CGAL::Bbox_3 box(FaceIndex f) const { return triangle(f).bbox(); }
+
+  template <class Cell>
+  void for_cells(const CGAL::Bbox_3& b, Cell&& cell) const {
+    const auto lo = [&](double v) { return std::int64_t(std::floor(v / cell_)); };
+    for (std::int64_t i = lo(b.xmin()); i <= lo(b.xmax()); ++i) {
+      for (std::int64_t j = lo(b.ymin()); j <= lo(b.ymax()); ++j) {
+        for (std::int64_t k = lo(b.zmin()); k <= lo(b.zmax()); ++k) {
+          // 21 bits per axis: a leaf spans a few thousand cells, so distinct cells get distinct keys.
+          cell((std::uint64_t(i) & 0x1fffff) | (std::uint64_t(j) & 0x1fffff) << 21 |
+               (std::uint64_t(k) & 0x1fffff) << 42);
+        }
+      }
+    }
+  }
+
+  const Mesh& mesh_;
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<FaceIndex>> cells_;
+  std::vector<std::uint64_t> stamp_;
+  std::uint64_t query_ = 0;
+};
+
+/// What the filter and the visitor share while one leaf is decimated.
+struct Decimation {
+  const Mesh* mesh;
+  std::unique_ptr<FaceGrid> grid;  ///< none: a free decimation
+  double area = 0;                 ///< the leaf's, which the collapses barely change
+  std::size_t grid_faces = 0;      ///< faces when the grid was built
+
+  void renew_grid() {
+    grid_faces = mesh->number_of_faces();
+    // An equilateral triangle of area A has edges sqrt(4 A / sqrt(3)).
+    const double edge = std::sqrt(4.0 * area / (std::sqrt(3.0) * double(grid_faces)));
+    grid = std::make_unique<FaceGrid>(*mesh, kCellPerEdge * edge);
+  }
+  std::vector<const Neighbour*> neighbours;
+  std::vector<int> component;      ///< per vertex of the mesh
+  std::vector<VertexIndex> piece;  ///< a live vertex of each component
+  std::vector<Triangle> made, removed;  ///< the filter's scratch: a collapse's new and removed triangles
+  std::vector<std::array<VertexIndex, 2>> made_link;
+  Interrupter* interrupter;
+  std::size_t target_edges = 0;
+  int polls = 0;
+};
+
+/// Two triangles that share exactly the vertex at corner `i` of `a` and corner `j` of `b` meet elsewhere iff
+/// the edge of one opposite that vertex meets the other.
+bool meet_beyond_vertex(const Triangle& a, int i, const Triangle& b, int j) {
+  const K::Segment_3 ea(a[(i + 1) % 3], a[(i + 2) % 3]), eb(b[(j + 1) % 3], b[(j + 2) % 3]);
+  return CGAL::do_intersect(ea, b) || CGAL::do_intersect(eb, a);
+}
+
+/// Accepts a collapse only if its new triangles meet neither the leaf's other faces nor its neighbours, and
+/// if no component of the leaf or of a neighbour lies between the faces it removes and the ones it makes (a
+/// component there would change sides without any face meeting it). CGAL's own test has already refused
+/// collapses that fold a new triangle onto its neighbour across the link.
+struct ConstrainedFilter {
+  Decimation* d;
 
   template <class Profile>
   boost::optional<typename Profile::Point> operator()(const Profile& profile,
                                                       boost::optional<typename Profile::Point> placed) const {
     if (!placed) return placed;
-    const auto& vpm = profile.vertex_point_map();
+    const Mesh& mesh = *d->mesh;
+    const VertexIndex v0 = profile.v0(), v1 = profile.v1();
+    // The profile's first triangles are the ones on the edge (they vanish); in the others the middle corner is
+    // v0 or v1, which the placed vertex replaces. Corners are in the mesh's orientation.
     const auto& triangles = profile.triangles();
-    // The first triangles are the ones incident to the edge (they vanish); in the others, v1 is the placed vertex.
-    auto it = triangles.begin();
-    if (profile.left_face_exists()) ++it;
-    if (profile.right_face_exists()) ++it;
-    for (; it != triangles.end(); ++it) {
-      const K::Point_3& q = get(vpm, it->v0);
-      const K::Point_3& r = get(vpm, it->v2);
-      for (int i = 1; i <= kSampleOrder; ++i) {
-        for (int j = 0; i + j <= kSampleOrder; ++j) {
-          const double a = double(i) / kSampleOrder, b = double(j) / kSampleOrder, c = 1.0 - a - b;
-          const K::Point_3 s(a * placed->x() + b * q.x() + c * r.x(), a * placed->y() + b * q.y() + c * r.y(),
-                             a * placed->z() + b * q.z() + c * r.z());
-          const auto [closest, face] = envelope->tree->closest_point_and_primitive(s);
-          if (CGAL::squared_distance(s, closest) > CGAL::square(envelope->tolerance[face.idx()])) return boost::none;
+    const std::size_t vanishing = std::size_t(profile.left_face_exists()) + std::size_t(profile.right_face_exists());
+    std::vector<Triangle>& made = d->made;
+    std::vector<std::array<VertexIndex, 2>>& made_link = d->made_link;
+    std::vector<Triangle>& removed = d->removed;
+    made.clear(), made_link.clear(), removed.clear();
+    CGAL::Bbox_3 box = placed->bbox();
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      const auto& tr = triangles[t];
+      const Point &a = mesh.point(tr.v0), &b = mesh.point(tr.v1), &c = mesh.point(tr.v2);
+      removed.emplace_back(a, b, c);
+      box += removed.back().bbox();
+      if (t < vanishing) continue;
+      made.emplace_back(a, *placed, c);
+      made_link.push_back({tr.v0, tr.v2});
+    }
+    // The new triangles among themselves: neighbours around the placed vertex share an edge (CGAL checked
+    // their fold); the others share only the placed vertex.
+    for (std::size_t i = 0; i < made.size(); ++i) {
+      for (std::size_t j = i + 1; j < made.size(); ++j) {
+        const bool adjacent = made_link[i][0] == made_link[j][1] || made_link[i][1] == made_link[j][0];
+        if (!adjacent && meet_beyond_vertex(made[i], 1, made[j], 1)) return boost::none;
+      }
+    }
+    // Against the leaf's other faces, from the grid.
+    bool meets = false;
+    for (std::size_t i = 0; i < made.size() && !meets; ++i) {
+      d->grid->query(made[i].bbox(), [&](FaceIndex f) {
+        if (meets) return;
+        const std::array<VertexIndex, 3> corner = d->grid->corners(f);
+        int shared_made = -1, shared_face = -1, shared = 0;
+        for (int c = 0; c < 3; ++c) {
+          if (corner[c] == v0 || corner[c] == v1) return;  // a face of the patch: it vanishes
+          if (corner[c] == made_link[i][0]) shared_made = 0, shared_face = c, ++shared;
+          if (corner[c] == made_link[i][1]) shared_made = 2, shared_face = c, ++shared;
         }
+        if (shared >= 2) return;  // the face across the link edge: CGAL checked the fold
+        const Triangle other = d->grid->triangle(f);
+        meets = shared == 0 ? CGAL::do_intersect(made[i], other)
+                            : meet_beyond_vertex(made[i], shared_made, other, shared_face);
+      });
+    }
+    if (meets) return boost::none;
+    for (const Neighbour* n : d->neighbours) {
+      for (const Triangle& t : made) {
+        if (n->tree->do_intersect(t)) return boost::none;
       }
-      const K::Triangle_3 t(*placed, q, r);
-      for (const auto& tree : envelope->neighbour_trees) {
-        if (tree->do_intersect(t)) return boost::none;
+    }
+    // A component inside the closed surface of the removed faces and the new ones, reversed.
+    auto enclosed = [&](const Point& x) {
+      if (!CGAL::do_overlap(box, x.bbox())) return false;
+      double w = 0;
+      for (const Triangle& t : removed) w += solid_angle(x, t[0], t[1], t[2]);
+      for (const Triangle& t : made) w -= solid_angle(x, t[0], t[1], t[2]);
+      return std::abs(w) > 2 * CGAL_PI;  // a winding number above one half
+    };
+    for (const Neighbour* n : d->neighbours) {
+      for (const Point& x : n->pieces) {
+        if (enclosed(x)) return boost::none;
       }
+    }
+    const int own = d->component[v0.idx()];
+    for (std::size_t c = 0; c < d->piece.size(); ++c) {
+      if (int(c) != own && enclosed(mesh.point(d->piece[c]))) return boost::none;
     }
     return placed;
   }
 };
 
-/// Polls the interrupter while the edge collapse runs (it has no other hook).
-struct InterruptVisitor : SMS::Edge_collapse_visitor_base<Mesh> {
-  Interrupter* interrupter;
-  std::size_t target_edges;
-  int* polls;
+/// Keeps the grid and the components' vertices current, and polls the interrupter (the edge collapse has no
+/// other hook).
+struct Visitor : SMS::Edge_collapse_visitor_base<Mesh> {
+  Decimation* d;
+
+  // Collecting the edges and their costs takes about a second on a large leaf.
+  template <class Profile>
+  void OnCollected(const Profile&, const boost::optional<double>&) {
+    if (++d->polls % kPollEvery == 0) check_interrupt(*d->interrupter, "leaf simplification", 0);
+  }
 
   template <class Profile>
   void OnSelected(const Profile&, boost::optional<double>, std::size_t initial, std::size_t current) {
-    if (++*polls % kPollEvery != 0) return;
-    const double done = initial > target_edges ? double(initial - current) / double(initial - target_edges) : 1.0;
-    check_interrupt(*interrupter, "leaf simplification", int(100 * std::clamp(done, 0.0, 1.0)));
+    if (++d->polls % kPollEvery != 0) return;
+    const double done =
+        initial > d->target_edges ? double(initial - current) / double(initial - d->target_edges) : 1.0;
+    check_interrupt(*d->interrupter, "leaf simplification", int(100 * std::clamp(done, 0.0, 1.0)));
+  }
+
+  template <class Profile>
+  void OnCollapsed(const Profile& profile, VertexIndex kept) {
+    if (!d->grid) return;
+    const Mesh& mesh = *d->mesh;
+    if (2 * mesh.number_of_faces() < d->grid_faces) {
+      d->renew_grid();
+    } else {
+      for (const FaceIndex f : faces_around_target(mesh.halfedge(kept), mesh)) {
+        if (f != Mesh::null_face()) d->grid->insert(f);
+      }
+    }
+    VertexIndex& piece = d->piece[d->component[kept.idx()]];
+    if (piece == profile.v0() || piece == profile.v1()) piece = kept;
   }
 };
 
-/// `leaf` decimated to about `target_faces` faces; with `envelope`, every collapse stays within it.
-SurfaceMesh decimate(const SurfaceMesh& leaf, int target_faces, const Envelope* envelope, Interrupter& interrupter) {
-  Mesh mesh = to_cgal_mesh(leaf, "leaf simplification");
-  // A closed triangle mesh has 3F/2 edges, and a collapse removes 3 edges: stopping below 3N/2 + 2 edges leaves
-  // N faces, or N +- 1 for an odd N (the face count of a closed mesh is even).
-  const std::size_t target_edges = 3 * std::size_t(target_faces) / 2 + 2;
-  SMS::Count_stop_predicate<Mesh> stop(target_edges);
+/// Stops at the edge count, or at the first collapse that costs more than `max_cost`; records the largest
+/// cost of the collapses it let through.
+struct Stop {
+  std::size_t edges;
+  double max_cost;
+  double* reached;
+
+  template <class Profile>
+  bool operator()(const double& cost, const Profile&, std::size_t, std::size_t current) const {
+    if (current < edges || cost > max_cost) return true;
+    *reached = std::max(*reached, cost);
+    return false;
+  }
+};
+
+/// Decimates `mesh` in place towards `d.target_edges` edges, stopping at collapses that cost more than
+/// `max_cost`; with `d.grid`, under ConstrainedFilter. Returns the largest cost it collapsed at.
+double collapse(Mesh& mesh, double max_cost, Decimation& d) {
+  double reached = 0;
+  const Stop stop{d.target_edges, max_cost, &reached};
   SMS::GarlandHeckbert_plane_policies<Mesh, K> quadrics(mesh);
-  int polls = 0;
-  InterruptVisitor visitor;
-  visitor.interrupter = &interrupter;
-  visitor.target_edges = target_edges;
-  visitor.polls = &polls;
-  auto np = CGAL::parameters::get_cost(quadrics.get_cost()).get_placement(quadrics.get_placement()).visitor(visitor);
-  if (envelope) {
-    SMS::edge_collapse(mesh, stop, np.filter(BoundedFilter{envelope}));
+  Visitor visitor;
+  visitor.d = &d;
+  const auto np =
+      CGAL::parameters::get_cost(quadrics.get_cost()).get_placement(quadrics.get_placement()).visitor(visitor);
+  if (d.grid) {
+    SMS::edge_collapse(mesh, stop, np.filter(ConstrainedFilter{&d}));
   } else {
     SMS::edge_collapse(mesh, stop, np);
   }
+  return reached;
+}
+
+/// `leaf` decimated to about `target_faces` faces, constrained as ConstrainedFilter says by `neighbours`, and
+/// no further than a free decimation to `target_faces` goes: where the constraints refuse collapses the leaf
+/// keeps more faces, instead of the free regions being coarsened past the budget's level of detail to make up
+/// the count (which cut off whole fingers of level-set leaves, 0.03 of the diagonal).
+SurfaceMesh decimate(const SurfaceMesh& leaf, int target_faces, const std::vector<const Neighbour*>& neighbours,
+                     Interrupter& interrupter) {
+  Decimation d;
+  d.interrupter = &interrupter;
+  // A closed triangle mesh has 3F/2 edges, and a collapse removes 3 edges: stopping below 3N/2 + 2 edges leaves
+  // N faces, or N +- 1 for an odd N (the face count of a closed mesh is even).
+  d.target_edges = 3 * std::size_t(target_faces) / 2 + 2;
+  Mesh mesh = to_cgal_mesh(leaf, "leaf simplification");
+  double level = 0;
+  {
+    Mesh trial = mesh;
+    d.mesh = &trial;
+    level = collapse(trial, std::numeric_limits<double>::infinity(), d);
+  }
+  check_interrupt(interrupter, "leaf simplification");
+  d.mesh = &mesh;
+  d.area = surface_area(leaf);
+  d.renew_grid();
+  d.neighbours = neighbours;
+  int count = 0;
+  d.component = components(leaf.vertices, leaf.faces, count);
+  d.piece.assign(count, Mesh::null_vertex());
+  for (const VertexIndex v : vertices(mesh)) {
+    if (d.piece[d.component[v.idx()]] == Mesh::null_vertex()) d.piece[d.component[v.idx()]] = v;
+  }
+  collapse(mesh, level, d);
   mesh.collect_garbage();
   return from_cgal_mesh(mesh, "leaf simplification");
 }
@@ -216,65 +400,38 @@ std::vector<LeafSimplification> simplify_leaves(std::vector<SurfaceMesh>& leaves
   std::vector<LeafSimplification> out(n);
   for (std::size_t k = 0; k < n; ++k) out[k].faces_before = out[k].faces_after = int(leaves[k].faces.size());
   if (options.target_faces == 0 || n == 0) return out;
-  const std::vector<SurfaceMesh> original = leaves;
-  const double diagonal = bounding_box(original.front()).diagonal();
+  const double diagonal = bounding_box(leaves.front()).diagonal();
 
-  // A leaf at or under the budget is kept from the start; the others start free.
-  std::vector<Level> level(n, kKept);
-  std::vector<char> redo(n, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (out[k].faces_before > options.target_faces) level[k] = kFree, redo[k] = 1;
-  }
-  // Lazily: whether the unsimplified pair (k, k + 1) nests.
-  std::vector<std::optional<bool>> pair_nested(n);
-  auto originally_nested = [&](std::size_t k) {
-    if (!pair_nested[k]) pair_nested[k] = check_nesting(original[k], original[k + 1], kEveryVertex).nested();
-    return *pair_nested[k];
-  };
-
-  for (;;) {
-    // redo: the leaves whose level rose (or the free ones, at first); only their pairs are checked again.
-    const std::vector<char> fresh = std::exchange(redo, std::vector<char>(n, 0));
-    if (std::none_of(fresh.begin(), fresh.end(), [](char c) { return c != 0; })) break;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (!fresh[k]) continue;
-      if (level[k] == kKept) {
-        leaves[k] = original[k];
-      } else if (level[k] == kFree) {
-        leaves[k] = decimate(original[k], options.target_faces, nullptr, interrupter);
-      } else {
-        std::vector<const SurfaceMesh*> neighbours;
-        if (k > 0) neighbours.push_back(&original[k - 1]);
-        if (k + 1 < n) neighbours.push_back(&original[k + 1]);
-        const Envelope envelope = make_envelope(original[k], neighbours, interrupter);
-        leaves[k] = decimate(original[k], options.target_faces, &envelope, interrupter);
-      }
-      out[k].faces_after = int(leaves[k].faces.size());
-    }
-    // A pair that crosses, where the unsimplified pair nested, raises its lower leaf, or both when they are at the
-    // same level. One level per round, from the levels the round checked.
-    std::vector<char> rise(n, 0);
-    for (std::size_t k = 0; k + 1 < n; ++k) {
-      check_interrupt(interrupter, "leaf simplification");
-      if (!(fresh[k] || fresh[k + 1]) || (level[k] == kKept && level[k + 1] == kKept)) continue;
-      if (check_nesting(leaves[k], leaves[k + 1], kEveryVertex).nested() || !originally_nested(k)) continue;
-      if (level[k] <= level[k + 1]) rise[k] = 1;
-      if (level[k + 1] <= level[k]) rise[k + 1] = 1;
-    }
-    for (std::size_t k = 0; k < n; ++k) {
-      if (rise[k] && level[k] != kKept) level[k] = Level(level[k] + 1), redo[k] = 1;
-    }
-  }
+  // Outermost first: leaf k is decimated between the written leaf k - 1 and the unsimplified leaf k + 1, so
+  // the pairs it starts from nest when the unsimplified pairs do.
   for (std::size_t k = 0; k < n; ++k) {
     if (out[k].faces_before <= options.target_faces) continue;  // mode "none"
     check_interrupt(interrupter, "leaf simplification");
-    out[k].mode = mode_name(level[k]);
-    if (level[k] != kKept) {
-      DistanceOptions d;
-      d.samples = options.distance_samples;
-      out[k].deviation = surface_distance(leaves[k], original[k], d).hausdorff / diagonal;
-      out[k].self_intersections = int(detail::find_self_intersections(leaves[k]).pairs);
+    std::vector<Neighbour> neighbours;
+    if (k > 0) neighbours.push_back(make_neighbour(leaves[k - 1]));
+    if (k + 1 < n) neighbours.push_back(make_neighbour(leaves[k + 1]));
+    std::vector<const Neighbour*> pointers;
+    for (const Neighbour& nb : neighbours) pointers.push_back(&nb);
+    SurfaceMesh decimated = decimate(leaves[k], options.target_faces, pointers, interrupter);
+    // The filter makes the pairs nest by construction. The check is the safety net (exact surface test, the
+    // default 2000 sampled vertices inside; every vertex would take seconds per leaf): a pair that nested
+    // before and crosses now has its leaf written unsimplified.
+    check_interrupt(interrupter, "leaf simplification");
+    const bool outer_ok = k == 0 || check_nesting(leaves[k - 1], decimated).nested() ||
+                          !check_nesting(leaves[k - 1], leaves[k]).nested();
+    const bool inner_ok = k + 1 == n || check_nesting(decimated, leaves[k + 1]).nested() ||
+                          !check_nesting(leaves[k], leaves[k + 1]).nested();
+    if (!(outer_ok && inner_ok)) {
+      out[k].mode = "kept";
+      continue;
     }
+    out[k].mode = "decimated";
+    DistanceOptions o;
+    o.samples = options.distance_samples;
+    out[k].deviation = surface_distance(decimated, leaves[k], o).hausdorff / diagonal;
+    out[k].self_intersections = int(detail::find_self_intersections(decimated).pairs);
+    out[k].faces_after = int(decimated.faces.size());
+    leaves[k] = std::move(decimated);
   }
   return out;
 }

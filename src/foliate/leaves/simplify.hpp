@@ -2,10 +2,9 @@
 // Leaves at a face budget (an addition to the paper): every written leaf is decimated to about N faces
 // (CGAL's edge collapse with Garland-Heckbert quadrics) while consecutive leaves keep nesting. A level-set
 // leaf has about 200k faces; its neighbours are a few percent of the diagonal away almost everywhere, but
-// nearly touch in slow regions (crevices) and, after the containment, where a leaf was clipped (the gap,
-// 1e-4 of the diagonal). So each leaf is first decimated freely; only the leaves of a pair that then crosses
-// are decimated again with every collapse bounded by the local clearance to their unsimplified neighbours,
-// and a leaf whose pair still crosses is written unsimplified.
+// nearly touch in slow regions (crevices) and where the containment clipped a leaf (its gap, 1e-4 of the
+// diagonal). So each collapse is accepted only if its new triangles meet neither the leaf's neighbours nor the
+// leaf itself: the leaf keeps its detail where they nearly touch and reaches the budget elsewhere.
 #include <string>
 #include <vector>
 
@@ -23,16 +22,17 @@ struct SimplifyOptions {
 
 /// What the decimation did to one leaf.
 struct LeafSimplification {
-  /// How the leaf was decimated: "none" (it had at most target_faces faces), "free" (to the budget, its pairs
-  /// nest), "bounded" (a free decimation crossed a neighbour: decimated again, each collapse bounded by the
-  /// clearance; it may stop above the budget), "kept" (the bounded one crossed too: the leaf is unsimplified).
+  /// How the leaf was decimated: "none" (it had at most target_faces faces), "decimated" (every collapse that
+  /// keeps its pairs nested and adds no self-intersection was made, down to the budget where that allows),
+  /// "kept" (the safety net: the exact check found a pair that nested before and crosses after, so the leaf is
+  /// written unsimplified).
   std::string mode = "none";
   int faces_before = 0;
   int faces_after = 0;
   /// Symmetric Hausdorff distance (sampled) to the unsimplified leaf, relative to leaf 0's bounding-box diagonal.
   double deviation = 0.0;
-  /// Pairs of faces of the decimated leaf that intersect (0 for "none" and "kept"). Where two sheets of one leaf
-  /// nearly touch (between fingers) their decimations can meet; that is reported, not a reason to fall back.
+  /// Pairs of faces of the decimated leaf that intersect (0 for "none" and "kept"); the decimation makes none,
+  /// so any are the unsimplified leaf's.
   int self_intersections = 0;
 };
 
@@ -40,14 +40,14 @@ struct LeafSimplification {
 /// distance sample.
 void check_options(const SimplifyOptions& options);
 
-/// Decimates every leaf of `leaves_outer_to_inner` with more than target_faces faces (none when it is 0).
-/// Pairs (k, k + 1) are checked with metrics/nesting.hpp's exact test on every vertex; the leaves of a
-/// crossing pair fall back as LeafSimplification::mode says, until no pair that nested before the decimation
-/// crosses (a pair that crossed before is left to the report's nesting figures). Bounded collapses keep the
-/// new triangles (at samples) within 0.4 of the clearance, the distance from the closest point of the
-/// unsimplified leaf to its unsimplified neighbours, so that two bounded leaves do not meet (each stays nearer
-/// its own leaf than the other's). Throws UsageError (check_options), Interrupted when `interrupter` asks.
-/// One entry per leaf.
+/// Decimates every leaf of `leaves_outer_to_inner` with more than target_faces faces (none when it is 0),
+/// outermost first, each between its written outer neighbour and its unsimplified inner one. A collapse is
+/// refused when one of its new triangles meets a neighbour or another face of the leaf (exact predicates), or
+/// when a component of the leaf or of a neighbour lies between the faces it removes and the ones it makes.
+/// Then pairs (k - 1, k) and (k, k + 1) are checked with metrics/nesting.hpp's exact test on every vertex; a
+/// pair that nested before and crosses now leaves leaf k unsimplified ("kept"). A pair that crossed before the
+/// decimation is left to the report's nesting figures. Throws UsageError (check_options), Interrupted when
+/// `interrupter` asks. One entry per leaf.
 std::vector<LeafSimplification> simplify_leaves(std::vector<SurfaceMesh>& leaves_outer_to_inner,
                                                 const SimplifyOptions& options, Interrupter& interrupter);
 
