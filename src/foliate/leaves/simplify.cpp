@@ -152,7 +152,8 @@ class FaceGrid {
     for (std::int64_t i = lo(b.xmin()); i <= lo(b.xmax()); ++i) {
       for (std::int64_t j = lo(b.ymin()); j <= lo(b.ymax()); ++j) {
         for (std::int64_t k = lo(b.zmin()); k <= lo(b.zmax()); ++k) {
-          // 21 bits per axis: a leaf spans a few thousand cells, so distinct cells get distinct keys.
+          // 21 bits per axis: a leaf spans far fewer cells, so distinct cells get distinct keys (a collision
+          // would only add candidates).
           cell((std::uint64_t(i) & 0x1fffff) | (std::uint64_t(j) & 0x1fffff) << 21 |
                (std::uint64_t(k) & 0x1fffff) << 42);
         }
