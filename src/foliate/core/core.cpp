@@ -5,6 +5,7 @@
 #include "foliate/core/progress.hpp"
 #include "foliate/core/stats.hpp"
 #include "foliate/core/version.hpp"
+#include "git_commit.h"  // generated at build time (src/foliate/core/CMakeLists.txt)
 
 namespace foliate {
 
