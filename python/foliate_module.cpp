@@ -253,6 +253,7 @@ void apply_options(FoliationOptions& o, const py::kwargs& kwargs) {
   add("contain_gap", &o.containment.gap);
   add("self_intersection_check", &o.validation.check_self_intersections);
   add("flatten_folds", &o.validation.flatten_folds);
+  add("repair", &o.repair.enabled);
   visit_options(o.flow, SetterAdder{setters});
   visit_options(o.fem, SetterAdder{setters});
   visit_options(o.levelset, SetterAdder{setters});
@@ -343,16 +344,27 @@ py::object run(const py::handle& vertices, const py::handle& faces, const std::s
 }
 
 py::object inspect(const py::handle& vertices, const py::handle& faces, const py::object& injection,
-                   bool self_intersection_check, bool flatten_folds) {
+                   bool self_intersection_check, bool flatten_folds, bool repair) {
   InspectOptions options;
   options.injection_point = to_point(injection);
   options.validation.check_self_intersections = self_intersection_check;
   options.validation.flatten_folds = flatten_folds;
+  options.repair.enabled = repair;
   SurfaceMesh mesh = to_mesh(vertices, faces);
   std::string json;
+  PythonInterrupter interrupter;
+  bool interrupted = false;
   {
     py::gil_scoped_release nogil;
-    json = inspect_json(std::move(mesh), options, "");
+    try {
+      json = inspect_json(std::move(mesh), options, "", interrupter);
+    } catch (const Interrupted&) {
+      interrupted = true;  // during --repair
+    }
+  }
+  if (interrupted) {
+    interrupter.raise_pending(py::none());
+    raise_with_result(errors.interrupted, "interrupted during the repair", py::none());
   }
   return py::module_::import("json").attr("loads")(json);
 }
@@ -468,13 +480,15 @@ PYBIND11_MODULE(foliate, m) {
         "'levelset' into `leaves` nested leaves (0 keeps every step) around `injection` (default: a deep interior\n"
         "point). `options` are the CLI's flags without the dashes, '-' as '_': the flow's (dtau, alpha,\n"
         "sphericity, max_steps, time_budget, ...), margin, leaf_edge, leaf_faces, contain_leaves, contain_gap,\n"
-        "self_intersection_check, flatten_folds, and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
+        "self_intersection_check, flatten_folds, repair, and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
         "the run; Ctrl-C raises foliate.Interrupted.");
   m.def("inspect", &inspect, py::arg("vertices"), py::arg("faces"), py::arg("injection") = py::none(),
-        py::arg("self_intersection_check") = true, py::arg("flatten_folds") = true,
-        "inspect(vertices, faces, injection=None, self_intersection_check=True, flatten_folds=True) -> dict\n\n"
+        py::arg("self_intersection_check") = true, py::arg("flatten_folds") = true, py::arg("repair") = false,
+        "inspect(vertices, faces, injection=None, self_intersection_check=True, flatten_folds=True, repair=False)\n"
+        "-> dict\n\n"
         "Validates the mesh and returns what `foliate inspect` prints: repairs, warnings, counts, genus, volume,\n"
-        "bounding box, the injection point (the default one unless given) and the inverted domain.");
+        "bounding box, the injection point (the default one unless given) and the inverted domain; with\n"
+        "repair=True an invalid mesh is repaired as `foliate inspect --repair` does (input_repair says how).");
   m.def("read_mesh", &read_mesh_file, py::arg("path"),
         "read_mesh(path) -> (vertices float64 (n, 3), faces int32 (m, 3)) from an .obj, .off, .ply or .stl file.");
   m.def("write_mesh", &write_mesh_file, py::arg("path"), py::arg("vertices"), py::arg("faces"),

@@ -44,6 +44,11 @@ void add_flow_flags(CLI::App& cmd, FoliationOptions& o) {
                "Skip the self-intersection test of the input (a self-intersecting input then runs at your risk)");
   cmd.add_flag("--no-flatten-folds", [&o](std::int64_t) { o.validation.flatten_folds = false; },
                "Keep the input's flaps folded into the solid as given (the first leaves may then cross it there)");
+  cmd.add_flag("--repair", o.repair.enabled,
+               "Make an input that validation rejects valid: fill its holes, autorefine its self-intersections and keep "
+               "its largest-volume component, or else wrap it (CGAL alpha wrap); the repaired mesh is foliated and "
+               "report.json's input_repair gives the method and the Hausdorff distance to the input (default: reject, "
+               "exit 65)");
   // One limit for the process: the level set's OpenVDB tools and solver and CGAL's parallel parts all run on
   // TBB's pool. A cluster job sets it to its allocation instead of the node's core count.
   cmd.add_option_function<int>(

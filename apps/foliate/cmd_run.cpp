@@ -26,11 +26,22 @@ int run(RunArgs& a) {
   LoadedInput in = load_input(a.input);
   if (a.same_triangulation && !in.uv.face.empty()) {
     // Validate with the UVs so a repair (reorientation) keeps them attached to their corners; the
-    // pipeline's own validation then finds nothing left to repair.
+    // pipeline's own validation then finds nothing left to repair. A rejected mesh goes to the pipeline as
+    // given: it rejects it, or with --repair repairs it into new faces that the UVs do not fit.
+    SurfaceMesh mesh = in.mesh;
+    TextureCoords uv = in.uv;
     try {
-      validate(in.mesh, a.options.validation, &in.uv);
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(in.name + ": " + e.what());
+      validate(mesh, a.options.validation, &uv);
+      in.mesh = std::move(mesh);
+      in.uv = std::move(uv);
+    } catch (const InvalidInput&) {
+      if (a.options.repair.enabled) {
+        in.uv = TextureCoords{};
+        if (!a.verbosity.quiet) {
+          std::cerr << "foliate: warning: --repair replaces the input's faces: the leaves carry no texture "
+                       "coordinates\n";
+        }
+      }
     }
   }
 

@@ -551,6 +551,32 @@ TEST_CASE("inspect of a cube written by the test reports its exact measures and 
   }
 }
 
+TEST_CASE("--repair fills the open box's hole: inspect and run exit 0 and report the repair", "[cli][repair]") {
+  const fs::path dir = scratch_dir("cli_repair");
+  const fs::path box = write_open_box(dir), out = dir / "out";
+  const ToolResult i = run_tool({"inspect", box.string(), "--repair"}, dir / "io", within(30.0));
+  INFO(i.describe());
+  REQUIRE(i.exit_code == 0);
+  const json j = json::parse(i.out);
+  REQUIRE(j.at("input_repair").at("method") == json::array({"fill_holes"}));
+  CHECK(j.at("input_repair").at("boundary_edges_before") == 4);
+  CHECK(j.at("volume").get<double>() == Approx(1.0).epsilon(1e-9));  // the unit cube again
+  // The patch's centre lies half a side from the rim: 0.5 / sqrt(3) of the diagonal at most.
+  CHECK(j.at("input_repair").at("hausdorff").get<double>() <= 0.5 / std::sqrt(3.0) + 1e-12);
+  CHECK(j.at("input_repair").at("hausdorff").get<double>() > 0.2);
+
+  const ToolResult r = run_tool(cat({"run", box.string(), "--out", out.string(), "--repair"}, kTinyLevelSet),
+                                dir / "io", within(120.0));
+  INFO(r.describe());
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.find("repaired by fill_holes") != std::string::npos);  // the warning
+  const json report = json::parse(std::ifstream(out / "report.json"));
+  CHECK(report.at("options").at("validation").at("repair") == true);
+  CHECK(report.at("input_repair").at("method") == json::array({"fill_holes"}));
+  CHECK(report.at("input_repair").at("faces_before") == 10);
+  CHECK(report.at("leaves").at(0).at("volume").get<double>() == Approx(1.0).epsilon(1e-9));
+}
+
 // ---------------------------------------------------------------------------------------------------- exit codes
 
 TEST_CASE("exit 64: unknown options and bad values, before anything is written", "[cli][exit]") {
@@ -592,6 +618,7 @@ TEST_CASE("exit 65: an open mesh and an injection point outside, before anything
     INFO(r.describe());
     CHECK(r.exit_code == 65);
     CHECK(r.err.find(box.string()) != std::string::npos);  // the message names the file
+    CHECK(r.err.find("--repair") != std::string::npos);    // and the option that makes it valid
     CHECK(!fs::exists(out));
   }
   {

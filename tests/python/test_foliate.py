@@ -144,6 +144,24 @@ def test_open_mesh_is_invalid_input():
         assert isinstance(e.value, foliate.Error)
 
 
+def test_repair_fills_a_missing_face():
+    """The rejection names repair=True; with it, inspect and foliate take the mesh with its hole filled."""
+    vertices, faces = uv_sphere()
+    with pytest.raises(foliate.InvalidInput, match="repair=True"):
+        foliate.inspect(vertices, faces[1:])
+    info = foliate.inspect(vertices, faces[1:], repair=True)
+    repair = info["input_repair"]
+    assert repair["method"] == ["fill_holes"]
+    assert (repair["holes_filled"], repair["boundary_edges_before"]) == (1, 3)
+    assert repair["faces_before"] == len(faces) - 1
+    # A triangular hole is filled by one triangle, the one removed: the sphere's volume comes back.
+    assert info["volume"] == pytest.approx(foliate.inspect(vertices, faces)["volume"], rel=1e-12)
+    result = foliate.foliate(vertices, faces[1:], backend="levelset", leaves=2, max_steps=1, repair=True,
+                             ls_resolution=16, ls_original_resolution=16)
+    assert result.report["input_repair"]["method"] == ["fill_holes"]
+    assert result.report["options"]["validation"]["repair"] is True
+
+
 def test_array_shapes_are_checked():
     vertices, faces = uv_sphere()
     with pytest.raises(ValueError, match="vertices"):

@@ -24,8 +24,9 @@ def validator():
 def reports():
     vertices, faces = uv_sphere()
     fem = foliate.foliate(vertices, faces, backend="fem", leaves=3, injection=(0.3, 0.1, 0.0), max_steps=3)
-    levelset = foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=(0.3, 0.1, 0.0), max_steps=2,
-                               ls_resolution=24, ls_original_resolution=24, leaf_faces=200)
+    # One face short, repaired: the level set's report carries input_repair.
+    levelset = foliate.foliate(vertices, faces[1:], backend="levelset", leaves=3, injection=(0.3, 0.1, 0.0),
+                               max_steps=2, ls_resolution=24, ls_original_resolution=24, leaf_faces=200, repair=True)
     return {"fem": fem.report, "levelset": levelset.report}
 
 
@@ -37,6 +38,7 @@ def test_real_reports_validate(validator, reports, backend):
     # Not vacuous: the leaves beyond the first carry the nested objects the schema describes.
     assert len(report["leaves"]) == 3 and "nesting" in report["leaves"][1]
     assert ("simplification" in report["leaves"][1]) == (backend == "levelset")  # leaf_faces=200
+    assert ("input_repair" in report) == (backend == "levelset")  # repair=True of an open mesh
 
 
 def test_the_schema_rejects_what_the_docs_do_not_allow(validator, reports):

@@ -30,6 +30,28 @@ struct ValidationOptions {
   double degenerate_area_ratio = 1e-12;
 };
 
+/// What validate_or_repair (input/mesh_repair.hpp) changed; `method` is empty when the mesh was not repaired.
+struct RepairSummary {
+  /// The steps in order: "fill_holes", "autorefine", "largest_component" (the local repairs), or "alpha_wrap".
+  std::vector<std::string> method;
+  std::string defect;  ///< validation's message for the input as given
+  /// Symmetric Hausdorff distance (sampled, metrics/distance.hpp) between the repaired mesh and the input,
+  /// relative to the input's bounding-box diagonal.
+  double hausdorff = 0;
+  int vertices_before = 0, faces_before = 0;  ///< the input as given
+  int vertices_after = 0, faces_after = 0;    ///< the repaired mesh, after validation's own repairs
+  long boundary_edges_before = 0;
+  int holes_filled = 0;
+  long intersecting_pairs_before = 0;  ///< after the holes are filled (0 when a hole is too large to fill)
+  int components_before = 0;           ///< edge-connected, after filling and autorefinement (0 likewise)
+  int components_dropped = 0;
+  double volume_before = 0;   ///< enclosed by the input as given (holes make it approximate), absolute
+  double volume_after = 0;
+  double alpha = 0, offset = 0;  ///< the wrap's, absolute; 0 without a wrap
+  std::string local_failure;  ///< why the local repairs were not enough, when the wrap ran
+  double seconds = 0;         ///< the repair and its validation, without the first (failed) validation
+};
+
 struct ValidationReport {
   std::vector<std::string> repairs;   ///< each repair applied, e.g. "removed 2 vertices no face uses"
   std::vector<std::string> warnings;  ///< defects left in place that the foliation tolerates
@@ -55,6 +77,7 @@ struct ValidationReport {
   /// Vertices without an inward offset direction that flatten_folds left in place (a warning; 0 when it is off).
   int fold_vertices_remaining = 0;
   bool self_intersections_checked = false;
+  RepairSummary repair;  ///< with --repair
   Stats stats;  ///< seconds per check ("validate.topology", "validate.self_intersections")
 };
 

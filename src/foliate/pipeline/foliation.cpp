@@ -56,7 +56,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   check_options(options.simplify);
   {
     ScopedTimer t(out.stats, "validation");
-    out.validation = validate(input, options.validation);
+    out.validation = validate_or_repair(input, options.validation, options.repair, interrupter);
   }
   out.input = std::move(input);
   {

@@ -13,6 +13,7 @@
 #include "foliate/leaves/simplify.hpp"
 #include "foliate/levelset/levelset_backend.hpp"
 #include "foliate/input/injection.hpp"
+#include "foliate/input/mesh_repair.hpp"
 #include "foliate/input/validate.hpp"
 #include "foliate/metrics/nesting.hpp"
 
@@ -37,6 +38,8 @@ struct FoliationOptions {
   /// quality figures describe.
   SimplifyOptions simplify;
   ValidationOptions validation;
+  /// Off by default: an invalid input is rejected (exit 65) unless the user asks for its repair.
+  RepairOptions repair;
   InjectionOptions injection;
   FrameOptions frame;
   FlowOptions flow;
@@ -63,7 +66,7 @@ struct FoliationMetrics {
 };
 
 struct Foliation {
-  SurfaceMesh input;  ///< after validation repairs
+  SurfaceMesh input;  ///< after validation repairs (and --repair's)
   ValidationReport validation;
   Vec3 injection_point = Vec3::Zero();
   Frame frame;

@@ -5,6 +5,7 @@
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/shape.hpp"
+#include "foliate/pipeline/report.hpp"
 
 namespace foliate {
 namespace {
@@ -13,8 +14,9 @@ nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
-std::string inspect_json(SurfaceMesh mesh, const InspectOptions& options, const std::string& input_name) {
-  const ValidationReport report = validate(mesh, options.validation);
+std::string inspect_json(SurfaceMesh mesh, const InspectOptions& options, const std::string& input_name,
+                         Interrupter& interrupter) {
+  const ValidationReport report = validate_or_repair(mesh, options.validation, options.repair, interrupter);
   Vec3 c;
   if (options.injection_point) {
     c = *options.injection_point;
@@ -31,6 +33,7 @@ std::string inspect_json(SurfaceMesh mesh, const InspectOptions& options, const 
   if (!input_name.empty()) j["input"] = input_name;
   j["valid"] = true;
   j["repairs"] = report.repairs;
+  if (!report.repair.method.empty()) j["input_repair"] = nlohmann::ordered_json::parse(repair_json(report.repair));
   j["warnings"] = report.warnings;
   j["vertices"] = report.vertices;
   j["faces"] = report.faces;

@@ -68,7 +68,8 @@ json options_json(const FoliationOptions& o, const std::map<std::string, double>
   j["flow"] = option_table_values(o.flow);
   j["validation"] = {{"check_self_intersections", o.validation.check_self_intersections},
                      {"allow_multiple_components", o.validation.allow_multiple_components},
-                     {"flatten_folds", o.validation.flatten_folds}};
+                     {"flatten_folds", o.validation.flatten_folds},
+                     {"repair", o.repair.enabled}};
   j[o.backend] = backend_options;
   return j;
 }
@@ -82,6 +83,28 @@ std::string leaf_file_name(int k, const std::string& format) {
 }
 
 std::string metrics_json(const FoliationMetrics& metrics) { return metrics_object(metrics).dump(); }
+
+std::string repair_json(const RepairSummary& r) {
+  json j = {{"method", r.method},
+            {"defect", r.defect},
+            {"hausdorff", r.hausdorff},
+            {"vertices_before", r.vertices_before},
+            {"faces_before", r.faces_before},
+            {"vertices_after", r.vertices_after},
+            {"faces_after", r.faces_after},
+            {"volume_before", r.volume_before},
+            {"volume_after", r.volume_after},
+            {"boundary_edges_before", r.boundary_edges_before},
+            {"holes_filled", r.holes_filled},
+            {"intersecting_pairs_before", r.intersecting_pairs_before},
+            {"components_before", r.components_before},
+            {"components_dropped", r.components_dropped},
+            {"alpha", r.alpha},
+            {"offset", r.offset},
+            {"seconds", r.seconds}};
+  if (!r.local_failure.empty()) j["local_failure"] = r.local_failure;
+  return j.dump();
+}
 
 std::string report_json(const Foliation& run, const FoliationOptions& options, const RunOutputOptions& out,
                         double total_seconds) {
@@ -98,6 +121,7 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   j["frame"] = {{"center", vec(run.frame.center)}, {"scale", run.frame.scale}};
   j["options"] = options_json(options, run.backend_options, out);
   j["repairs"] = run.validation.repairs;
+  if (!run.validation.repair.method.empty()) j["input_repair"] = json::parse(repair_json(run.validation.repair));
   std::vector<std::string> warnings = run.validation.warnings;
   warnings.insert(warnings.end(), run.warnings.begin(), run.warnings.end());
   j["warnings"] = warnings;

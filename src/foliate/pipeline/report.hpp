@@ -28,6 +28,9 @@ struct RunOutputOptions {
 /// foliate compare writes too.
 std::string metrics_json(const FoliationMetrics& metrics);
 
+/// The "input_repair" object of report.json (also in `foliate inspect`'s document), as text.
+std::string repair_json(const RepairSummary& repair);
+
 /// The report.json document of a run, as text.
 std::string report_json(const Foliation& run, const FoliationOptions& options, const RunOutputOptions& out,
                         double total_seconds);
