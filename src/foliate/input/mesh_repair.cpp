@@ -179,9 +179,10 @@ Candidate keep_largest_and_judge(Mesh m, const ValidationOptions& validation, Re
 }
 
 /// Fills the holes, autorefines the self-intersections and keeps the largest-volume component, each only
-/// where needed; the rest of the surface keeps its vertices and faces.
+/// where needed; the rest of the surface keeps its vertices and faces. `filled` gets the mesh once every hole
+/// is filled, for the wrap when a later step fails.
 Candidate local_repair(const SurfaceMesh& input, const ValidationOptions& validation, const RepairOptions& options,
-                       Interrupter& interrupter, RepairSummary& s) {
+                       Interrupter& interrupter, RepairSummary& s, std::optional<SurfaceMesh>& filled) {
   std::vector<Point> points = points_of(input);
   std::vector<std::vector<std::size_t>> polygons;
   polygons.reserve(input.faces.size());
@@ -214,8 +215,11 @@ Candidate local_repair(const SurfaceMesh& input, const ValidationOptions& valida
     PMP::triangulate_refine_and_fair_hole(m, h, std::back_inserter(faces), std::back_inserter(vertices));
     ++s.holes_filled;
   }
-  if (s.holes_filled > 0) s.method.push_back("fill_holes");
   if (signed_volume(m) < 0) PMP::reverse_face_orientations(m);
+  if (s.holes_filled > 0) {
+    s.method.push_back("fill_holes");
+    filled = from_cgal_mesh(m, "repair");
+  }
   check_interrupt(interrupter, "repair");
 
   std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
@@ -242,23 +246,26 @@ Candidate local_repair(const SurfaceMesh& input, const ValidationOptions& valida
   return c;
 }
 
-/// The wrap of the input's triangles (every face, as a soup: the wrap needs no connectivity).
-Candidate wrap(const SurfaceMesh& input, const ValidationOptions& validation, const RepairOptions& options,
-               Interrupter& interrupter, RepairSummary& s) {
+/// The wrap of `surface`'s triangles (as a soup: the wrap needs no connectivity) with its largest-volume
+/// component kept; `surface` is the input, or the input with its holes filled (`filled`), so that the wrap
+/// does not enter the solid through them. Its thickness is judged against the input's area.
+Candidate wrap(const SurfaceMesh& input, const SurfaceMesh& surface, bool filled, const ValidationOptions& validation,
+               const RepairOptions& options, Interrupter& interrupter, RepairSummary& s) {
   const double diagonal = bounding_box(input).diagonal();
   s.alpha = options.wrap_alpha * diagonal;
   s.offset = options.wrap_offset * diagonal;
-  const std::vector<Point> points = points_of(input);
+  const std::vector<Point> points = points_of(surface);
   std::vector<std::array<std::size_t, 3>> triangles;
-  triangles.reserve(input.faces.size());
-  for (const Face& f : input.faces) triangles.push_back({std::size_t(f[0]), std::size_t(f[1]), std::size_t(f[2])});
+  triangles.reserve(surface.faces.size());
+  for (const Face& f : surface.faces) triangles.push_back({std::size_t(f[0]), std::size_t(f[1]), std::size_t(f[2])});
   Mesh w;
   WrapPoll poll;
   poll.interrupter = &interrupter;
   CGAL::alpha_wrap_3(points, triangles, s.alpha, s.offset, w, CGAL::parameters::default_values(),
                      CGAL::parameters::visitor(poll));
-  s.method = {"alpha_wrap"};
-  s.holes_filled = 0;  // the local attempt's, undone
+  s.method = filled ? std::vector<std::string>{"fill_holes", "alpha_wrap"} : std::vector<std::string>{"alpha_wrap"};
+  if (!filled) s.holes_filled = 0;  // the local attempt's, not used
+  s.components_before = 0;
   s.components_dropped = 0;
   Candidate c;
   if (w.is_empty()) {
@@ -273,7 +280,7 @@ Candidate wrap(const SurfaceMesh& input, const ValidationOptions& validation, co
                 "): a thin shell around a surface that bounds no solid";
     return c;
   }
-  return judge(from_cgal_mesh(w, "repair"), validation);
+  return keep_largest_and_judge(std::move(w), validation, s);
 }
 
 std::string join(const std::vector<std::string>& parts, const char* separator) {
@@ -304,10 +311,11 @@ ValidationReport validate_or_repair(SurfaceMesh& mesh, const ValidationOptions& 
   s.faces_before = int(input.faces.size());
   s.volume_before = std::abs(enclosed_volume(input));
 
-  Candidate c = local_repair(input, validation, options, interrupter, s);
+  std::optional<SurfaceMesh> filled;
+  Candidate c = local_repair(input, validation, options, interrupter, s, filled);
   if (!c.mesh) {
     s.local_failure = c.failure;
-    c = wrap(input, validation, options, interrupter, s);
+    c = wrap(input, filled ? *filled : input, bool(filled), validation, options, interrupter, s);
     if (!c.mesh) {
       throw InvalidInput(defect + "; --repair did not make it valid: local repairs: " + s.local_failure +
                          "; alpha wrap: " + c.failure);

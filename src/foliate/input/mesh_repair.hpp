@@ -2,9 +2,9 @@
 // --repair: makes a mesh that validation rejects valid with CGAL, and says what it changed. Local repairs come
 // first because they leave the rest of the surface bit for bit as given: holes filled
 // (triangulate_refine_and_fair_hole), intersecting faces autorefined (the boundary of the region enclosed),
-// the largest-volume component kept. When they do not give a valid mesh, the input is wrapped (alpha_wrap_3:
-// watertight, manifold and free of self-intersections by construction, at a small offset). docs/input.md,
-// "Repair".
+// the largest-volume component kept. When they do not give a valid mesh, the input (with its holes filled when
+// they all were) is wrapped (alpha_wrap_3: watertight, manifold and free of self-intersections by
+// construction, at a small offset) and the wrap's largest component kept. docs/input.md, "Repair".
 #include "foliate/core/progress.hpp"
 #include "foliate/input/validate.hpp"
 

@@ -32,7 +32,8 @@ struct ValidationOptions {
 
 /// What validate_or_repair (input/mesh_repair.hpp) changed; `method` is empty when the mesh was not repaired.
 struct RepairSummary {
-  /// The steps in order: "fill_holes", "autorefine", "largest_component" (the local repairs), or "alpha_wrap".
+  /// The steps in order: "fill_holes", "autorefine", "largest_component" (the local repairs); or "alpha_wrap",
+  /// after "fill_holes" when the wrap took the filled mesh, and before "largest_component" when it kept one part.
   std::vector<std::string> method;
   std::string defect;  ///< validation's message for the input as given
   /// Symmetric Hausdorff distance (sampled, metrics/distance.hpp) between the repaired mesh and the input,
@@ -43,7 +44,9 @@ struct RepairSummary {
   long boundary_edges_before = 0;
   int holes_filled = 0;
   long intersecting_pairs_before = 0;  ///< after the holes are filled (0 when a hole is too large to fill)
-  int components_before = 0;           ///< edge-connected, after filling and autorefinement (0 likewise)
+  /// Edge-connected, after filling and autorefinement, or of the wrap (0 when a hole is too large to fill and
+  /// no wrap ran).
+  int components_before = 0;
   int components_dropped = 0;
   double volume_before = 0;   ///< enclosed by the input as given (holes make it approximate), absolute
   double volume_after = 0;
