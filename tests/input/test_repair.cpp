@@ -242,6 +242,16 @@ TEST_CASE("a hole larger than the local limit is wrapped; a sheet that bounds no
   INFO(message);
   CHECK(message.find("--repair did not make it valid") != std::string::npos);
   CHECK(message.find("bounds no solid") != std::string::npos);
+
+  // A square of two triangles closes into two coincident layers, which CGAL's autorefinement would crash on
+  // (CGAL's data: in.off): the local repair stops at its zero volume, the wrap is a shell.
+  SurfaceMesh square;
+  square.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)};
+  square.faces = {{0, 1, 2}, {0, 2, 3}};
+  const std::string flat = rejection(square, o);
+  INFO(flat);
+  CHECK(flat.find("local repairs: the closed surface encloses no volume") != std::string::npos);
+  CHECK(flat.find("bounds no solid") != std::string::npos);
 }
 
 TEST_CASE("broken data are not repaired, and an interrupt stops the repair", "[input][repair]") {

@@ -222,6 +222,14 @@ Candidate local_repair(const SurfaceMesh& input, const ValidationOptions& valida
   }
   check_interrupt(interrupter, "repair");
 
+  // A flat input (a quad, a sheet) closes into two coincident layers: nothing to foliate, and CGAL 5.5's
+  // autorefinement crashes on them (in.off and quad.off of CGAL's data). Validation's own bound.
+  const double diagonal = bounding_box(input).diagonal();
+  if (!(std::abs(signed_volume(m)) > validation.degenerate_area_ratio * std::pow(diagonal, 3))) {
+    Candidate c;
+    c.failure = "the closed surface encloses no volume";
+    return c;
+  }
   std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
   PMP::self_intersections(m, std::back_inserter(pairs));
   s.intersecting_pairs_before = long(pairs.size());
