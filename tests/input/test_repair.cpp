@@ -265,4 +265,21 @@ TEST_CASE("broken data are not repaired, and an interrupt stops the repair", "[i
   FlagInterrupter stop;
   stop.request();
   CHECK_THROWS_AS(validate_or_repair(open, {}, repair_on(), stop), Interrupted);
+
+  // Inside the wrap: a hole too large to fill sends the sphere to the wrap after one poll (the local repair's
+  // first), and the next poll is the wrap's own.
+  struct AfterPolls : Interrupter {
+    int polls = 0;
+    bool wasInterrupted(int) override { return ++polls > 1; }
+  } second;
+  RepairOptions wrap_it = repair_on();
+  wrap_it.max_hole_edges = 3;
+  std::string where;
+  try {
+    validate_or_repair(open, {}, wrap_it, second);
+  } catch (const Interrupted& e) {
+    where = e.what();
+  }
+  CHECK(where == "interrupted during repair (alpha wrap)");
+  CHECK(second.polls == 2);
 }
