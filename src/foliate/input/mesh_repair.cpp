@@ -197,15 +197,17 @@ Candidate local_repair(const SurfaceMesh& input, const ValidationOptions& valida
 
   std::vector<Mesh::Halfedge_index> holes;
   PMP::extract_boundary_cycles(m, std::back_inserter(holes));
+  long largest_hole = 0;
   for (const Mesh::Halfedge_index h : holes) {
     const long edges = long(CGAL::halfedges_around_face(h, m).size());
     s.boundary_edges_before += edges;
-    if (edges > options.max_hole_edges) {
-      Candidate c;
-      c.failure = "a hole has " + std::to_string(edges) + " boundary edges (more than " +
-                  std::to_string(options.max_hole_edges) + ")";
-      return c;
-    }
+    largest_hole = std::max(largest_hole, edges);
+  }
+  if (largest_hole > options.max_hole_edges) {
+    Candidate c;
+    c.failure = "a hole has " + std::to_string(largest_hole) + " boundary edges (more than " +
+                std::to_string(options.max_hole_edges) + ")";
+    return c;
   }
   for (const Mesh::Halfedge_index h : holes) {
     check_interrupt(interrupter, "repair (hole filling)");
