@@ -15,8 +15,8 @@ struct RepairOptions {
   /// user asks (exit 65 names the defect).
   bool enabled = false;
   /// A hole with more boundary edges is not filled locally (the wrap takes over): a large hole is missing
-  /// geometry, not a gap, and its filling would be a guess. It also bounds the filling's cost, cubic in the
-  /// hole's size.
+  /// geometry, not a gap, and its filling would be a guess. It also bounds the filling's cost (CGAL's fallback
+  /// triangulation is cubic in the hole's size), which cannot poll the interrupter.
   int max_hole_edges = 200;
   /// An autorefinement that changes the enclosed volume by more than this fraction is refused (the wrap takes
   /// over): CGAL 5.5's can keep only the inside-out pockets (man.off: 29 of them, 4.6e-6 of its volume 0.0125),
