@@ -37,6 +37,7 @@ struct ErrorClasses {
   PyObject* invalid_input = nullptr;
   PyObject* input_unreadable = nullptr;
   PyObject* solver = nullptr;
+  PyObject* resource = nullptr;
   PyObject* output = nullptr;
   PyObject* io = nullptr;
   PyObject* interrupted = nullptr;
@@ -90,9 +91,7 @@ class PythonInterrupter : public Interrupter {
     py::error_already_set e = std::move(*pending_);
     pending_.reset();
     if (e.matches(PyExc_KeyboardInterrupt)) {
-      raise_with_result(errors.interrupted,
-                        result.is_none() ? "interrupted (Ctrl-C) before the flow started"
-                                         : "interrupted (Ctrl-C); the exception's result holds the leaves so far",
+      raise_with_result(errors.interrupted, "interrupted (Ctrl-C); the exception's result holds the leaves so far",
                         result);
     }
     throw e;
@@ -251,6 +250,7 @@ void apply_options(FoliationOptions& o, const py::kwargs& kwargs) {
   add("leaf_faces", &o.simplify.target_faces);
   add("contain_leaves", &o.contain_leaves);
   add("contain_gap", &o.containment.gap);
+  add("max_memory", &o.max_memory_mb);
   add("self_intersection_check", &o.validation.check_self_intersections);
   add("flatten_folds", &o.validation.flatten_folds);
   visit_options(o.flow, SetterAdder{setters});
@@ -316,24 +316,18 @@ py::object run(const py::handle& vertices, const py::handle& faces, const std::s
   PythonInterrupter interrupter;
   Foliation f;
   const auto begin = std::chrono::steady_clock::now();
-  bool interrupted_outside_flow = false;
   {
     py::gil_scoped_release nogil;
-    try {
-      f = foliate_mesh(std::move(mesh), options, interrupter);
-    } catch (const Interrupted&) {
-      interrupted_outside_flow = true;  // a stage before or after the flow: no leaves to give
-    }
-  }
-  if (interrupted_outside_flow) {
-    interrupter.raise_pending(py::none());
-    raise_with_result(errors.interrupted, "interrupted before the flow", py::none());
+    f = foliate_mesh(std::move(mesh), options, interrupter);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   py::object result = to_python(f, options, seconds);
   interrupter.raise_pending(result);
-  if (f.flow.stop_reason == StopReason::Interrupted) {
+  if (f.stop.reason == StopReason::Interrupted) {
     raise_with_result(errors.interrupted, "interrupted; the exception's result holds the leaves so far", result);
+  }
+  if (f.stop.reason == StopReason::MaxMemory) {
+    raise_with_result(errors.resource, f.stop.error + "; the exception's result holds the leaves so far", result);
   }
   if (f.flow.stop_reason == StopReason::SolverError) {
     raise_with_result(errors.solver, "solver failure: " + f.flow.error + "; the exception's result holds the leaves so far",
@@ -400,6 +394,9 @@ PYBIND11_MODULE(foliate, m) {
       add_error_class(m, "InputUnreadable", errors.error, 66, "The input file is missing or cannot be opened.");
   errors.solver = add_error_class(m, "SolverError", errors.error, 70,
                                   "A numerical stage failed; from foliate(), result holds the leaves so far.");
+  errors.resource = add_error_class(m, "ResourceError", errors.solver, 70,
+                                    "The memory bound (max_memory) was exceeded or an allocation failed; from "
+                                    "foliate(), result holds the leaves so far.");
   errors.output = add_error_class(m, "OutputError", errors.error, 73, "An output file cannot be created.");
   errors.io = add_error_class(m, "IoError", errors.error, 74, "Reading or writing failed part-way.");
   // Also a KeyboardInterrupt, so that code written for Ctrl-C (and `except Exception`, which lets it through)
@@ -410,6 +407,7 @@ PYBIND11_MODULE(foliate, m) {
                                        "Also a KeyboardInterrupt.");
   // foliate() sets `result` on the instances it raises; the class attribute makes it None on the others.
   py::handle(errors.solver).attr("result") = py::none();
+  py::handle(errors.resource).attr("result") = py::none();
   py::handle(errors.interrupted).attr("result") = py::none();
 
   py::register_exception_translator([](std::exception_ptr p) {
@@ -421,6 +419,8 @@ PYBIND11_MODULE(foliate, m) {
       PyErr_SetString(errors.invalid_input, e.what());
     } catch (const f::InputUnreadable& e) {
       PyErr_SetString(errors.input_unreadable, e.what());
+    } catch (const f::ResourceError& e) {
+      PyErr_SetString(errors.resource, e.what());
     } catch (const f::SolverError& e) {
       PyErr_SetString(errors.solver, e.what());
     } catch (const f::OutputError& e) {
@@ -468,7 +468,7 @@ PYBIND11_MODULE(foliate, m) {
         "'levelset' into `leaves` nested leaves (0 keeps every step) around `injection` (default: a deep interior\n"
         "point). `options` are the CLI's flags without the dashes, '-' as '_': the flow's (dtau, alpha,\n"
         "sphericity, max_steps, time_budget, ...), margin, leaf_edge, leaf_faces, contain_leaves, contain_gap,\n"
-        "self_intersection_check, flatten_folds, and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
+        "max_memory (MiB), self_intersection_check, flatten_folds, and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
         "the run; Ctrl-C raises foliate.Interrupted.");
   m.def("inspect", &inspect, py::arg("vertices"), py::arg("faces"), py::arg("injection") = py::none(),
         py::arg("self_intersection_check") = true, py::arg("flatten_folds") = true,

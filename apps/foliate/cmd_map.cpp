@@ -156,7 +156,8 @@ int run_map(MapArgs& a) {
     const StepCallback progress = make_progress(a.verbosity, o.flow, label + " " + o.backend);
     Foliation f = foliate_mesh(s.mesh, o, interrupter(), progress);
     if (progress && !a.verbosity.verbose) std::cerr << "\n";
-    if (f.flow.stop_reason == StopReason::Interrupted) throw Interrupted("map: interrupted while foliating " + label);
+    if (f.stop.reason == StopReason::Interrupted) throw Interrupted("map: interrupted while foliating " + label);
+    if (f.stop.reason == StopReason::MaxMemory) throw ResourceError("map: foliating " + label + ": " + f.stop.error);
     if (f.input.faces != s.mesh.faces) {
       throw InvalidInput("map: validation repaired " + label + " and changed its faces; repair it first");
     }

@@ -13,10 +13,32 @@
 #include "foliate/input/validate.hpp"
 #include "pictures.hpp"
 #include "foliate/core/errors.hpp"
+#include "foliate/core/memory_bound.hpp"
 #include "foliate/pipeline/report.hpp"
 
 namespace foliate::cli {
 namespace {
+
+// Run's own stages after foliate_mesh (none polls: each is bounded by the leaves' size) start only while
+// nothing stopped the run: an interruption or the memory bound skips them, and the leaves are written as
+// they are. True when `stage` is skipped.
+bool skip_after_stop(Foliation& r, const FoliationOptions& o, const char* stage, const std::string& words,
+                     const std::string& what) {
+  if (!r.stop.stopped()) {
+    double rss = 0;
+    if (interrupter().wasInterrupted(-1)) {
+      r.stop = {StopReason::Interrupted, stage, "interrupted before the " + words, {}};
+    } else if (o.max_memory_mb > 0 && (rss = current_rss_mb()) > o.max_memory_mb) {
+      r.stop = {StopReason::MaxMemory, stage,
+                "the memory bound of " + std::to_string(int(o.max_memory_mb)) + " MiB was exceeded before the " +
+                    words + ": the resident memory reached " + std::to_string(int(rss)) + " MiB",
+                {}};
+    }
+  }
+  if (!r.stop.stopped()) return false;
+  record_skipped(r, stage, what);
+  return true;
+}
 
 int run(RunArgs& a) {
   const auto begin = std::chrono::steady_clock::now();
@@ -45,7 +67,9 @@ int run(RunArgs& a) {
 
   RunOutputOptions out;
   TextureCoords leaf_uv;
-  if (a.same_triangulation) {
+  if (a.same_triangulation &&
+      !skip_after_stop(result, a.options, "same_triangulation", "same triangulation",
+                       "the leaves do not have the input's triangulation (--same-triangulation)")) {
     std::vector<SurfaceMesh> leaves;
     for (const Leaf& leaf : result.leaves) leaves.push_back(leaf.mesh);
     const SameTriangulation st = project_same_triangulation(result.input, leaves, result.injection_point);
@@ -75,11 +99,16 @@ int run(RunArgs& a) {
   out.input_name = in.name;
   out.input_sha256 = in.sha256;
   out.force = a.force;
+  const bool pictures_wanted =
+      !a.no_pictures &&
+      !skip_after_stop(result, a.options, "pictures", "pictures", "no sections.png, viewer.html or paraview/ are written");
+  const bool field_wanted =
+      a.field_voxel > 0 && !skip_after_stop(result, a.options, "field", "field", "no field.vdb is written (--field)");
   RenderInput pictures;
-  if (!a.no_pictures) pictures = render_input(result, in.name + " (" + a.options.backend + ")");
+  if (pictures_wanted) pictures = render_input(result, in.name + " (" + a.options.backend + ")");
   out.extra_files = [&](const std::filesystem::path& staging) {
-    if (!a.no_pictures) write_pictures(staging, pictures);
-    if (a.field_voxel > 0) {
+    if (pictures_wanted) write_pictures(staging, pictures);
+    if (field_wanted) {
       std::vector<SurfaceMesh> leaves;
       LeafFieldGridOptions g;
       g.voxel_size = a.field_voxel;
@@ -97,13 +126,19 @@ int run(RunArgs& a) {
   if (!a.verbosity.quiet) {
     for (const std::string& w : result.validation.warnings) std::cerr << "foliate: warning: " << w << "\n";
     for (const std::string& w : result.warnings) std::cerr << "foliate: warning: " << w << "\n";
-    std::cerr << "foliate: " << result.leaves.size() << " leaves in " << a.out << " (" << f.steps.back().step
-              << " steps, " << (f.converged ? "converged" : "not converged: " + to_string(f.stop_reason)) << ", "
-              << result.metrics.nesting_violations << " nesting violations, " << total << " s)\n";
+    std::cerr << "foliate: " << result.leaves.size() << " leaves in " << a.out << " ("
+              << (f.steps.empty() ? 0 : f.steps.back().step) << " steps, " << (f.converged ? "converged" : "not converged: " + to_string(f.stop_reason)) << ", "
+              << (result.metrics.nesting_measured ? std::to_string(result.metrics.nesting_violations) + " nesting violations"
+                                                  : std::string("nesting not checked"))
+              << ", " << total << " s)\n";
   }
-  if (f.stop_reason == StopReason::Interrupted) {
-    std::cerr << "foliate: interrupted; the leaves computed so far are written\n";
+  if (result.stop.reason == StopReason::Interrupted) {
+    std::cerr << "foliate: " << result.stop.error << "; the leaves computed so far are written\n";
     return kInterrupted;
+  }
+  if (result.stop.reason == StopReason::MaxMemory) {
+    std::cerr << "foliate: " << result.stop.error << "; the leaves computed so far are written (--max-memory)\n";
+    return kSoftware;
   }
   if (f.stop_reason == StopReason::SolverError) {
     std::cerr << "foliate: solver failure: " << f.error << "; the leaves computed so far are written\n";
@@ -159,6 +194,11 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
                  "Also write field.vdb: the leaf parameter (k on leaf k, between leaves in between) and the front's arrival "
                  "time at every interior point, OpenVDB grids with this voxel size relative to the bounding-box diagonal");
   cmd.add_flag("--no-pictures", a.no_pictures, "Skip sections.png, viewer.html and paraview/ in the output folder");
+  cmd.add_option("--max-memory", a.options.max_memory_mb,
+                 "Stop the run once its resident memory exceeds this many MiB, in whatever stage, writing the leaves "
+                 "so far and exiting 70 (0: no bound)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   add_flow_flags(cmd, a.options);
   add_backend_flags(cmd, a.options);
 }

@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
   } catch (const Interrupted& e) {
     std::cerr << "foliate: " << e.what() << "\n";
     return kInterrupted;
+  } catch (const ResourceError& e) {
+    std::cerr << "foliate: " << e.what() << "\n";  // names the bound or the failed allocation
+    return kSoftware;
   } catch (const SolverError& e) {
     std::cerr << "foliate: solver failure: " << e.what() << "\n";
     return kSoftware;

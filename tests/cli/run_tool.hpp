@@ -1,7 +1,8 @@
 #pragma once
 // Runs the built `foliate` binary as a user would: fork and exec, stdin from /dev/null, stdout and stderr
-// captured to files, a wall-clock timeout that kills the child, and optionally a SIGINT sent once its stderr
-// shows a given text or a file size limit (RLIMIT_FSIZE) for provoking write errors.
+// captured to files, a wall-clock timeout that kills the child, and optionally a signal (SIGINT, SIGTERM) sent
+// once its stderr shows a given text or a given time after the start, or a file size limit (RLIMIT_FSIZE) for
+// provoking write errors.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -21,8 +22,11 @@ namespace foliate::test {
 
 struct ToolOptions {
   double timeout_s = 60.0;
-  /// When not empty: SIGINT is sent once the child's stderr contains this text (polled every 10 ms).
+  /// When not empty: `interrupt_signal` is sent once the child's stderr contains this text (polled every 10 ms).
   std::string interrupt_when_stderr_has;
+  /// When >= 0: `interrupt_signal` is sent this many seconds after the start.
+  double interrupt_after_s = -1.0;
+  int interrupt_signal = SIGINT;
   /// When >= 0: RLIMIT_FSIZE of the child in bytes, with SIGXFSZ ignored (write() then fails with EFBIG).
   long long file_size_limit = -1;
 };
@@ -39,7 +43,8 @@ struct ToolResult {
   int exit_code = -1;   ///< WEXITSTATUS when the child exited, else -1
   int term_signal = 0;  ///< the signal that ended the child, else 0
   bool timed_out = false;
-  bool interrupted = false;  ///< SIGINT was sent
+  bool interrupted = false;  ///< the interrupt signal was sent
+  double interrupt_s = 0.0;  ///< when, in seconds after the start
   double seconds = 0.0;
   std::string out, err;
   /// For INFO(): the command line, how it ended, and its stderr.
@@ -121,10 +126,12 @@ inline ToolResult run_tool(const std::vector<std::string>& args, const std::file
       r.timed_out = true;
       break;
     }
-    if (!options.interrupt_when_stderr_has.empty() && !r.interrupted &&
-        slurp(err_path).find(options.interrupt_when_stderr_has) != std::string::npos) {
-      kill(pid, SIGINT);
+    if (!r.interrupted && ((options.interrupt_after_s >= 0 && elapsed >= options.interrupt_after_s) ||
+                           (!options.interrupt_when_stderr_has.empty() &&
+                            slurp(err_path).find(options.interrupt_when_stderr_has) != std::string::npos))) {
+      kill(pid, options.interrupt_signal);
       r.interrupted = true;
+      r.interrupt_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }

@@ -787,6 +787,104 @@ TEST_CASE("exit 130: SIGINT in mid-run of the FEM writes the leaves so far, whol
   REQUIRE(report.at("leaves").size() == report.at("steps").get<std::size_t>() + 1);
 }
 
+TEST_CASE("exit 130: SIGTERM during the first tet meshing is answered within 2 s, with the report and leaf 0", "[cli][exit][interrupt]") {
+  // Cells 40 times finer than the default make Mesh_3's first call on this sphere take over a minute; validation
+  // and setup take a fraction of a second, so 3 s in, the tet meshing runs (the report's error and timing say so).
+  const fs::path dir = scratch_dir("cli_exit_130_tets");
+  const fs::path out = dir / "out";
+  ToolOptions o = within(30.0);
+  o.interrupt_after_s = 3.0;
+  o.interrupt_signal = SIGTERM;
+  const ToolResult r = run_tool({"run", "builtin:sphere", "--out", out.string(), "--backend", "fem", "--injection",
+                                 "0.1,0.05,0", "--fem-cell-size", "0.025", "--fem-max-tet-vertices", "100000000",
+                                 "--leaves", "3", "--no-pictures"},
+                                dir / "io", o);
+  INFO(r.describe());
+  REQUIRE(r.interrupted);
+  REQUIRE(r.term_signal == 0);
+  REQUIRE(r.exit_code == 130);
+  CHECK(r.seconds - r.interrupt_s < 2.0);
+  REQUIRE(r.err.find("tet meshing was interrupted; the leaves computed so far are written") != std::string::npos);
+  const json report = check_run_folder(out, ".ply");
+  REQUIRE(report.at("stop_reason") == "interrupted");
+  REQUIRE(report.at("stopped").at("stage") == "flow");
+  REQUIRE(report.at("stopped").at("error").get<std::string>().find("tet meshing") != std::string::npos);
+  REQUIRE(report.at("steps") == 0);
+  REQUIRE(report.at("flow_steps").empty());
+  REQUIRE(report.at("leaves").size() == 1);  // leaf 0, the input, bit for bit
+  CHECK(read_mesh(out / "leaf_0000.ply").faces.size() == make_sphere(0.5, 5).faces.size());
+  CHECK(report.at("timing").at("stages").at("tet_meshing").get<double>() > 1.0);  // it ran until the signal
+  // The containment and the geometric checks never started; the warnings say so and why.
+  REQUIRE(report.at("stopped").at("skipped") == json::array({"leaf_containment", "metrics"}));
+  REQUIRE(!report.at("metrics").contains("nesting_violations"));
+  bool warned = false;
+  for (const json& w : report.at("warnings")) {
+    warned |= w.get<std::string>().find("not contained: consecutive leaves may cross (the run was interrupted during the flow)") != std::string::npos;
+  }
+  CHECK(warned);
+}
+
+TEST_CASE("exit 130: SIGINT after the flow, during the leaves' post-processing, still writes every leaf", "[cli][exit][interrupt]") {
+  // The flow ends at its step cap (step 2); --leaf-faces then decimates the level set's leaves, which takes
+  // 10 s and more. The signal comes once the last step is on stderr: in the containment or the simplification.
+  const fs::path dir = scratch_dir("cli_exit_130_post");
+  const fs::path out = dir / "out";
+  ToolOptions o;
+  o.interrupt_when_stderr_has = "levelset step 2 ";
+  const ToolResult r = run_tool(cat({"run", "builtin:bumpy", "--out", out.string(), "--leaf-faces", "300", "--verbose"},
+                                    {"--backend", "levelset", "--ls-resolution", "32", "--ls-original-resolution", "32",
+                                     "--leaves", "3", "--max-steps", "2", "--sphericity", "1e-9"}),
+                                dir / "io", o);
+  INFO(r.describe());
+  REQUIRE(r.interrupted);
+  REQUIRE(r.exit_code == 130);
+  CHECK(r.seconds - r.interrupt_s < 2.0);
+  const json report = check_run_folder(out, ".ply");
+  // The flow itself finished: its stop reason is its own; `stopped` says what the interrupt cut short.
+  REQUIRE(report.at("stop_reason") == "max_steps");
+  REQUIRE(report.at("steps") == 2);
+  REQUIRE(report.at("leaves").size() == 3);
+  const std::string stage = report.at("stopped").at("stage");
+  REQUIRE((stage == "leaf_containment" || stage == "leaf_simplification"));
+  const json skipped = report.at("stopped").at("skipped");
+  REQUIRE(std::find(skipped.begin(), skipped.end(), "leaf_simplification") != skipped.end());
+  REQUIRE(std::find(skipped.begin(), skipped.end(), "pictures") != skipped.end());
+  for (const json& leaf : report.at("leaves")) CHECK(!leaf.contains("simplification"));  // written whole
+  CHECK(report.at("leaves").back().at("faces").get<int>() > 300);
+  CHECK(!fs::exists(out / "sections.png"));
+  bool warned = false;
+  for (const json& w : report.at("warnings")) {
+    warned |= w.get<std::string>().find("not simplified: they keep every face (the run was interrupted during the " +
+                                        std::string(stage == "leaf_containment" ? "leaf containment" : "leaf simplification") +
+                                        ")") != std::string::npos;
+  }
+  CHECK(warned);
+}
+
+TEST_CASE("exit 70: --max-memory below the run's needs stops it cleanly, naming the bound, with a report", "[cli][exit][memory]") {
+  // Any process holds more than 1 MiB: the watcher's first sample is over the bound, and the run stops at the
+  // first poll of the level set's first grid. The leaves so far (leaf 0, the input) and the report are written.
+  const fs::path dir = scratch_dir("cli_exit_70_memory");
+  const fs::path out = dir / "out";
+  const ToolResult r = run_tool(cat({"run", small_sphere(dir).string(), "--out", out.string(), "--max-memory", "1"},
+                                    kQuickLevelSet),
+                                dir / "io", within(20.0));
+  INFO(r.describe());
+  REQUIRE(r.term_signal == 0);
+  REQUIRE(r.exit_code == 70);
+  REQUIRE(r.err.find("the memory bound of 1 MiB was exceeded") != std::string::npos);
+  REQUIRE(r.err.find("--max-memory") != std::string::npos);
+  const json report = check_run_folder(out, ".ply");
+  REQUIRE(report.at("stop_reason") == "max_memory");
+  REQUIRE(report.at("stopped").at("reason") == "max_memory");
+  REQUIRE(report.at("options").at("max_memory_mb") == 1.0);
+  REQUIRE(report.at("leaves").size() == 1);
+  REQUIRE(report.at("peak_rss_mb").get<double>() > 1.0);
+  const ToolResult bad = run_tool({"run", "builtin:sphere", "--out", (dir / "bad").string(), "--max-memory", "-5"},
+                                  dir / "io", within(20.0));
+  CHECK(bad.exit_code == 64);
+}
+
 // ---------------------------------------------------------------------------------------------------- --force
 
 TEST_CASE("--force replaces an existing folder only once the new run is complete", "[cli][force]") {

@@ -1,9 +1,12 @@
 // foliate_mesh: the stage that ties validation, inversion, the flow and leaf extraction together.
 #include <catch2/catch.hpp>
 #include <algorithm>
+#include <cstring>
 #include <map>
+#include <memory>
 #include <string>
 
+#include "foliate/core/memory_bound.hpp"
 #include "foliate/core/progress.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
@@ -78,4 +81,80 @@ TEST_CASE("a dumbbell with the source in one bulb: the far bulb drains through i
   };
   INFO("fem drains at leaf " << first_drained(top["fem"]) << ", levelset at " << first_drained(top["levelset"]));
   CHECK(std::abs(first_drained(top["fem"]) - first_drained(top["levelset"])) <= 1);
+}
+
+TEST_CASE("the memory bound stops the flow mid-run: the steps so far are the leaves, and the containment is skipped",
+          "[pipeline][memory]") {
+  // The step callback takes 192 MiB more at step 2, over a bound 96 MiB above the run's own needs: the next
+  // polls see the watcher's flag, within step 3.
+  FoliationOptions o;
+  o.backend = "levelset";
+  o.injection_point = Vec3(0.1, 0.05, 0.0);
+  o.levelset.resolution = 24;
+  o.levelset.original_resolution = 24;
+  o.flow.max_steps = 50;
+  o.flow.sphericity_tolerance = 1e-9;
+  o.leaves = 0;
+  o.max_memory_mb = current_rss_mb() + 96;
+  std::unique_ptr<char[]> ballast;
+  const std::size_t bytes = std::size_t(192) << 20;
+  const StepCallback grow = [&](const FlowStep& s) {
+    if (s.step != 2) return;
+    ballast.reset(new char[bytes]);
+    std::memset(ballast.get(), 1, bytes);
+  };
+  FlagInterrupter none;
+  const Foliation f = foliate_mesh(make_sphere(0.5, 3), o, none, grow);
+  REQUIRE(ballast);
+  REQUIRE(f.flow.stop_reason == StopReason::MaxMemory);
+  REQUIRE(f.stop.reason == StopReason::MaxMemory);
+  REQUIRE(f.stop.stage == "flow");
+  REQUIRE(f.stop.error.find("memory bound of " + std::to_string(int(o.max_memory_mb)) + " MiB") != std::string::npos);
+  REQUIRE(f.flow.error == f.stop.error);
+  REQUIRE(f.flow.steps.size() >= 3);  // steps 0 to 2 at least, kept
+  REQUIRE(f.flow.steps.size() <= 4);  // stopped within step 3
+  REQUIRE(f.leaves.size() == f.flow.steps.size());
+  REQUIRE(f.containment.empty());
+  REQUIRE(f.stop.skipped == std::vector<std::string>{"leaf_containment", "metrics"});
+  REQUIRE(!f.metrics.nesting_measured);  // the geometric checks wait for a run that is not stopped
+  REQUIRE(!f.metrics.surface_error_measured);  // measured after the flow, which the bound stopped
+  REQUIRE(std::any_of(f.warnings.begin(), f.warnings.end(), [](const std::string& w) {
+    return w.find("not contained: consecutive leaves may cross (the memory bound stopped the run during the flow)") != std::string::npos;
+  }));
+}
+
+TEST_CASE("an interrupt after the flow keeps the flow's leaves, neither contained nor simplified", "[pipeline][interrupt]") {
+  // Raised by the last step's callback: the driver ends at its step cap before it polls again, so the flow is
+  // whole and the containment's first poll is the first to see it.
+  FoliationOptions o;
+  o.backend = "levelset";
+  o.injection_point = Vec3(0.1, 0.05, 0.0);
+  o.levelset.resolution = 24;
+  o.levelset.original_resolution = 24;
+  o.flow.max_steps = 3;
+  o.flow.sphericity_tolerance = 1e-9;
+  o.leaves = 3;
+  o.simplify.target_faces = 100;
+  FlagInterrupter flag;
+  const Foliation f = foliate_mesh(make_sphere(0.5, 3), o, flag, [&](const FlowStep& s) {
+    if (s.step == 3) flag.request();
+  });
+  REQUIRE(f.flow.stop_reason == StopReason::MaxSteps);
+  REQUIRE(f.stop.reason == StopReason::Interrupted);
+  REQUIRE(f.stop.stage == "leaf_containment");
+  REQUIRE(f.stop.skipped == std::vector<std::string>{"leaf_containment", "leaf_simplification", "metrics"});
+  REQUIRE(f.leaves.size() == 3);
+  REQUIRE(f.containment.empty());
+  REQUIRE(f.simplification.empty());
+  for (std::size_t k = 1; k < f.leaves.size(); ++k) {
+    // As the flow gave them: the extraction of their steps, every face kept.
+    const Leaf raw = extract_leaf(f.flow.steps[std::size_t(f.leaves[k].step)], f.frame);
+    REQUIRE(f.leaves[k].mesh.faces.size() == raw.mesh.faces.size());
+    REQUIRE(f.leaves[k].mesh.faces.size() > 100);
+  }
+  int warnings = 0;
+  for (const std::string& w : f.warnings) {
+    warnings += w.find("(the run was interrupted during the leaf containment)") != std::string::npos;
+  }
+  REQUIRE(warnings == 3);
 }

@@ -115,8 +115,9 @@ TEST_CASE("report.json of a real run has every field docs/report.md documents, a
                                       f.flow.stop_reason == StopReason::Interrupted));
         continue;
       }
-      if (name == "input_sha256" || name == "same_triangulation") {  // only for a file input (tests/cli) or
-        CHECK_FALSE(j.contains(name));                                 // with --same-triangulation
+      // Only for a file input (tests/cli), with --same-triangulation, or for a stopped run (tests/cli, below).
+      if (name == "input_sha256" || name == "same_triangulation" || name == "stopped") {
+        CHECK_FALSE(j.contains(name));
         continue;
       }
       const bool array = name.size() > 2 && name.substr(name.size() - 2) == "[]";

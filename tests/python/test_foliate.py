@@ -208,7 +208,7 @@ def test_read_mesh_errors(tmp_path):
 
 
 def test_exception_classes():
-    expected = {"UsageError": 64, "InvalidInput": 65, "InputUnreadable": 66, "SolverError": 70,
+    expected = {"UsageError": 64, "InvalidInput": 65, "InputUnreadable": 66, "SolverError": 70, "ResourceError": 70,
                 "OutputError": 73, "IoError": 74, "Interrupted": 130}
     for name, code in expected.items():
         cls = getattr(foliate, name)

@@ -64,3 +64,24 @@ def test_schema_and_report_md_name_the_same_top_level_fields():
         for name in re.findall(r"`([a-z_.\[\]0-9]+)`", first_cell):
             documented.add(re.split(r"[.\[]", name)[0])
     assert documented == set(schema["properties"])
+
+
+def test_a_stopped_report_validates_and_leaves_out_what_it_did_not_measure(validator):
+    """max_memory=1 (MiB) is below any process: the run stops before step 0 and raises with leaf 0 and its report."""
+    vertices, faces = uv_sphere()
+    with pytest.raises(foliate.ResourceError) as e:
+        foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=(0.3, 0.1, 0.0), max_steps=2,
+                        ls_resolution=24, ls_original_resolution=24, max_memory=1)
+    assert e.value.exit_code == 70 and isinstance(e.value, foliate.SolverError)
+    assert "memory bound of 1 MiB" in str(e.value)
+    report = e.value.result.report
+    errors = [f"{list(err.path)}: {err.message}" for err in validator.iter_errors(report)]
+    assert errors == []
+    assert report["stopped"]["reason"] == "max_memory" and report["stop_reason"] == "max_memory"
+    assert report["options"]["max_memory_mb"] == 1
+    assert len(e.value.result.leaves) == 1 and report["flow_steps"] == []
+    assert "nesting_violations" not in report["metrics"]
+    # Without `stopped`, the figures are required again.
+    bad = copy.deepcopy(report)
+    del bad["stopped"]
+    assert not validator.is_valid(bad)

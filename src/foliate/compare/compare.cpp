@@ -45,7 +45,10 @@ BackendRun run_backend(const std::string& name, const SurfaceMesh& input, const 
   run.result = foliate_mesh(input, o, interrupter, progress ? progress(name) : StepCallback{});
   run.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   run.peak_rss_mb = peak_rss_mb();
-  if (run.result.flow.stop_reason == StopReason::Interrupted) throw Interrupted("compare: interrupted during the " + name + " run");
+  if (run.result.stop.reason == StopReason::Interrupted) throw Interrupted("compare: interrupted during the " + name + " run");
+  if (run.result.stop.reason == StopReason::MaxMemory) {
+    throw ResourceError("compare: the " + name + " run: " + run.result.stop.error);
+  }
   // Step 0 is the input itself, as its leaf 0 is (and as the distances below use it): the level set's first
   // state is its grid surface, whose volume differs from the input's by the grid error (0.5 % on the test's
   // bumpy sphere).

@@ -3,7 +3,7 @@ execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY "${PROJE
 if(NOT FOLIATE_GIT_COMMIT)
   set(FOLIATE_GIT_COMMIT unknown)
 endif()
-add_library(foliate_core core.cpp atomic_file.cpp sha256.cpp)
+add_library(foliate_core core.cpp atomic_file.cpp memory_bound.cpp sha256.cpp)
 add_library(foliate::core ALIAS foliate_core)
 # Headers are included as "foliate/<stage>/x.hpp" from src/ here and from include/ once installed.
 target_include_directories(foliate_core PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>"

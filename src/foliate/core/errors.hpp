@@ -36,6 +36,13 @@ class SolverError : public Error {
   using Error::Error;
 };
 
+/// A resource bound was exceeded: the memory bound (FoliationOptions::max_memory_mb, --max-memory) or an
+/// allocation that failed. Exit 70, as a solver failure: the run did not finish, and the leaves so far are kept.
+class ResourceError : public SolverError {
+ public:
+  using SolverError::SolverError;
+};
+
 /// A flow step whose front came out unusable (folded: its enclosed volume did not grow, or self-intersecting),
 /// which a smaller step may avoid: the driver takes the step back and retries it with less injection
 /// (flow/driver.hpp). Exit 70 when the retries run out.

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <new>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/inversion/inversion.hpp"
@@ -85,8 +86,9 @@ double sphere_injection_rate(double rho, double alpha, double dtau) {
 
 std::string to_string(StopReason reason) {
   // In the enumeration's order.
-  static const char* const names[] = {"",      "sphericity", "max_steps",    "time_budget", "interrupted",
-                                      "solver_error", "genus", "components", "moment_drift", "volume_law"};
+  static const char* const names[] = {"",           "sphericity", "max_steps", "time_budget",  "interrupted",
+                                      "solver_error", "max_memory", "genus",     "components", "moment_drift",
+                                      "volume_law"};
   static_assert(std::size(names) == static_cast<std::size_t>(StopReason::VolumeLaw) + 1, "a name per reason");
   return names[static_cast<int>(reason)];
 }
@@ -191,10 +193,15 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
   } catch (const SolverError& e) {
     result.stop_reason = StopReason::SolverError;
     result.error = e.what();
+  } catch (const std::bad_alloc&) {
+    // Whatever failed to allocate was not allocated: the steps so far fit, and so does writing them.
+    result.stop_reason = StopReason::MaxMemory;
+    result.error = "out of memory: an allocation failed during the flow";
   }
   if (result.steps.empty() && !result.error.empty()) {
     // Nothing to keep: the failure happened while setting up, so report it as the error it is.
     if (result.stop_reason == StopReason::Interrupted) throw Interrupted(result.error);
+    if (result.stop_reason == StopReason::MaxMemory) throw ResourceError(result.error);
     throw SolverError(result.error);
   }
   result.stats = backend.stats();

@@ -101,6 +101,7 @@ enum class StopReason {
   TimeBudget,   ///< FlowOptions::time_budget_s exceeded
   Interrupted,  ///< the interrupter asked to stop
   SolverError,  ///< a backend stage failed (FlowResult::error says which)
+  MaxMemory,    ///< the memory bound was exceeded or an allocation failed (FlowResult::error says how much)
   // The last front is round, but the run is not converged because:
   Genus,        ///< the last front's genus is not 0
   Components,   ///< the last front has more than one connected component
@@ -108,15 +109,15 @@ enum class StopReason {
   VolumeLaw,    ///< the volume law's error exceeded FlowOptions::max_volume_error
 };
 
-/// "sphericity", "max_steps", "time_budget", "interrupted", "solver_error", "genus", "components",
-/// "moment_drift", "volume_law" ("" for None).
+/// "sphericity", "max_steps", "time_budget", "interrupted", "solver_error", "max_memory", "genus",
+/// "components", "moment_drift", "volume_law" ("" for None).
 std::string to_string(StopReason reason);
 
 struct FlowResult {
   std::vector<FlowStep> steps;
   bool converged = false;
   StopReason stop_reason = StopReason::None;
-  /// The message of the error that ended the run early ("interrupted", "solver_error"), else empty.
+  /// The message of the error that ended the run early ("interrupted", "solver_error", "max_memory"), else empty.
   std::string error;
   Stats stats;  ///< the backend's stage timings plus the driver's own
   std::vector<SurgeryEvent> surgeries;  ///< every topology change of the run (FlowBackend::surgeries)
@@ -131,9 +132,11 @@ using StepCallback = std::function<void(const FlowStep&)>;
 
 /// Runs the flow from `inverted_boundary` until the stopping test holds: the last front is round and
 /// (converged) it has genus 0, one component and the invariants within their bounds, or (not converged)
-/// stop_reason names the check that failed and `warnings` says by how much. A solver error or an
-/// interruption during a step does not throw: the steps so far are returned with stop_reason set, so
-/// the caller can keep the leaves computed so far. Invalid options throw UsageError.
+/// stop_reason names the check that failed and `warnings` says by how much. A solver error, a failed
+/// allocation (MaxMemory) or an interruption during a step does not throw: the steps so far are returned with
+/// stop_reason set, so the caller can keep the leaves computed so far. The same during the backend's
+/// initialization, before step 0, throws the error (std::bad_alloc as ResourceError). Invalid options throw
+/// UsageError.
 FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, const FlowOptions& options,
                     Interrupter& interrupter, const StepCallback& on_step = {});
 

@@ -226,8 +226,9 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
   std::vector<char> units_ready(n, 0);  // computed when a successor first needs them
   for (int k = 1; k < n; ++k) {
     LeafContainment& r = result[k];
-    if (check_nesting(leaves[k - 1], leaves[k], kEveryVertex).nested()) continue;
+    // Before the nesting check too: on large leaves it alone takes a second.
     if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
+    if (check_nesting(leaves[k - 1], leaves[k], kEveryVertex).nested()) continue;
     const int unfold_rounds = unfold(raw[k], options.unfold_rounds);
     if (unfold_rounds < 0) {
       raw[k] = original[k];

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/core/memory_bound.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/moments.hpp"
@@ -16,6 +18,12 @@ namespace {
 /// initial_surface_error above which the run warns (1 % of the diagonal).
 constexpr double kInitialErrorWarning = 0.01;
 
+/// A stage's name (RunStop::stage) as words: leaf_containment -> leaf containment.
+std::string in_words(std::string stage) {
+  std::replace(stage.begin(), stage.end(), '_', ' ');
+  return stage;
+}
+
 }  // namespace
 
 std::unique_ptr<FlowBackend> make_backend(const std::string& name, const FoliationOptions& options) {
@@ -24,10 +32,16 @@ std::unique_ptr<FlowBackend> make_backend(const std::string& name, const Foliati
   throw UsageError("unknown backend '" + name + "' (expected fem or levelset)");
 }
 
-FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Leaf>& leaves) {
+void record_skipped(Foliation& run, const std::string& stage, const std::string& what) {
+  run.stop.skipped.push_back(stage);
+  const std::string why = run.stop.reason == StopReason::MaxMemory ? "the memory bound stopped the run"
+                                                                    : "the run was interrupted";
+  run.warnings.push_back(what + " (" + why + " during the " + in_words(run.stop.stage) + ")");
+}
+
+FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Leaf>& leaves, bool check_nesting) {
   FoliationMetrics m;
-  if (flow.steps.empty()) return m;
-  m.final_sphericity = flow.steps.back().sphericity;
+  if (!flow.steps.empty()) m.final_sphericity = flow.steps.back().sphericity;
   m.moment_drift = flow.moment_drift;
   m.quadratic_moment_drift = flow.quadratic_moment_drift;
   m.volume_growth_error = flow.volume_error;
@@ -36,7 +50,9 @@ FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Lea
     meshes.push_back(leaf.mesh);
     m.genus_sequence.push_back(leaf.genus);
   }
+  if (!check_nesting || flow.steps.empty()) return m;
   m.nesting = check_consecutive_nesting(meshes);
+  m.nesting_measured = true;
   m.nesting_violations = nesting_violations(m.nesting);
   for (std::size_t k = 0; k < m.nesting.size(); ++k) {
     const bool across = std::any_of(flow.surgeries.begin(), flow.surgeries.end(), [&](const SurgeryEvent& e) {
@@ -48,12 +64,34 @@ FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Lea
   return m;
 }
 
-Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Interrupter& interrupter,
+Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Interrupter& caller,
                        const StepCallback& on_step) {
   Foliation out;
   auto backend = make_backend(options.backend, options);  // bad names fail before any work
   if (options.contain_leaves) check_options(options.containment);  // before the flow, not after it
   check_options(options.simplify);
+  if (!(options.max_memory_mb >= 0) || !std::isfinite(options.max_memory_mb)) {
+    throw UsageError("max_memory_mb must be a number of MiB >= 0 (0: no bound)");
+  }
+  MemoryBoundInterrupter interrupter(caller, options.max_memory_mb);
+  // What stopped the run in `stage`: the memory bound when its watcher raised the flag, else the caller.
+  auto record_stop = [&](const char* stage, const std::string& error) {
+    out.stop.stage = stage;
+    if (interrupter.exceeded()) {
+      out.stop.reason = StopReason::MaxMemory;
+      out.stop.error = "the memory bound of " + std::to_string(int(options.max_memory_mb)) +
+                       " MiB was exceeded during the " + in_words(stage) + ": the resident memory reached " +
+                       std::to_string(int(interrupter.peak_mb())) + " MiB";
+    } else {
+      out.stop.reason = StopReason::Interrupted;
+      out.stop.error = error;
+    }
+  };
+  auto record_out_of_memory = [&](const char* stage) {
+    out.stop = {StopReason::MaxMemory, stage, "out of memory: an allocation failed during the " + in_words(stage), {}};
+  };
+  // A post-processing stage that does not run or does not finish: the leaves stay as the stage before left them.
+  auto skip = [&](const char* stage, const std::string& what) { record_skipped(out, stage, what); };
   {
     ScopedTimer t(out.stats, "validation");
     out.validation = validate(input, options.validation);
@@ -71,21 +109,40 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   out.frame = make_frame(out.input, out.injection_point, options.frame);
   const SurfaceMesh inverted = to_inverted(out.input, out.frame);
 
-  out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step);
+  try {
+    out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step);
+  } catch (const Interrupted& e) {
+    // Stopped before step 0 (the first tet meshing, the level set's first grid): leaf 0 alone is written.
+    out.flow.stop_reason = StopReason::Interrupted;
+    out.flow.error = e.what();
+    out.flow.stats = backend->stats();
+  } catch (const ResourceError& e) {
+    out.flow.stop_reason = StopReason::MaxMemory;
+    out.flow.error = e.what();
+    out.flow.stats = backend->stats();
+  }
+  if (out.flow.stop_reason == StopReason::Interrupted) {
+    record_stop("flow", out.flow.error);
+    out.flow.stop_reason = out.stop.reason;
+    out.flow.error = out.stop.error;
+  } else if (out.flow.stop_reason == StopReason::MaxMemory) {
+    record_out_of_memory("flow");
+    out.stop.error = out.flow.error;
+  }
   out.backend_options = backend->option_values();
   out.stats.merge(out.flow.stats);
   out.warnings.insert(out.warnings.end(), out.flow.warnings.begin(), out.flow.warnings.end());
-  double initial_error = 0.0;  // metrics.initial_surface_error
-  if (!out.flow.steps.empty()) {
+  std::optional<double> initial_error;  // metrics.initial_surface_error
+  if (!out.flow.steps.empty() && !out.stop.stopped()) {
     // A uniform grid of the inverted domain is coarsest, in original coordinates, far from the source:
     // features there smaller than a voxel (gaps between fingers, thin handles) are lost before the flow
     // starts, and leaf 1 then sticks out of leaf 0 (the exact input) where gaps were filled.
     ScopedTimer t(out.stats, "metrics");
     initial_error = surface_distance(from_inverted(out.flow.steps.front().surface, out.frame), out.input).hausdorff /
                     bounding_box(out.input).diagonal();
-    if (initial_error > kInitialErrorWarning) {
+    if (*initial_error > kInitialErrorWarning) {
       out.warnings.push_back("the backend's first free surface departs from the input by up to " +
-                             std::to_string(initial_error) +
+                             std::to_string(*initial_error) +
                              " of the bounding-box diagonal (Hausdorff): input features smaller than the "
                              "discretization are lost, and leaf 1 may cross the input there (for the level "
                              "set, raise --ls-resolution)");
@@ -96,8 +153,8 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     if (g_first != g_input) {
       out.warnings.push_back("the backend's first free surface has genus " + std::to_string(g_first) +
                              " but the input has genus " + std::to_string(g_input) +
-                             ": the discretization does not resolve the input's handles (for the level set, "
-                             "raise --ls-resolution)");
+                             ": the discretization does not resolve the input's handles (for the level "
+                             "set, raise --ls-resolution)");
     }
   }
 
@@ -105,6 +162,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     ScopedTimer t(out.stats, "leaf_extraction");
     const std::vector<int> chosen = select_leaf_steps(out.flow.steps, options.leaves);
     const double edge = options.leaf_edge_length * bounding_box(out.input).diagonal();
+    int not_remeshed = 0;  // leaves after leaf 0 left unremeshed by a stop
     for (int i : chosen) {
       Leaf leaf = extract_leaf(out.flow.steps[i], out.frame);
       if (i == 0) {
@@ -114,51 +172,101 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
         leaf.volume = enclosed_volume(leaf.mesh);
         leaf.genus = genus(leaf.mesh);
       }
-      if (edge > 0 && i != 0) {
+      if (edge > 0 && i != 0 && !out.stop.stopped() && interrupter.wasInterrupted()) {
+        record_stop("leaf_extraction", "interrupted during the leaf remeshing");
+      }
+      if (edge > 0 && i != 0 && !out.stop.stopped()) {
+        // One leaf's remeshing (CGAL's, which does not poll) is the unit of work between two polls.
         RemeshOptions r;
         r.target_edge_length = edge;
-        leaf.mesh = isotropic_remesh(leaf.mesh, r);
+        try {
+          leaf.mesh = isotropic_remesh(leaf.mesh, r);
+        } catch (const std::bad_alloc&) {
+          record_out_of_memory("leaf_extraction");
+        }
         leaf.volume = enclosed_volume(leaf.mesh);
         leaf.genus = genus(leaf.mesh);
+      } else if (edge > 0 && i != 0) {
+        ++not_remeshed;
       }
       leaf.index = int(out.leaves.size());
       out.leaves.push_back(std::move(leaf));
     }
+    if (out.flow.steps.empty()) {
+      // Stopped before step 0: the input is leaf 0 all the same.
+      Leaf leaf;
+      leaf.mesh = out.input;
+      leaf.inverted_volume = enclosed_volume(inverted);
+      leaf.volume = enclosed_volume(leaf.mesh);
+      leaf.genus = genus(leaf.mesh);
+      out.leaves.push_back(std::move(leaf));
+    }
+    if (not_remeshed > 0) {
+      skip("leaf_extraction", std::to_string(not_remeshed) + " of the leaves are not remeshed to the leaf edge "
+                              "length: they keep the backend's triangulation");
+    }
   }
-  if (options.contain_leaves && out.flow.stop_reason == StopReason::Interrupted) {
-    // The interrupter stays raised: the containment would stop at its first check and lose the leaves.
-    out.warnings.push_back("the leaves are not contained (the run was interrupted): consecutive leaves may cross");
+  if (options.contain_leaves && out.stop.stopped()) {
+    skip("leaf_containment", "the leaves are not contained: consecutive leaves may cross");
   } else if (options.contain_leaves) {
     ScopedTimer t(out.stats, "leaf_containment");
     std::vector<SurfaceMesh> meshes;
     for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);
-    out.containment = contain_leaves(meshes, options.containment, interrupter);
-    for (std::size_t k = 0; k < meshes.size(); ++k) {
-      if (!out.containment[k].changed()) continue;
-      Leaf& leaf = out.leaves[k];
-      leaf.mesh = std::move(meshes[k]);
-      leaf.volume = enclosed_volume(leaf.mesh);
-      leaf.genus = genus(leaf.mesh);
+    try {
+      out.containment = contain_leaves(meshes, options.containment, interrupter);
+    } catch (const Interrupted& e) {
+      record_stop("leaf_containment", e.what());
+    } catch (const std::bad_alloc&) {
+      record_out_of_memory("leaf_containment");
+    }
+    if (out.stop.stopped()) {
+      skip("leaf_containment", "the leaves are not contained: consecutive leaves may cross");
+    } else {
+      for (std::size_t k = 0; k < meshes.size(); ++k) {
+        if (!out.containment[k].changed()) continue;
+        Leaf& leaf = out.leaves[k];
+        leaf.mesh = std::move(meshes[k]);
+        leaf.volume = enclosed_volume(leaf.mesh);
+        leaf.genus = genus(leaf.mesh);
+      }
     }
   }
-  if (options.simplify.target_faces > 0 && out.flow.stop_reason == StopReason::Interrupted) {
-    out.warnings.push_back("the leaves are not simplified (the run was interrupted): they keep every face");
+  if (options.simplify.target_faces > 0 && out.stop.stopped()) {
+    skip("leaf_simplification", "the leaves are not simplified: they keep every face");
   } else if (options.simplify.target_faces > 0) {
     ScopedTimer t(out.stats, "leaf_simplification");
     std::vector<SurfaceMesh> meshes;
     for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);
-    out.simplification = simplify_leaves(meshes, options.simplify, interrupter);
-    for (std::size_t k = 0; k < meshes.size(); ++k) {
-      Leaf& leaf = out.leaves[k];
-      leaf.mesh = std::move(meshes[k]);
-      leaf.volume = enclosed_volume(leaf.mesh);  // edge collapses keep the genus
+    try {
+      out.simplification = simplify_leaves(meshes, options.simplify, interrupter);
+    } catch (const Interrupted& e) {
+      record_stop("leaf_simplification", e.what());
+    } catch (const std::bad_alloc&) {
+      record_out_of_memory("leaf_simplification");
+    }
+    if (out.stop.stopped()) {
+      skip("leaf_simplification", "the leaves are not simplified: they keep every face");
+    } else {
+      for (std::size_t k = 0; k < meshes.size(); ++k) {
+        Leaf& leaf = out.leaves[k];
+        leaf.mesh = std::move(meshes[k]);
+        leaf.volume = enclosed_volume(leaf.mesh);  // edge collapses keep the genus
+      }
     }
   }
   {
     ScopedTimer t(out.stats, "metrics");
-    out.metrics = measure_foliation(out.flow, out.leaves);
-    out.metrics.initial_surface_error = initial_error;
+    // A stopped run keeps the figures the flow measured as it went, not the geometric checks.
+    out.metrics = measure_foliation(out.flow, out.leaves, !out.stop.stopped());
   }
+  if (out.stop.stopped()) {
+    record_skipped(out, "metrics",
+                   "the leaves' nesting is not checked" +
+                       std::string(initial_error ? "" : ", nor the first free surface's distance to the input") +
+                       ": report.json leaves those figures out");
+  }
+  out.metrics.surface_error_measured = initial_error.has_value();
+  out.metrics.initial_surface_error = initial_error.value_or(0.0);
   return out;
 }
 

@@ -36,6 +36,10 @@ struct FoliationOptions {
   /// leaf's deviation) and a few seconds per level-set leaf, and the leaves' own resolution is what the
   /// quality figures describe.
   SimplifyOptions simplify;
+  /// Bound on the process's resident memory in MiB (core/memory_bound.hpp); 0 bounds nothing. Over it the
+  /// run stops in whatever stage it is, as an interruption would, and keeps the leaves so far (StopReason::
+  /// MaxMemory). Off by default: the memory a run may take depends on the machine and what else runs there.
+  double max_memory_mb = 0.0;
   ValidationOptions validation;
   InjectionOptions injection;
   FrameOptions frame;
@@ -60,6 +64,23 @@ struct FoliationMetrics {
   /// How faithfully the backend's first free surface represents the input: their symmetric Hausdorff
   /// distance in original coordinates, relative to the input's bounding-box diagonal.
   double initial_surface_error = 0.0;
+  /// Whether initial_surface_error and the nesting figures (nesting, across_surgery and their counts) were
+  /// measured. A stopped run (Foliation::stop) skips the measures it has not made yet: on large leaves they take
+  /// seconds (7 s for armadillo.off's first five level-set leaves), and the leaves come first.
+  bool surface_error_measured = false;
+  bool nesting_measured = false;
+};
+
+/// How a run ended that an interruption or the memory bound stopped, in any stage (report.json `stopped`).
+struct RunStop {
+  StopReason reason = StopReason::None;  ///< Interrupted or MaxMemory; None when nothing stopped the run
+  /// The stage it stopped in: "flow" (from the backend's initialization on), "leaf_extraction",
+  /// "leaf_containment", "leaf_simplification", or a stage of the caller's ("pictures", ...).
+  std::string stage;
+  std::string error;                 ///< what stopped it, with the resident memory and the bound for MaxMemory
+  /// The post-processing of the leaves that did not run or did not finish, in order; a warning names each.
+  std::vector<std::string> skipped;
+  bool stopped() const { return reason != StopReason::None; }
 };
 
 struct Foliation {
@@ -76,17 +97,28 @@ struct Foliation {
   std::vector<std::string> warnings;
   std::map<std::string, double> backend_options;
   Stats stats;               ///< every stage's seconds, the backend's counts
+  /// Set when an interruption or the memory bound stopped the run; flow.stop_reason says so too when that
+  /// happened during the flow.
+  RunStop stop;
 };
 
-/// Runs the whole job. Throws InvalidInput (validation, injection point), UsageError (options); a solver
-/// failure or interruption mid-flow does not throw: `flow.stop_reason` says so and the leaves so far are kept.
+/// Runs the whole job. Throws InvalidInput (validation, injection point), UsageError (options). Neither a
+/// solver failure during the flow nor an interruption or the memory bound in any stage after the validation
+/// throws: `flow.stop_reason` and `stop` say so, and the leaves computed so far are kept (only leaf 0, the
+/// input, when it stopped before the flow's step 0; the leaves as the flow gave them when it stopped before
+/// or during their post-processing). A solver failure before step 0 throws SolverError.
 Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Interrupter& interrupter,
                        const StepCallback& on_step = {});
+
+/// Records that the post-processing `stage` of a stopped run (run.stop) does not run or does not finish: adds
+/// it to run.stop.skipped, and a warning that says `what` is missing and why.
+void record_skipped(Foliation& run, const std::string& stage, const std::string& what);
 
 /// The backend named `name` ("fem" or "levelset") with the options of `options`; UsageError otherwise.
 std::unique_ptr<FlowBackend> make_backend(const std::string& name, const FoliationOptions& options);
 
-/// Fills `metrics` of a finished foliation (nesting, drift, volume growth, genus sequence).
-FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Leaf>& leaves);
+/// Fills `metrics` of a finished foliation (drift, volume growth, genus sequence, and with `check_nesting`
+/// the nesting of consecutive leaves); all but initial_surface_error.
+FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Leaf>& leaves, bool check_nesting = true);
 
 }  // namespace foliate

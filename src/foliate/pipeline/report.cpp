@@ -25,15 +25,20 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
+// The figures a stopped run did not measure are left out (FoliationMetrics::nesting_measured, ...).
 json metrics_object(const FoliationMetrics& m) {
-  return {{"final_sphericity", m.final_sphericity},
-          {"nesting_violations", m.nesting_violations},
-          {"nesting_violations_across_surgery", m.nesting_violations_across_surgery},
-          {"moment_drift", m.moment_drift},
-          {"quadratic_moment_drift", m.quadratic_moment_drift},
-          {"volume_growth_error", m.volume_growth_error},
-          {"genus_sequence", m.genus_sequence},
-          {"initial_surface_error", m.initial_surface_error}};
+  json j;
+  j["final_sphericity"] = m.final_sphericity;
+  if (m.nesting_measured) {
+    j["nesting_violations"] = m.nesting_violations;
+    j["nesting_violations_across_surgery"] = m.nesting_violations_across_surgery;
+  }
+  j["moment_drift"] = m.moment_drift;
+  j["quadratic_moment_drift"] = m.quadratic_moment_drift;
+  j["volume_growth_error"] = m.volume_growth_error;
+  j["genus_sequence"] = m.genus_sequence;
+  if (m.surface_error_measured) j["initial_surface_error"] = m.initial_surface_error;
+  return j;
 }
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -65,6 +70,7 @@ json options_json(const FoliationOptions& o, const std::map<std::string, double>
   j["contain_gap"] = o.containment.gap;
   j["injection_point"] = o.injection_point ? vec(*o.injection_point) : json("default");
   j["frame_margin"] = o.frame.margin;
+  j["max_memory_mb"] = o.max_memory_mb;
   j["flow"] = option_table_values(o.flow);
   j["validation"] = {{"check_self_intersections", o.validation.check_self_intersections},
                      {"allow_multiple_components", o.validation.allow_multiple_components},
@@ -104,6 +110,12 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   j["converged"] = run.flow.converged;
   j["stop_reason"] = to_string(run.flow.stop_reason);
   if (!run.flow.error.empty()) j["error"] = run.flow.error;
+  if (run.stop.stopped()) {
+    j["stopped"] = {{"reason", to_string(run.stop.reason)},
+                    {"stage", run.stop.stage},
+                    {"error", run.stop.error},
+                    {"skipped", run.stop.skipped}};
+  }
   j["steps"] = run.flow.steps.empty() ? 0 : run.flow.steps.back().step;
   json leaves = json::array();
   const double diagonal = bounding_box(run.input).diagonal();
