@@ -205,14 +205,17 @@ void Batch::plan() {
   if (!fs::is_directory(fs::path(a_.out) / "logs", ec) && !fs::create_directory(fs::path(a_.out) / "logs", ec)) {
     throw OutputError("cannot create " + (fs::path(a_.out) / "logs").string() + ": " + ec.message());
   }
-  // A folder with report.json is a finished run (written atomically), except one whose run was interrupted:
-  // that one is redone.
+  // A folder with report.json is a finished run (written atomically), except one whose run was interrupted,
+  // during the flow or after it (report.json's `stopped`): that one is redone.
   int to_run = 0;
   for (Item& item : items_) {
     const fs::path report = item.folder / "report.json";
     if (fs::is_regular_file(report, ec)) {
       ordered_json r = read_json(report);
-      if (!r.is_null() && r.value("stop_reason", "") != "interrupted") {
+      const bool interrupted = !r.is_null() && (r.value("stop_reason", "") == "interrupted" ||
+                                                (r.contains("stopped") && r["stopped"].is_object() &&
+                                                 r["stopped"].value("reason", "") == "interrupted"));
+      if (!r.is_null() && !interrupted) {
         item.outcome = Outcome::Skipped;
         item.reason = "finished earlier (" + r.value("stop_reason", std::string("?")) + ")";
         item.report = std::move(r);

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # foliate batch (docs/batch.md, docs/cli.md) run for real on small inputs written here: a bad input fails with its
 # exit code while the others finish, summary.json agrees with each run's report.json, a rerun skips the finished
-# inputs without touching them, duplicate names are refused, and a run killed by a signal or an interrupted
-# batch is reported as such and redone by the next batch.
+# inputs without touching them, duplicate names are refused, a run killed by a signal or an interrupted
+# batch is reported as such and redone by the next batch, and --max-memory reaches every run.
 # usage: test_batch.sh FOLIATE_BINARY SCRATCH_DIR
 set -euo pipefail
 tool=$1
@@ -131,4 +131,19 @@ s = json.load(open(os.path.join(out, "summary.json")))
 assert [e["outcome"] for e in s["inputs"]] == ["not_converged", "not_converged"], s["inputs"]
 assert json.load(open(os.path.join(out, "b", "report.json")))["stop_reason"] == "max_steps"
 EOF
-echo "foliate batch: failed input, summary, rerun, duplicate names, crash and interrupt pass"
+
+# 6. --max-memory is passed on to each run: below any process's needs, every run stops on it (70) with its leaf 0
+#    and report, and is failed with the report's figures.
+batch memory.err a.off --out memory "${quick[@]}" --max-memory 1
+[ $code = 1 ] || fail "a batch whose runs exceed --max-memory exited $code, not 1: $(cat memory.err)"
+$py - memory <<'EOF' || fail "summary.json of the batch with --max-memory 1"
+import json, os, sys
+out = sys.argv[1]
+s = json.load(open(os.path.join(out, "summary.json")))
+assert "--max-memory=1" in s["run_options"], s["run_options"]
+a = s["inputs"][0]
+assert a["outcome"] == "failed" and a["exit_code"] == 70 and a["report"]["stop_reason"] == "max_memory", a
+r = json.load(open(os.path.join(out, "a", "report.json")))
+assert r["options"]["max_memory_mb"] == 1 and r["stopped"]["reason"] == "max_memory", r["stopped"]
+EOF
+echo "foliate batch: failed input, summary, rerun, duplicate names, crash, interrupt and --max-memory pass"
