@@ -115,9 +115,9 @@ TEST_CASE("report.json of a real run has every field docs/report.md documents, a
                                       f.flow.stop_reason == StopReason::Interrupted));
         continue;
       }
-      // Only for a file input (tests/cli), with --same-triangulation, or for an input --repair changed
-      // (tests/cli, tests/python's schema test).
-      if (name == "input_sha256" || name == "same_triangulation" || name == "input_repair") {
+      // Only for a file input (tests/cli), with --same-triangulation, for an input --repair changed (tests/cli,
+      // tests/python's schema test), or for a stopped run (tests/cli, below).
+      if (name == "input_sha256" || name == "same_triangulation" || name == "input_repair" || name == "stopped") {
         CHECK_FALSE(j.contains(name));
         continue;
       }

@@ -4,7 +4,7 @@ add_custom_target(foliate_git_commit
                           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/git_commit.h -P
                           "${PROJECT_SOURCE_DIR}/cmake/FoliateGitCommit.cmake"
                   BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/git_commit.h")
-add_library(foliate_core core.cpp atomic_file.cpp sha256.cpp)
+add_library(foliate_core core.cpp atomic_file.cpp memory_bound.cpp sha256.cpp)
 add_library(foliate::core ALIAS foliate_core)
 # Headers are included as "foliate/<stage>/x.hpp" from src/ here and from include/ once installed.
 target_include_directories(foliate_core PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>"
