@@ -170,7 +170,7 @@ class FaceGrid {
 
 /// What the filter and the visitor share while one leaf is decimated.
 struct Decimation {
-  const Mesh* mesh;
+  const Mesh* mesh = nullptr;
   std::unique_ptr<FaceGrid> grid;  ///< none: a free decimation
   double area = 0;                 ///< the leaf's, which the collapses barely change
   std::size_t grid_faces = 0;      ///< faces when the grid was built
@@ -186,7 +186,7 @@ struct Decimation {
   std::vector<VertexIndex> piece;  ///< a live vertex of each component
   std::vector<Triangle> made, removed;  ///< the filter's scratch: a collapse's new and removed triangles
   std::vector<std::array<VertexIndex, 2>> made_link;
-  Interrupter* interrupter;
+  Interrupter* interrupter = nullptr;
   std::size_t target_edges = 0;
   int polls = 0;
 };
