@@ -46,6 +46,7 @@ TEST_CASE("map between two poses of the default shape through FEM leaves", "[map
   for (int k = 0; k < map.a.leaf_count(); ++k) {
     const MapResult r = map_points(map.a, map.b, map.a.leaves()[k].vertices);
     for (size_t v = 0; v < r.points.size(); ++v) {
+      INFO("leaf " << k << ", vertex " << v);
       REQUIRE(r.undefined_reason[v].empty());
       // Round-off: a vertex of leaf k maps to the same vertex of B's leaf k.
       REQUIRE((r.points[v] - map.b.leaves()[k].vertices[v]).norm() < 1e-9 * diag);
