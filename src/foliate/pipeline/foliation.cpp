@@ -172,22 +172,24 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
         leaf.volume = enclosed_volume(leaf.mesh);
         leaf.genus = genus(leaf.mesh);
       }
-      if (edge > 0 && i != 0 && !out.stop.stopped() && interrupter.wasInterrupted()) {
-        record_stop("leaf_extraction", "interrupted during the leaf remeshing");
-      }
-      if (edge > 0 && i != 0 && !out.stop.stopped()) {
-        // One leaf's remeshing (CGAL's, which does not poll) is the unit of work between two polls.
-        RemeshOptions r;
-        r.target_edge_length = edge;
-        try {
-          leaf.mesh = isotropic_remesh(leaf.mesh, r);
-        } catch (const std::bad_alloc&) {
-          record_out_of_memory("leaf_extraction");
+      if (edge > 0 && i != 0) {
+        if (!out.stop.stopped() && interrupter.wasInterrupted()) {
+          record_stop("leaf_extraction", "interrupted during the leaf remeshing");
         }
-        leaf.volume = enclosed_volume(leaf.mesh);
-        leaf.genus = genus(leaf.mesh);
-      } else if (edge > 0 && i != 0) {
-        ++not_remeshed;
+        if (out.stop.stopped()) {
+          ++not_remeshed;
+        } else {
+          // One leaf's remeshing (CGAL's, which does not poll) is the unit of work between two polls.
+          RemeshOptions r;
+          r.target_edge_length = edge;
+          try {
+            leaf.mesh = isotropic_remesh(leaf.mesh, r);
+          } catch (const std::bad_alloc&) {
+            record_out_of_memory("leaf_extraction");
+          }
+          leaf.volume = enclosed_volume(leaf.mesh);
+          leaf.genus = genus(leaf.mesh);
+        }
       }
       leaf.index = int(out.leaves.size());
       out.leaves.push_back(std::move(leaf));
@@ -206,53 +208,53 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
                               "length: they keep the backend's triangulation");
     }
   }
-  if (options.contain_leaves && out.stop.stopped()) {
-    skip("leaf_containment", "the leaves are not contained: consecutive leaves may cross");
-  } else if (options.contain_leaves) {
-    ScopedTimer t(out.stats, "leaf_containment");
-    std::vector<SurfaceMesh> meshes;
-    for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);
-    try {
-      out.containment = contain_leaves(meshes, options.containment, interrupter);
-    } catch (const Interrupted& e) {
-      record_stop("leaf_containment", e.what());
-    } catch (const std::bad_alloc&) {
-      record_out_of_memory("leaf_containment");
-    }
-    if (out.stop.stopped()) {
-      skip("leaf_containment", "the leaves are not contained: consecutive leaves may cross");
-    } else {
-      for (std::size_t k = 0; k < meshes.size(); ++k) {
-        if (!out.containment[k].changed()) continue;
-        Leaf& leaf = out.leaves[k];
-        leaf.mesh = std::move(meshes[k]);
-        leaf.volume = enclosed_volume(leaf.mesh);
-        leaf.genus = genus(leaf.mesh);
+  // A post-processing stage of the leaves: `run` changes the meshes, `keep` takes them into the leaves. It is
+  // skipped on a stopped run, and a stop inside it leaves the leaves as the stage before left them.
+  auto leaf_stage = [&](const char* stage, const std::string& missing, auto&& run, auto&& keep) {
+    if (!out.stop.stopped()) {
+      ScopedTimer t(out.stats, stage);
+      std::vector<SurfaceMesh> meshes;
+      for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);
+      try {
+        run(meshes);
+      } catch (const Interrupted& e) {
+        record_stop(stage, e.what());
+      } catch (const std::bad_alloc&) {
+        record_out_of_memory(stage);
       }
+      if (!out.stop.stopped()) return keep(meshes);
     }
+    skip(stage, missing);
+  };
+  if (options.contain_leaves) {
+    leaf_stage(
+        "leaf_containment", "the leaves are not contained: consecutive leaves may cross",
+        [&](std::vector<SurfaceMesh>& meshes) {
+          out.containment = contain_leaves(meshes, options.containment, interrupter);
+        },
+        [&](std::vector<SurfaceMesh>& meshes) {
+          for (std::size_t k = 0; k < meshes.size(); ++k) {
+            if (!out.containment[k].changed()) continue;
+            Leaf& leaf = out.leaves[k];
+            leaf.mesh = std::move(meshes[k]);
+            leaf.volume = enclosed_volume(leaf.mesh);
+            leaf.genus = genus(leaf.mesh);
+          }
+        });
   }
-  if (options.simplify.target_faces > 0 && out.stop.stopped()) {
-    skip("leaf_simplification", "the leaves are not simplified: they keep every face");
-  } else if (options.simplify.target_faces > 0) {
-    ScopedTimer t(out.stats, "leaf_simplification");
-    std::vector<SurfaceMesh> meshes;
-    for (const Leaf& leaf : out.leaves) meshes.push_back(leaf.mesh);
-    try {
-      out.simplification = simplify_leaves(meshes, options.simplify, interrupter);
-    } catch (const Interrupted& e) {
-      record_stop("leaf_simplification", e.what());
-    } catch (const std::bad_alloc&) {
-      record_out_of_memory("leaf_simplification");
-    }
-    if (out.stop.stopped()) {
-      skip("leaf_simplification", "the leaves are not simplified: they keep every face");
-    } else {
-      for (std::size_t k = 0; k < meshes.size(); ++k) {
-        Leaf& leaf = out.leaves[k];
-        leaf.mesh = std::move(meshes[k]);
-        leaf.volume = enclosed_volume(leaf.mesh);  // edge collapses keep the genus
-      }
-    }
+  if (options.simplify.target_faces > 0) {
+    leaf_stage(
+        "leaf_simplification", "the leaves are not simplified: they keep every face",
+        [&](std::vector<SurfaceMesh>& meshes) {
+          out.simplification = simplify_leaves(meshes, options.simplify, interrupter);
+        },
+        [&](std::vector<SurfaceMesh>& meshes) {
+          for (std::size_t k = 0; k < meshes.size(); ++k) {
+            Leaf& leaf = out.leaves[k];
+            leaf.mesh = std::move(meshes[k]);
+            leaf.volume = enclosed_volume(leaf.mesh);  // edge collapses keep the genus
+          }
+        });
   }
   {
     ScopedTimer t(out.stats, "metrics");

@@ -90,7 +90,9 @@ std::string leaf_file_name(int k, const std::string& format) {
 
 std::string metrics_json(const FoliationMetrics& metrics) { return metrics_object(metrics).dump(); }
 
-std::string repair_json(const RepairSummary& r) {
+namespace {
+
+json repair_object(const RepairSummary& r) {
   json j = {{"method", r.method},
             {"defect", r.defect},
             {"hausdorff", r.hausdorff},
@@ -109,8 +111,12 @@ std::string repair_json(const RepairSummary& r) {
             {"offset", r.offset},
             {"seconds", r.seconds}};
   if (!r.local_failure.empty()) j["local_failure"] = r.local_failure;
-  return j.dump();
+  return j;
 }
+
+}  // namespace
+
+std::string repair_json(const RepairSummary& r) { return repair_object(r).dump(); }
 
 std::string report_json(const Foliation& run, const FoliationOptions& options, const RunOutputOptions& out,
                         double total_seconds) {
@@ -127,7 +133,7 @@ std::string report_json(const Foliation& run, const FoliationOptions& options, c
   j["frame"] = {{"center", vec(run.frame.center)}, {"scale", run.frame.scale}};
   j["options"] = options_json(options, run.backend_options, out);
   j["repairs"] = run.validation.repairs;
-  if (!run.validation.repair.method.empty()) j["input_repair"] = json::parse(repair_json(run.validation.repair));
+  if (!run.validation.repair.method.empty()) j["input_repair"] = repair_object(run.validation.repair);
   std::vector<std::string> warnings = run.validation.warnings;
   warnings.insert(warnings.end(), run.warnings.begin(), run.warnings.end());
   j["warnings"] = warnings;
