@@ -156,8 +156,8 @@ TEST_CASE("the step control bounds the volume one step removes, and leaves land 
   const FlowResult r = run_flow(backend, make_sphere(2.0, 3), o, none);
   REQUIRE(r.stop_reason == StopReason::MaxSteps);
   const double v0 = r.steps.front().original_volume;
-  REQUIRE(r.steps[1].rejected >= 1);
-  REQUIRE(r.stats.counts.at("rejected_steps") >= 1);
+  // The first try is sized for a ball about the source, which this nearly is: no try is taken back.
+  REQUIRE(r.stats.counts.at("rejected_steps") == 0);
   for (std::size_t k = 1; k < r.steps.size(); ++k) {
     const double removed = (r.steps[k - 1].original_volume - r.steps[k].original_volume) / v0;
     REQUIRE(removed > 0);
@@ -284,6 +284,23 @@ TEST_CASE("a round last front is not converged when the flow broke its invariant
     CHECK_FALSE(r.converged);
     CHECK(r.stop_reason == StopReason::Genus);
   }
+}
+
+TEST_CASE("a first step that removes more than a ball would is taken back and redone to 0.8 of the bound",
+          "[flow]") {
+  // The overgrowth backend's domain grows by twice the volume injected, so the ball's prediction removes
+  // about twice 0.8 of the bound; the retry scales Q by the measured removal.
+  // It starts from a slight ellipsoid (a sphere would count as converged at step 0).
+  EndsRoundBackend b(EndsRoundBackend::Fault::Overgrowth);
+  FlowOptions o;
+  o.max_steps = 1;
+  Interrupter none;
+  const FlowResult r = run_flow(b, make_ellipsoid(Vec3(1.05, 1, 1), 3), o, none);
+  REQUIRE(r.steps.size() == 2);
+  REQUIRE(r.steps[1].rejected == 1);
+  const double removed = 1 - r.steps[1].original_volume / r.steps[0].original_volume;
+  CHECK(removed <= o.max_step_volume);
+  CHECK(removed >= 0.6 * o.max_step_volume);
 }
 
 TEST_CASE("a removal that does not follow the injection is kept after one retry, with a warning", "[flow]") {

@@ -112,7 +112,14 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
     // control caps |Q| where that rule would remove more than max_step_volume of the input in one step.
     const double volume0 = result.steps.front().original_volume;
     double gain = 1.0;
-    double q_cap = std::numeric_limits<double>::infinity();  // |Q| predicted to remove 0.8 of the bound
+    // |Q| predicted to remove 0.8 of the bound. Before any step has measured it, the prediction is that of
+    // a ball about the source (the domain the rule assumes), whose inverted volume V grows by V f / (1 - f)
+    // when it loses the fraction f: the rule itself removes 1 - (1 + alpha)^-3 of a ball (25 % at alpha 0.1,
+    // five times the default bound), and every try taken back costs a whole step (hand.off's level set: 55 of
+    // its 303 sub-steps).
+    const double f0 = 0.8 * options.max_step_volume;
+    const double rho0 = result.steps.front().rho;
+    double q_cap = 4.0 * M_PI * rho0 * rho0 * rho0 / 3.0 * f0 / (1.0 - f0) / options.dtau;
     while (true) {
       const FlowStep& last = result.steps.back();
       if (last.sphericity <= options.sphericity_tolerance) {
