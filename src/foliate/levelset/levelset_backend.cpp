@@ -669,8 +669,9 @@ class LevelSetBackend final : public FlowBackend {
       v.dt = time / std::max(1.0, std::ceil(move / options_.max_front_move - 1e-9));
     }
     v.shift_voxels = max_speed * v.dt / d.h;
-    // The front moves outward by up to shift_voxels: the velocity must be known there and a band beyond.
-    const int dilation = int(std::ceil(v.shift_voxels)) + 2;
+    // The front moves outward by up to shift_voxels, and the advection and the outward clamp read the velocity
+    // on the moved front's band: band_half_width voxels beyond it.
+    const int dilation = int(std::ceil(v.shift_voxels));
     v.wide = openvdb::tools::dilateSdf(phi, dilation);
     check_interrupt(interrupter, "levelset speed extension");
     // Closest-point extension: every band voxel x takes the speed of its nearest interface point
