@@ -61,6 +61,7 @@ void check_sphere_run(const LevelSetOptions& lo, int steps, double tolerance) {
   const FlowResult r = run(make_sphere(0.8, 4), lo, fo);
   REQUIRE(r.stop_reason == StopReason::MaxSteps);
   REQUIRE(int(r.steps.size()) == steps + 1);
+  INFO("sphere law error " << sphere_law_error(r));
   CHECK(sphere_law_error(r) < tolerance);
   // The volume grew by about (1 + alpha)^(3 * steps).
   CHECK(r.steps.back().inverted_volume > std::pow(1.25, steps) * r.steps.front().inverted_volume);

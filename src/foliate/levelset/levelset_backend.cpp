@@ -224,7 +224,12 @@ class InterfaceSpeed {
       // of the inverted potential, and the leaf moves inward at |x|^5 |grad Phi| (|x|^2 for velocities,
       // |x|^3 for the gradient); n points into the leaf, where u = 1. Differencing |x| u (4 pi g at the
       // image point) instead doubled the sphere-law error on a sphere of 20 voxels (1.2 % against 0.5 %).
-      const double du_dn = (3.0 - 4.0 * g1 + g2) / (2.0 * kStep * d_->h);
+      // Outside a convex leaf u falls off like R / r, for which the three-point difference underestimates the
+      // slope by 2 (s h / R)^2 (2 % on a part 20 voxels across, the run's growth deficit per step on
+      // hand.off); with a third sample the error is 6 (s h / R)^3.
+      const double g3 = trilinear(*d_, g_->g, &g_->defined, q - 3.0 * kStep * n);
+      const double du_dn = std::isfinite(g3) ? (11.0 - 18.0 * g1 + 9.0 * g2 - 2.0 * g3) / (6.0 * kStep * d_->h)
+                                             : (3.0 - 4.0 * g1 + g2) / (2.0 * kStep * d_->h);
       return -q_ / (4.0 * M_PI) * std::pow(x.squaredNorm(), 2.5) * du_dn;
     }
     const double g0 = detail::unit_boundary_value(x);
@@ -711,6 +716,13 @@ class LevelSetBackend final : public FlowBackend {
           const Vec3 x = d.h * Vec3(p[0], p[1], p[2]);
           const double eps = -x.dot(Vec3(n[0], n[1], n[2])) / x.squaredNorm() * un * v.dt;
           if (eps > 1e-9) un *= (1.0 - std::pow(1.0 + 3.0 * eps, -1.0 / 3.0)) / eps;
+        } else if (sign_ > 0 && un > 0) {
+          // In the inverted domain the front slows as it grows (dR/dt = |Q| / (4 pi R^2), R^3 linear in t), so
+          // the frozen speed overshoots there: hand.off's inverted-grid steps gained 0.5 to 0.9 % more than
+          // they injected. The same exact sphere-law distance for the radial part.
+          const Vec3 x = d.h * Vec3(p[0], p[1], p[2]);
+          const double eps = x.dot(Vec3(n[0], n[1], n[2])) / x.squaredNorm() * un * v.dt;
+          if (eps > 1e-9) un *= (std::cbrt(1.0 + 3.0 * eps) - 1.0) / eps;
         }
         it.setValue(n * float(std::max(0.0, un)));
       }
