@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 
+#include <Eigen/Dense>
+
 #include "foliate/levelset/marching_tetrahedra.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/nesting.hpp"
@@ -108,4 +110,43 @@ TEST_CASE("marching tetrahedra: kuhn_interpolate is the interpolant whose zero s
   }
   // Analytic: the interpolant is 0 on the extracted surface (linear on each Kuhn tet); 1e-5 is float round-off.
   CHECK(worst < 1e-5);
+}
+
+TEST_CASE("marching tetrahedra: the Kuhn pieces of a triangle tile it, and hold the interpolant's maximum",
+          "[levelset]") {
+  // A triangle across several cubes, with no vertex on the lattice.
+  const std::array<Vec3, 3> t = {Vec3(0.21, 0.37, 0.55), Vec3(4.63, 1.18, 2.91), Vec3(1.45, 3.86, 0.12)};
+  const auto area = [](const std::vector<Vec3>& p) {
+    Vec3 sum = Vec3::Zero();
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) sum += (p[i] - p[0]).cross(p[i + 1] - p[0]);
+    return 0.5 * sum.norm();
+  };
+  double pieces_area = 0, worst_outside = 0, vertex_max = -1e30;
+  int pieces = 0;
+  for_each_kuhn_piece(t, [&](const std::array<std::array<int, 3>, 4>& c, const std::vector<Vec3>& polygon) {
+    ++pieces;
+    pieces_area += area(polygon);
+    // Every vertex in the tetrahedron: barycentric coordinates from the corners, all at least 0.
+    Eigen::Matrix3d m;
+    for (int k = 0; k < 3; ++k) m.col(k) = Vec3(c[k + 1][0], c[k + 1][1], c[k + 1][2]) - Vec3(c[0][0], c[0][1], c[0][2]);
+    for (const Vec3& x : polygon) {
+      const Vec3 b = m.inverse() * (x - Vec3(c[0][0], c[0][1], c[0][2]));
+      worst_outside = std::max({worst_outside, -b.minCoeff(), b.sum() - 1.0});
+      vertex_max = std::max(vertex_max, kuhn_interpolate(noise, x));
+    }
+  });
+  CHECK(pieces > 20);
+  // Analytic: the pieces tile the triangle (area to round-off) and lie in their tetrahedra.
+  CHECK(pieces_area == Approx(area({t[0], t[1], t[2]})).epsilon(1e-12));
+  CHECK(worst_outside < 1e-12);
+  // The interpolant of grid-scale noise is linear on each piece, so no point of the triangle exceeds the
+  // largest value at the pieces' vertices.
+  double sampled_max = -1e30;
+  for (int i = 0; i <= 200; ++i)
+    for (int j = 0; i + j <= 200; ++j) {
+      const Vec3 x = t[0] + (i / 200.0) * (t[1] - t[0]) + (j / 200.0) * (t[2] - t[0]);
+      sampled_max = std::max(sampled_max, kuhn_interpolate(noise, x));
+    }
+  CHECK(sampled_max <= vertex_max + 1e-6);
+  CHECK(sampled_max > vertex_max - 0.1);  // the samples (0.03 apart) come close to it
 }

@@ -800,7 +800,6 @@ class LevelSetBackend final : public FlowBackend {
   // its lattice points (eight.off: 7 vertices of the old front outside the new one by 0.07 voxels, at a
   // corner of the slow far side), so then every vertex and face centroid of the previous front `before`
   // is checked and the eight corners of its cube lowered until it lies the gap inside the new front.
-  // The gap keep_separated() enforces at `world` on a grid of voxel size h: leaf_separation * h^2 / R.
   // The outward clamp's floor at `world`: min_front_move voxels, times |x|^2 in original coordinates, where a
   // move d there is d / |x|^2 in the inverted domain whose volume the driver checks (measured on a torus 0.08
   // from the source: a uniform floor added 190 to an inverted volume of 4843 in step 1, for 2 injected).
@@ -808,12 +807,8 @@ class LevelSetBackend final : public FlowBackend {
     return options_.min_front_move * h * (sign_ > 0 ? 1.0 : std::min(1.0, world.lengthSqr()));
   }
 
-  // In original coordinates leaves are the grid's own triangles, and the gap only has to cover the rise of
-  // the interpolant between the input containment's samples h / 8 apart (at most half their spacing at a
-  // sharp ridge; about 0.012 h at the 11-degree creases of a 32-sided torus tube). It is scaled by |x|^2 as
-  // the floor is, down to a quarter: at 1/|x|^2 near a source 0.08 from the surface, leaf 1 met the input.
+  // The gap keep_separated() enforces at `world` on a grid of voxel size h: leaf_separation * h^2 / R.
   double separation_gap(const Vec3& world, double h) const {
-    if (sign_ < 0) return 0.1 * h * std::clamp(world.squaredNorm(), 0.25, 1.0);
     return options_.leaf_separation * h * h / std::max(world.norm(), h);
   }
 
@@ -854,15 +849,13 @@ class LevelSetBackend final : public FlowBackend {
     double largest_excess = 0.0;  ///< voxels
   };
 
-  // Lowers sign * phi so that its interpolant (the front extract() returns) is at most -separation_gap()
-  // at sample points of `surface`: the front then lies on the far side of the surface with that gap (it
-  // encloses it in the inverted domain, lies inside it in original coordinates), to within the sampling
-  // (whose error is second order in the spacing). Samples are `spacing` voxels apart on the flat faces or,
-  // with `exact_images`, the exact images of affine points of the faces' preimages (the faces are flat in
-  // the other space). Samples farther out than `max_excess` voxels are left. Lowering all eight corners of
-  // a point's cube by d lowers the interpolant there by exactly d, so one pass with the largest demand per
-  // corner suffices. extract() visits the cube of each active voxel (as its minimum corner), so the voxels
-  // of every cube around a lowered one are activated.
+  // On the inverted grid: lowers phi so that its interpolant (the front extract() returns) is at most
+  // -separation_gap() at sample points of `surface`: the front then encloses the surface with that gap, to
+  // within the sampling (whose error is second order in the spacing). Samples are `spacing` voxels apart on
+  // the flat faces or, with `exact_images`, the exact images of affine points of the faces' preimages (the
+  // faces are flat in the other space). Samples farther out than `max_excess` voxels are left. Lowering all
+  // eight corners of a point's cube by d lowers the interpolant there by exactly d, so one pass with the
+  // largest demand per corner suffices.
   ContainmentStats contain(FloatGrid& phi, const SurfaceMesh& surface, double spacing_voxels, bool exact_images,
                            double max_excess = std::numeric_limits<double>::infinity()) {
     ContainmentStats cs;
@@ -900,6 +893,13 @@ class LevelSetBackend final : public FlowBackend {
           demand(exact ? invert(x) : x);
         }
     }
+    lower_corners(phi, lower);
+    return cs;
+  }
+
+  // Lowers sign * phi by `lower` at each lattice point, activating the voxels of every cube around a lowered
+  // one: extract() visits the cube of each active voxel (as its minimum corner).
+  void lower_corners(FloatGrid& phi, const std::unordered_map<Coord, float>& lower) {
     FloatGrid::Accessor out = phi.getAccessor();
     for (const auto& [ijk, d] : lower) {
       out.setValueOn(ijk, out.getValue(ijk) - float(sign_) * d);
@@ -914,28 +914,71 @@ class LevelSetBackend final : public FlowBackend {
       }
     }
     stats_.add_count("contained_voxels", double(lower.size()));
-    return cs;
   }
 
   // Every later front must enclose the input's image (the exact flow only moves outward), but the grid's
   // first front is the input only to within the grid's error: where the first step barely moves it (the
-  // slow far side), leaf 1 came out outside the input at up to 300 of 2000 sampled vertices (elephant.off,
-  // armadillo.off; depth up to 7e-4 of the size). So after the first step the front is made to enclose
-  // the exact image of the input with the gap of keep_separated(), as contain() does for the previous
-  // front after a resample. Samples come from the input's own faces inverted point by point (the refined
-  // boundary's vertices are exact images, so an affine point of a refined face's preimage lies on an
-  // input face) and are spaced h / 8: near a sharp ridge of the input the interpolant between samples
-  // can rise by half the spacing, and at h / 2 armadillo.off's leaf 1 still cut the input at one ridge.
-  // A sample farther outside than input_containment voxels is a feature the grid lost (a gap between
-  // fingers narrower than a voxel): lowering phi there would open a wet spot in it that splits the front,
-  // so such samples are left and counted.
+  // slow far side, and the source's side, where the speed falls like |x|^5), leaf 1 came out outside the
+  // input (elephant.off, armadillo.off: up to 300 of 2000 sampled vertices, depth up to 7e-4 of the size).
+  // So after the first step the front is made to lie inside the input, with a gap, by lowering phi.
+  // A point farther outside than input_containment voxels is a feature the grid lost (a gap between fingers
+  // narrower than a voxel): lowering phi there would open a wet spot in it that splits the front, so such
+  // points are left and counted.
   void contain_input(FloatGrid& phi) {
     if (options_.input_containment <= 0) return;
     ScopedTimer timer(stats_, "renormalization");
-    const ContainmentStats c = contain(phi, input_, 0.125, sign_ > 0, options_.input_containment);
+    // On the inverted grid the input's faces are curved: samples h / 8 apart of their exact images (the
+    // refined boundary's vertices are exact images, so an affine point of a refined face's preimage lies on
+    // an input face), with the gap of keep_separated().
+    const ContainmentStats c = sign_ > 0 ? contain(phi, input_, 0.125, true, options_.input_containment)
+                                         : contain_flat(phi, input_, options_.input_containment);
     stats_.counts["input_samples_outside"] = double(c.outside);
     stats_.counts["input_samples_lost"] = double(c.skipped);
     stats_.counts["input_largest_excess"] = c.largest_excess;
+  }
+
+  // On the original grid the input's faces are flat and the front is the zero set of the Kuhn interpolant,
+  // linear on each piece of a face within one tetrahedron (for_each_kuhn_piece): lowering the piece's four
+  // corners by the largest excess at its vertices puts the whole piece the gap inside, with no sampling
+  // error. The gap is the outward clamp's floor, which orders the fronts strictly. Samples h / 8 apart with a
+  // gap of 0.1 h (their interpolant rises by up to half their spacing at a ridge) moved the source's side
+  // inwards wherever the flow had moved it less than the gap: hand.off's step 1 grew the inverted volume
+  // by 0.79 for 0.20 injected (0.21 without any containment). `outside` counts the pieces.
+  ContainmentStats contain_flat(FloatGrid& phi, const SurfaceMesh& surface, double max_excess) {
+    ContainmentStats cs;
+    const openvdb::math::Transform& xf = phi.transform();
+    const double h = phi.voxelSize()[0];
+    std::unordered_map<Coord, float> lower;
+    const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
+    const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
+    for (const Face& f : surface.faces) {
+      std::array<Vec3, 3> t;
+      for (int m = 0; m < 3; ++m) {
+        const Vec3& v = surface.vertices[f[m]];
+        const openvdb::Vec3d x = xf.worldToIndex(openvdb::Vec3d(v.x(), v.y(), v.z()));
+        t[m] = Vec3(x[0], x[1], x[2]);
+      }
+      for_each_kuhn_piece(t, [&](const std::array<std::array<int, 3>, 4>& corners, const std::vector<Vec3>& polygon) {
+        double excess = -std::numeric_limits<double>::infinity();
+        for (const Vec3& x : polygon) {
+          const openvdb::Vec3d w = xf.indexToWorld(openvdb::Vec3d(x.x(), x.y(), x.z()));
+          excess = std::max(excess, sign_ * kuhn_interpolate(sample, x) + front_floor(w, h));
+        }
+        if (excess <= 0) return;
+        ++cs.outside;
+        cs.largest_excess = std::max(cs.largest_excess, excess / h);
+        if (excess > max_excess * h) {
+          ++cs.skipped;
+          return;
+        }
+        for (const auto& c : corners) {
+          float& d = lower[Coord(c[0], c[1], c[2])];
+          d = std::max(d, float(excess));
+        }
+      });
+    }
+    lower_corners(phi, lower);
+    return cs;
   }
 
   void advect(FloatGrid& phi, const Vec3SGrid& velocity, double dtau, Interrupter& interrupter) {

@@ -139,6 +139,57 @@ double kuhn_interpolate(const std::function<float(int, int, int)>& value, const 
   return f;
 }
 
+void for_each_kuhn_piece(const std::array<Vec3, 3>& t,
+                         const std::function<void(const std::array<std::array<int, 3>, 4>& corners,
+                                                  const std::vector<Vec3>& polygon)>& visit) {
+  const Vec3 lo = t[0].cwiseMin(t[1]).cwiseMin(t[2]), hi = t[0].cwiseMax(t[1]).cwiseMax(t[2]);
+  const Vec3 normal = (t[1] - t[0]).cross(t[2] - t[0]);
+  if (!(normal.squaredNorm() > 0)) return;
+  // Keeps the part of `poly` where g(x) >= 0, g affine (Sutherland-Hodgman against one plane).
+  const auto clip = [](const std::vector<Vec3>& poly, const auto& g) {
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Vec3& a = poly[i];
+      const Vec3& b = poly[(i + 1) % poly.size()];
+      const double ga = g(a), gb = g(b);
+      if (ga >= 0) out.push_back(a);
+      if ((ga < 0) != (gb < 0)) out.push_back(a + (ga / (ga - gb)) * (b - a));
+    }
+    return out;
+  };
+  std::vector<Vec3> cube_piece, piece;
+  for (int k = int(std::floor(lo.z())); k <= int(std::floor(hi.z())); ++k)
+    for (int j = int(std::floor(lo.y())); j <= int(std::floor(hi.y())); ++j)
+      for (int i = int(std::floor(lo.x())); i <= int(std::floor(hi.x())); ++i) {
+        const Vec3 base(i, j, k);
+        // The triangle's plane passes through the cube only if it separates some corners.
+        const double centre = normal.dot(base + Vec3::Constant(0.5) - t[0]);
+        if (std::abs(centre) > 0.5 * normal.cwiseAbs().sum()) continue;
+        cube_piece.assign(t.begin(), t.end());
+        for (int axis = 0; axis < 3 && !cube_piece.empty(); ++axis) {
+          cube_piece = clip(cube_piece, [&](const Vec3& x) { return x[axis] - base[axis]; });
+          if (!cube_piece.empty()) cube_piece = clip(cube_piece, [&](const Vec3& x) { return base[axis] + 1 - x[axis]; });
+        }
+        if (cube_piece.size() < 3) continue;
+        // The tetrahedron of the permutation (a, b, c) is 1 >= t_a >= t_b >= t_c >= 0 in the cube.
+        for (const auto& tet : kTets) {
+          int order[3];
+          for (int m = 0; m < 3; ++m) {
+            const int step = tet[m + 1] ^ tet[m];
+            order[m] = step == 1 ? 0 : step == 2 ? 1 : 2;
+          }
+          piece = cube_piece;
+          for (int m = 0; m < 2 && piece.size() >= 3; ++m) {
+            piece = clip(piece, [&](const Vec3& x) { return (x[order[m]] - base[order[m]]) - (x[order[m + 1]] - base[order[m + 1]]); });
+          }
+          if (piece.size() < 3) continue;
+          std::array<std::array<int, 3>, 4> corners;
+          for (int m = 0; m < 4; ++m) corners[m] = {i + (tet[m] & 1), j + ((tet[m] >> 1) & 1), k + ((tet[m] >> 2) & 1)};
+          visit(corners, piece);
+        }
+      }
+}
+
 SurfaceMesh marching_tetrahedra(const std::vector<std::array<int, 3>>& cubes,
                                 const std::function<float(int, int, int)>& value, double h) {
   Extractor x(value, h);

@@ -26,4 +26,13 @@ SurfaceMesh marching_tetrahedra(const std::vector<std::array<int, 3>>& cubes,
 /// backend compares a front with its predecessor on another grid through it.
 double kuhn_interpolate(const std::function<float(int, int, int)>& value, const Vec3& x);
 
+/// The pieces of the triangle `t` (lattice coordinates) cut out by the Kuhn tetrahedra of the unit cubes it
+/// meets: visit(corners, polygon) for each piece of positive extent, `corners` the tetrahedron's four lattice
+/// points and `polygon` the piece's vertices. kuhn_interpolate() is linear on a piece, so its extremes over
+/// the triangle are among these vertices: an exact test of a front against a flat face, where samples of the
+/// face can miss a rise of the interpolant between them.
+void for_each_kuhn_piece(const std::array<Vec3, 3>& t,
+                         const std::function<void(const std::array<std::array<int, 3>, 4>& corners,
+                                                  const std::vector<Vec3>& polygon)>& visit);
+
 }  // namespace foliate
