@@ -134,9 +134,9 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   out.warnings.insert(out.warnings.end(), out.flow.warnings.begin(), out.flow.warnings.end());
   std::optional<double> initial_error;  // metrics.initial_surface_error
   if (!out.flow.steps.empty() && !out.stop.stopped()) {
-    // A uniform grid of the inverted domain is coarsest, in original coordinates, far from the source:
-    // features there smaller than a voxel (gaps between fingers, thin handles) are lost before the flow
-    // starts, and leaf 1 then sticks out of leaf 0 (the exact input) where gaps were filled.
+    // A grid loses features smaller than about two voxels (gaps between fingers, thin handles; far from the
+    // source on a grid of the inverted domain) before the flow starts, and leaf 1 then sticks out of leaf 0
+    // (the exact input) where gaps were filled.
     ScopedTimer t(out.stats, "metrics");
     initial_error = surface_distance(from_inverted(out.flow.steps.front().surface, out.frame), out.input).hausdorff /
                     bounding_box(out.input).diagonal();
@@ -145,16 +145,18 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
                              std::to_string(*initial_error) +
                              " of the bounding-box diagonal (Hausdorff): input features smaller than the "
                              "discretization are lost, and leaf 1 may cross the input there (for the level "
-                             "set, raise --ls-resolution)");
+                             "set, raise --ls-original-resolution, or --ls-resolution with "
+                             "--ls-original-resolution 0)");
     }
-    // A level set loses handles thinner than about a voxel of the inverted domain before the flow starts;
+    // A level set loses handles thinner than about two voxels before the flow starts (or fuses parts closer);
     // the genus sequence would then fall at step 0 for a reason that is not the flow.
     const int g_input = genus(out.input), g_first = genus(out.flow.steps.front().surface);
     if (g_first != g_input) {
       out.warnings.push_back("the backend's first free surface has genus " + std::to_string(g_first) +
                              " but the input has genus " + std::to_string(g_input) +
                              ": the discretization does not resolve the input's handles (for the level "
-                             "set, raise --ls-resolution)");
+                             "set, raise --ls-original-resolution, or --ls-resolution with "
+                             "--ls-original-resolution 0)");
     }
   }
 
