@@ -1,6 +1,7 @@
 // The viewer page carries its data losslessly enough to draw (Float32 positions, exact indices), keeps
 // the title from breaking out of its <script> element, and needs no file beside it.
 #include <catch2/catch.hpp>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -26,11 +27,14 @@ std::string base64_decode(const std::string& text) {
     return -1;
   };
   std::string out;
-  int bits = 0, buffer = 0;
+  // Unsigned: the buffer keeps every sextet read and overflows after five; only its low bits are ever read,
+  // and an unsigned shift drops the high ones where a signed one is undefined.
+  int bits = 0;
+  std::uint32_t buffer = 0;
   for (char c : text) {
     const int v = value(c);
     if (v < 0) break;  // '=' padding
-    buffer = (buffer << 6) | v;
+    buffer = (buffer << 6) | std::uint32_t(v);
     bits += 6;
     if (bits >= 8) {
       bits -= 8;
