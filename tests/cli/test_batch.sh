@@ -91,7 +91,10 @@ grep -q "a.off and sub/a.off would both write dup/a" dup.err || fail "duplicate 
 #    passes it on and exits 130 with the interrupted run's leaves written; the next batch redoes both.
 long=(--backend levelset --ls-resolution 16 --ls-original-resolution 16 --leaves 2 --max-steps 100000
       --sphericity 1e-9 --time-budget 40 --no-pictures)
-"$tool" batch a.off b.off --out long -j 2 "${long[@]}" 2> long.err &
+# AddressSanitizer takes the SIGSEGV sent below for a memory fault of the run (a report, exit 1); handle_segv=0
+# leaves it to kill the run as it kills an uninstrumented one. Other builds ignore ASAN_OPTIONS.
+ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}handle_segv=0" "$tool" batch a.off b.off --out long -j 2 "${long[@]}" \
+  2> long.err &
 batch=$!
 wait_for() {  # text: poll long.err for up to 30 s
   for _ in $(seq 300); do
@@ -100,7 +103,22 @@ wait_for() {  # text: poll long.err for up to 30 s
   done
   fail "no '$1' in the batch's stderr: $(cat long.err)"
 }
+# A SIGINT that comes before a run's main() installs its handler ends the run at once, without a report. Startup
+# is not bounded in time (a sanitized binary takes about 2 s to reach main), so wait for the handler itself:
+# bit 1 (SIGINT) of SigCgt in /proc/PID/status.
+wait_for_handler() {  # input: poll for up to 30 s
+  local pid mask
+  for _ in $(seq 300); do
+    pid=$(pgrep -P $batch -f " run $1 " || true)
+    mask=$([ -n "$pid" ] && awk '/^SigCgt:/ {print $2}' "/proc/$pid/status" 2> /dev/null || true)
+    [ -n "$mask" ] && (( 0x$mask & 2 )) && return 0
+    sleep 0.1
+  done
+  fail "the run of $1 did not install its SIGINT handler: $(cat long.err)"
+}
 wait_for "running 2"
+wait_for_handler a.off
+wait_for_handler b.off
 sleep 1
 kill -SEGV "$(pgrep -P $batch -f ' run a.off ')"
 wait_for "a failed"
