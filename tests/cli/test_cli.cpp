@@ -814,7 +814,7 @@ TEST_CASE("exit 130: SIGINT in mid-run of the FEM writes the leaves so far, whol
   REQUIRE(report.at("leaves").size() == report.at("steps").get<std::size_t>() + 1);
 }
 
-TEST_CASE("exit 130: SIGTERM during the first tet meshing is answered within 2 s, with the report and leaf 0", "[cli][exit][interrupt]") {
+TEST_CASE("exit 130: SIGTERM during the first tet meshing is answered within 2 s, with the report and leaf 0", "[cli][exit][interrupt][resources]") {
   // Cells 40 times finer than the default make Mesh_3's first call on this sphere take over a minute; validation
   // and setup take a fraction of a second, so 3 s in, the tet meshing runs (the report's error and timing say so).
   const fs::path dir = scratch_dir("cli_exit_130_tets");
@@ -851,7 +851,7 @@ TEST_CASE("exit 130: SIGTERM during the first tet meshing is answered within 2 s
   CHECK(warned);
 }
 
-TEST_CASE("exit 130: SIGINT after the flow, during the leaves' post-processing, still writes every leaf", "[cli][exit][interrupt]") {
+TEST_CASE("exit 130: SIGINT after the flow, during the leaves' post-processing, still writes every leaf", "[cli][exit][interrupt][resources]") {
   // The flow ends at its step cap (step 2); --leaf-faces then decimates the level set's leaves, which takes
   // 10 s and more. The signal comes once the last step is on stderr: in the containment or the simplification.
   const fs::path dir = scratch_dir("cli_exit_130_post");

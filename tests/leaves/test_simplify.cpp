@@ -181,7 +181,7 @@ TEST_CASE("a decimation neither swallows a small component of its neighbour nor 
   CHECK(connected_components(leaves[1]) == 2);
 }
 
-TEST_CASE("leaf simplification answers an interrupt within a second", "[leaves][interrupt]") {
+TEST_CASE("leaf simplification answers an interrupt within a second", "[leaves][interrupt][resources]") {
   // An interrupter that asks to stop 0.3 s into the decimation of a large leaf.
   struct Timed : Interrupter {
     std::chrono::steady_clock::time_point begin = std::chrono::steady_clock::now();

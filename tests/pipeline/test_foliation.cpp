@@ -84,7 +84,7 @@ TEST_CASE("a dumbbell with the source in one bulb: the far bulb drains through i
 }
 
 TEST_CASE("the memory bound stops the flow mid-run: the steps so far are the leaves, and the containment is skipped",
-          "[pipeline][memory]") {
+          "[pipeline][memory][resources]") {
   // The step callback takes 192 MiB more at step 2, over a bound 96 MiB above the run's own needs: the next
   // polls see the watcher's flag, within step 3.
   FoliationOptions o;
