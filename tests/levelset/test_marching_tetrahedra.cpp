@@ -128,9 +128,10 @@ TEST_CASE("marching tetrahedra: the Kuhn pieces of a triangle tile it, and hold 
     pieces_area += area(polygon);
     // Every vertex in the tetrahedron: barycentric coordinates from the corners, all at least 0.
     Eigen::Matrix3d m;
-    for (int k = 0; k < 3; ++k) m.col(k) = Vec3(c[k + 1][0], c[k + 1][1], c[k + 1][2]) - Vec3(c[0][0], c[0][1], c[0][2]);
+    const Vec3 c0(c[0][0], c[0][1], c[0][2]);
+    for (int k = 0; k < 3; ++k) m.col(k) = Vec3(c[k + 1][0], c[k + 1][1], c[k + 1][2]) - c0;
     for (const Vec3& x : polygon) {
-      const Vec3 b = m.inverse() * (x - Vec3(c[0][0], c[0][1], c[0][2]));
+      const Vec3 b = m.inverse() * (x - c0);
       worst_outside = std::max({worst_outside, -b.minCoeff(), b.sum() - 1.0});
       vertex_max = std::max(vertex_max, kuhn_interpolate(noise, x));
     }

@@ -168,7 +168,8 @@ void for_each_kuhn_piece(const std::array<Vec3, 3>& t,
         cube_piece.assign(t.begin(), t.end());
         for (int axis = 0; axis < 3 && !cube_piece.empty(); ++axis) {
           cube_piece = clip(cube_piece, [&](const Vec3& x) { return x[axis] - base[axis]; });
-          if (!cube_piece.empty()) cube_piece = clip(cube_piece, [&](const Vec3& x) { return base[axis] + 1 - x[axis]; });
+          if (cube_piece.empty()) break;
+          cube_piece = clip(cube_piece, [&](const Vec3& x) { return base[axis] + 1 - x[axis]; });
         }
         if (cube_piece.size() < 3) continue;
         // The tetrahedron of the permutation (a, b, c) is 1 >= t_a >= t_b >= t_c >= 0 in the cube.
@@ -180,7 +181,8 @@ void for_each_kuhn_piece(const std::array<Vec3, 3>& t,
           }
           piece = cube_piece;
           for (int m = 0; m < 2 && piece.size() >= 3; ++m) {
-            piece = clip(piece, [&](const Vec3& x) { return (x[order[m]] - base[order[m]]) - (x[order[m + 1]] - base[order[m + 1]]); });
+            const int a = order[m], b = order[m + 1];
+            piece = clip(piece, [&](const Vec3& x) { return (x[a] - base[a]) - (x[b] - base[b]); });
           }
           if (piece.size() < 3) continue;
           std::array<std::array<int, 3>, 4> corners;
