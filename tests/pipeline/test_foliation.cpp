@@ -83,18 +83,29 @@ TEST_CASE("a dumbbell with the source in one bulb: the far bulb drains through i
   CHECK(std::abs(first_drained(top["fem"]) - first_drained(top["levelset"])) <= 1);
 }
 
-TEST_CASE("the memory bound stops the flow mid-run: the steps so far are the leaves, and the containment is skipped",
-          "[pipeline][memory][resources]") {
-  // The step callback takes 192 MiB more at step 2, over a bound 96 MiB above the run's own needs: the next
-  // polls see the watcher's flag, within step 3.
+namespace {
+
+// A level-set run on coarse grids from a point off the centre of a sphere, taking `max_steps` steps (the
+// sphere is never round enough to stop earlier).
+FoliationOptions coarse_levelset_run(int max_steps, int leaves) {
   FoliationOptions o;
   o.backend = "levelset";
   o.injection_point = Vec3(0.1, 0.05, 0.0);
   o.levelset.resolution = 24;
   o.levelset.original_resolution = 24;
-  o.flow.max_steps = 50;
+  o.flow.max_steps = max_steps;
   o.flow.sphericity_tolerance = 1e-9;
-  o.leaves = 0;
+  o.leaves = leaves;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("the memory bound stops the flow mid-run: the steps so far are the leaves, and the containment is skipped",
+          "[pipeline][memory][resources]") {
+  // The step callback takes 192 MiB more at step 2, over a bound 96 MiB above the run's own needs: the next
+  // polls see the watcher's flag, within step 3.
+  FoliationOptions o = coarse_levelset_run(50, 0);
   o.max_memory_mb = current_rss_mb() + 96;
   std::unique_ptr<char[]> ballast;
   const std::size_t bytes = std::size_t(192) << 20;
@@ -126,14 +137,7 @@ TEST_CASE("the memory bound stops the flow mid-run: the steps so far are the lea
 TEST_CASE("an interrupt after the flow keeps the flow's leaves, neither contained nor simplified", "[pipeline][interrupt]") {
   // Raised by the last step's callback: the driver ends at its step cap before it polls again, so the flow is
   // whole and the containment's first poll is the first to see it.
-  FoliationOptions o;
-  o.backend = "levelset";
-  o.injection_point = Vec3(0.1, 0.05, 0.0);
-  o.levelset.resolution = 24;
-  o.levelset.original_resolution = 24;
-  o.flow.max_steps = 3;
-  o.flow.sphericity_tolerance = 1e-9;
-  o.leaves = 3;
+  FoliationOptions o = coarse_levelset_run(3, 3);
   o.simplify.target_faces = 100;
   FlagInterrupter flag;
   const Foliation f = foliate_mesh(make_sphere(0.5, 3), o, flag, [&](const FlowStep& s) {

@@ -849,6 +849,31 @@ class LevelSetBackend final : public FlowBackend {
     double largest_excess = 0.0;  ///< voxels
   };
 
+  // One containment pass: the largest lowering each lattice point is asked for, and the counts.
+  struct Demands {
+    Demands(double voxel, double farthest) : h(voxel), max_excess(farthest) {}
+    double h;           ///< voxel size
+    double max_excess;  ///< voxels; points farther out are left
+    ContainmentStats stats;
+    std::unordered_map<Coord, float> lower;
+
+    // Whether a point `excess` (length) outside the front, or within the gap of it, is to be contained.
+    bool wanted(double excess) {
+      if (excess <= 0) return false;
+      ++stats.outside;
+      stats.largest_excess = std::max(stats.largest_excess, excess / h);
+      if (excess > max_excess * h) {
+        ++stats.skipped;
+        return false;
+      }
+      return true;
+    }
+    void ask(const Coord& c, double excess) {
+      float& d = lower[c];
+      d = std::max(d, float(excess));
+    }
+  };
+
   // On the inverted grid: lowers phi so that its interpolant (the front extract() returns) is at most
   // -separation_gap() at sample points of `surface`: the front then encloses the surface with that gap, to
   // within the sampling (whose error is second order in the spacing). Samples are `spacing` voxels apart on
@@ -858,50 +883,38 @@ class LevelSetBackend final : public FlowBackend {
   // largest demand per corner suffices.
   ContainmentStats contain(FloatGrid& phi, const SurfaceMesh& surface, double spacing_voxels, bool exact_images,
                            double max_excess = std::numeric_limits<double>::infinity()) {
-    ContainmentStats cs;
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
-    std::unordered_map<Coord, float> lower;
+    Demands ds(h, max_excess);
     const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
     const auto demand = [&](const Vec3& p) {
       const openvdb::Vec3d x = xf.worldToIndex(openvdb::Vec3d(p.x(), p.y(), p.z()));
       const double excess = sign_ * kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + separation_gap(p, h);
-      if (excess <= 0) return;
-      ++cs.outside;
-      cs.largest_excess = std::max(cs.largest_excess, excess / h);
-      if (excess > max_excess * h) {
-        ++cs.skipped;
-        return;
-      }
+      if (!ds.wanted(excess)) return;
       const Coord base = Coord::floor(x);
-      for (int k = 0; k < 8; ++k) {
-        float& d = lower[base.offsetBy(k & 1, (k >> 1) & 1, (k >> 2) & 1)];
-        d = std::max(d, float(excess));
-      }
+      for (int k = 0; k < 8; ++k) ds.ask(base.offsetBy(k & 1, (k >> 1) & 1, (k >> 2) & 1), excess);
     };
     for (const Face& f : surface.faces) {
       const Vec3 &a = surface.vertices[f[0]], &b = surface.vertices[f[1]], &e = surface.vertices[f[2]];
       const double longest = std::max({(b - a).norm(), (e - b).norm(), (a - e).norm()});
       const int n = std::max(1, int(std::ceil(longest / (spacing_voxels * h))));
       // Exact samples are affine points of the face's preimage, inverted back.
-      const bool exact = exact_images;
-      const Vec3 A = exact ? invert(a) : a, B = exact ? invert(b) : b, E = exact ? invert(e) : e;
+      const Vec3 A = exact_images ? invert(a) : a, B = exact_images ? invert(b) : b, E = exact_images ? invert(e) : e;
       for (int i = 0; i <= n; ++i)
         for (int j = 0; i + j <= n; ++j) {
           const Vec3 x = A + (double(i) / n) * (B - A) + (double(j) / n) * (E - A);
-          demand(exact ? invert(x) : x);
+          demand(exact_images ? invert(x) : x);
         }
     }
-    lower_corners(phi, lower);
-    return cs;
+    return lower_corners(phi, ds);
   }
 
-  // Lowers sign * phi by `lower` at each lattice point, activating the voxels of every cube around a lowered
-  // one: extract() visits the cube of each active voxel (as its minimum corner).
-  void lower_corners(FloatGrid& phi, const std::unordered_map<Coord, float>& lower) {
+  // Lowers sign * phi by the demands at each lattice point, activating the voxels of every cube around a
+  // lowered one: extract() visits the cube of each active voxel (as its minimum corner).
+  ContainmentStats lower_corners(FloatGrid& phi, const Demands& ds) {
     FloatGrid::Accessor out = phi.getAccessor();
-    for (const auto& [ijk, d] : lower) {
+    for (const auto& [ijk, d] : ds.lower) {
       out.setValueOn(ijk, out.getValue(ijk) - float(sign_) * d);
       for (int k = 1; k < 8; ++k) {
         const Coord n = ijk.offsetBy(-(k & 1), -((k >> 1) & 1), -((k >> 2) & 1));
@@ -913,7 +926,8 @@ class LevelSetBackend final : public FlowBackend {
         if (!out.isValueOn(n)) out.setValueOn(n, value);
       }
     }
-    stats_.add_count("contained_voxels", double(lower.size()));
+    stats_.add_count("contained_voxels", double(ds.lower.size()));
+    return ds.stats;
   }
 
   // Every later front must enclose the input's image (the exact flow only moves outward), but the grid's
@@ -945,10 +959,9 @@ class LevelSetBackend final : public FlowBackend {
   // inwards wherever the flow had moved it less than the gap: hand.off's step 1 grew the inverted volume
   // by 0.79 for 0.20 injected (0.21 without any containment). `outside` counts the pieces.
   ContainmentStats contain_flat(FloatGrid& phi, const SurfaceMesh& surface, double max_excess) {
-    ContainmentStats cs;
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
-    std::unordered_map<Coord, float> lower;
+    Demands ds(h, max_excess);
     const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
     for (const Face& f : surface.faces) {
@@ -964,21 +977,11 @@ class LevelSetBackend final : public FlowBackend {
           const openvdb::Vec3d w = xf.indexToWorld(openvdb::Vec3d(x.x(), x.y(), x.z()));
           excess = std::max(excess, sign_ * kuhn_interpolate(sample, x) + front_floor(w, h));
         }
-        if (excess <= 0) return;
-        ++cs.outside;
-        cs.largest_excess = std::max(cs.largest_excess, excess / h);
-        if (excess > max_excess * h) {
-          ++cs.skipped;
-          return;
-        }
-        for (const auto& c : corners) {
-          float& d = lower[Coord(c[0], c[1], c[2])];
-          d = std::max(d, float(excess));
-        }
+        if (!ds.wanted(excess)) return;
+        for (const auto& c : corners) ds.ask(Coord(c[0], c[1], c[2]), excess);
       });
     }
-    lower_corners(phi, lower);
-    return cs;
+    return lower_corners(phi, ds);
   }
 
   void advect(FloatGrid& phi, const Vec3SGrid& velocity, double dtau, Interrupter& interrupter) {
