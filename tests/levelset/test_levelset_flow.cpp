@@ -346,3 +346,65 @@ TEST_CASE("levelset, original coordinates: a thin handle survives step 0 and clo
   for (std::size_t k = 1; k < g.size(); ++k) CHECK(g[k] <= g[k - 1]);
   CHECK(nesting_violations(leaves(torus, r)) == 0);
 }
+
+namespace {
+
+// A body of radius 0.3 about the source with a thin flat fin: the slab |y| < thickness / 2, x < 0.85,
+// |z| < 0.3 (star-shaped about the source, so genus 0), as the radial function of a fine sphere.
+SurfaceMesh make_fin_shape(double thickness, int subdivisions) {
+  SurfaceMesh m = make_sphere(1.0, subdivisions);
+  for (Vec3& v : m.vertices) {
+    double r = 0.3;
+    if (v.x() > 0) {
+      const double fin = std::min({thickness / 2 / std::max(std::abs(v.y()), 1e-9), 0.85 / v.x(),
+                                   0.3 / std::max(std::abs(v.z()), 1e-9)});
+      r = std::max(r, fin);
+    }
+    v *= r;
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("levelset, original coordinates: a thin fin keeps genus 0 as it retracts", "[levelset]") {
+  // The fin is 1.1 voxels thick at 64 across, one lattice plane in places, which the grid's first front
+  // bulges past. Pulling leaf 1 inside the input there turns points of that plane wet, which opens holes
+  // (genus 0 to 5 at step 1) unless keep_genus holds them: leaf 1 then crosses the input there, by the
+  // grid's own error, and the fin retracts from its rim in the later steps.
+  const SurfaceMesh shape = make_fin_shape(0.02, 6);
+  const double h = (bounding_box(shape).max - bounding_box(shape).min).maxCoeff() / 64;
+  int opened = 0;
+  for (bool keep : {true, false}) {
+    LevelSetOptions lo;
+    lo.original_resolution = 64;
+    lo.keep_genus = keep;
+    FlowOptions fo;
+    fo.max_steps = 5;
+    const FlowResult r = run(shape, lo, fo);
+    REQUIRE(r.steps.size() == 6);
+    std::vector<int> g;
+    for (const FlowStep& s : r.steps) g.push_back(genus(s.surface));
+    INFO("keep_genus " << keep << ": genus " << g[0] << " " << g[1] << " " << g[2] << " " << g[3] << " " << g[4]
+                       << " " << g[5]);
+    if (!keep) {
+      opened = *std::max_element(g.begin(), g.end());
+      continue;
+    }
+    for (const FlowStep& s : r.steps) {
+      CHECK(genus(s.surface) == 0);
+      CHECK(connected_components(s.surface) == 1);
+    }
+    CHECK(r.stats.counts.at("genus_held_voxels") > 0);
+    // The fin retracts from its rim, out at 0.85.
+    CHECK(max_x(from_inverted(r.steps.back().surface, Frame{})) < 0.6);
+    const std::vector<SurfaceMesh> fronts = leaves(shape, r);
+    const NestingCheck first = check_nesting(shape, fronts[1]);
+    INFO("leaf 1 outside the input at " << first.outside_samples << " samples, by up to " << first.outside_depth / h
+                                        << " voxels");
+    CHECK(first.outside_depth < 0.5 * h);
+    CHECK(nesting_violations(std::vector<SurfaceMesh>(fronts.begin() + 1, fronts.end())) == 0);
+  }
+  // Without the test the fin opens: the shape checks what it is meant to.
+  CHECK(opened > 0);
+}

@@ -151,3 +151,86 @@ TEST_CASE("marching tetrahedra: the Kuhn pieces of a triangle tile it, and hold 
   CHECK(sampled_max <= vertex_max + 1e-6);
   CHECK(sampled_max > vertex_max - 0.1);  // the samples (0.03 apart) come close to it
 }
+
+namespace {
+
+// The extracted surface of a lattice field given by its dry (inside, -1) and wet (+1) points.
+struct Topology {
+  int components, genus;
+  bool operator==(const Topology& o) const { return components == o.components && genus == o.genus; }
+};
+Topology topology_of(const std::vector<char>& inside, int n) {
+  const auto f = [&](int i, int j, int k) {
+    const bool in = i >= 0 && j >= 0 && k >= 0 && i < n && j < n && k < n && inside[(k * n + j) * n + i];
+    return in ? -1.f : 1.f;
+  };
+  const SurfaceMesh m = marching_tetrahedra(box_cubes(-1, n), f, 1.0);
+  return {connected_components(m), genus(m)};
+}
+
+std::uint16_t link_mask(const std::vector<char>& inside, int n, int i, int j, int k, bool want_inside) {
+  std::uint16_t mask = 0;
+  for (int b = 0; b < 14; ++b) {
+    const auto d = kuhn_neighbour(b);
+    const int x = i + d[0], y = j + d[1], z = k + d[2];
+    const bool in = x >= 0 && y >= 0 && z >= 0 && x < n && y < n && z < n && inside[(z * n + y) * n + x];
+    if (in == want_inside) mask |= std::uint16_t(1u << b);
+  }
+  return mask;
+}
+
+}  // namespace
+
+TEST_CASE("marching tetrahedra: the Kuhn link of a point tells which flips keep or raise the genus",
+          "[levelset]") {
+  // Analytic: the link is a triangulated sphere of 14 vertices and 36 edges.
+  int edges = 0;
+  for (int a = 0; a < 14; ++a)
+    for (int b = a + 1; b < 14; ++b) edges += kuhn_link_components(std::uint16_t((1u << a) | (1u << b))) == 1;
+  CHECK(edges == 36);
+  CHECK(kuhn_link_components(0) == 0);
+  CHECK(kuhn_link_components(0x3FFF) == 1);
+  // A sheet one point thick (the plane z = 0) has wet neighbours above and below: two pieces, and flipping
+  // its middle point opens a hole, genus 0 to 1.
+  const int n = 7;
+  std::vector<char> sheet(n * n * n, 0);
+  for (int j = 1; j < n - 1; ++j)
+    for (int i = 1; i < n - 1; ++i) sheet[(3 * n + j) * n + i] = 1;
+  CHECK(kuhn_link_components(link_mask(sheet, n, 3, 3, 3, false)) == 2);
+  const Topology plate = topology_of(sheet, n);
+  sheet[(3 * n + 3) * n + 3] = 0;
+  const Topology holed = topology_of(sheet, n);
+  CHECK(plate == Topology{1, 0});
+  CHECK(holed == Topology{1, 1});
+  // Random fields, random dry points flipped wet: with the wet neighbours in one piece the genus never
+  // rises, and with the dry ones in one piece too the topology stays (the flip is simple).
+  std::uint32_t seed = 12345;
+  const auto next = [&] { return (seed = seed * 1664525u + 1013904223u) >> 8; };
+  int simple = 0, cuts = 0, raising = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<char> inside(n * n * n);
+    for (char& c : inside) c = next() % 100 < 60;
+    const int i = 1 + next() % (n - 2), j = 1 + next() % (n - 2), k = 1 + next() % (n - 2);
+    inside[(k * n + j) * n + i] = 1;
+    const int wet = kuhn_link_components(link_mask(inside, n, i, j, k, false));
+    const int dry = kuhn_link_components(link_mask(inside, n, i, j, k, true));
+    const Topology before = topology_of(inside, n);
+    inside[(k * n + j) * n + i] = 0;
+    const Topology after = topology_of(inside, n);
+    if (wet == 1) {
+      CHECK(after.genus <= before.genus);
+      if (dry == 1) {
+        CHECK(after == before);
+        ++simple;
+      } else {
+        ++cuts;
+      }
+    } else if (after.genus > before.genus) {
+      ++raising;
+    }
+  }
+  // The random fields exercise every case.
+  CHECK(simple > 50);
+  CHECK(cuts > 10);
+  CHECK(raising > 10);
+}

@@ -446,6 +446,7 @@ class LevelSetBackend final : public FlowBackend {
       throw UsageError("levelset: the injection rate must be negative and dtau positive");
     }
     ++step_;
+    held_ = 0;
     // The step is split into sub-steps that move the front by at most max_front_move voxels each: the
     // explicit update of a front whose speed comes from a Dirichlet problem is stiff. A bump of angular
     // degree l on a sphere of radius R decays like R^-(l+1); one frozen-velocity update that moves the front
@@ -489,6 +490,7 @@ class LevelSetBackend final : public FlowBackend {
         phi_ = options_.time_order == 2 ? rebuild(*next, interrupter) : next;
         keep_outward(*phi_, *start, v0, dt);
       }
+      hold_genus(*phi_, *start, true);
       left = dt < left ? left - dt : 0.0;
     }
     stats_.add_count("front_substeps", substeps);
@@ -519,8 +521,14 @@ class LevelSetBackend final : public FlowBackend {
       }
       phi_ = rebuilt;
     }
+    // The rebuild may put back voxels the sub-steps held, or take others: the step's flips are checked anew.
+    hold_genus(*phi_, *step_start, true);
+    // A point the genus test holds is a sheet thinner than a voxel, which a new lattice would lose in
+    // places and so open (the thin fin of tests/levelset: genus 0 to 2 at the switch): new grids wait until
+    // no point needed holding in the step.
     if (sign_ > 0) {
-      resample(interrupter);
+      if (held_ == 0) resample(interrupter);
+      const FloatGrid::Ptr flowed = options_.keep_genus ? phi_->deepCopy() : phi_;
       keep_separated(*phi_, *step_start, surface_);
       if (contain_previous_) {
         // The first front after the switch must enclose the last one of the original grid, whose flat
@@ -529,10 +537,19 @@ class LevelSetBackend final : public FlowBackend {
         contain(*phi_, surface_, 0.5, true);
         contain_previous_ = false;
       }
+      hold_genus(*phi_, *flowed, false);
     }
-    if (step_ == 1) contain_input(*phi_);
+    if (step_ == 1) {
+      // A voxel the genus test holds in the leaf leaves the input's pieces next to it outside the front; the
+      // next pass asks them of the other corners of their tetrahedra.
+      for (int pass = 0; pass < 4; ++pass) {
+        const FloatGrid::Ptr flowed = options_.keep_genus ? phi_->deepCopy() : phi_;
+        contain_input(*phi_, pass == 0);
+        if (hold_genus(*phi_, *flowed, false) == 0) break;
+      }
+    }
     extract();
-    if (sign_ < 0) switch_when_resolved(interrupter);
+    if (sign_ < 0 && held_ == 0) switch_when_resolved(interrupter);
   }
 
   void save() override {
@@ -569,6 +586,15 @@ class LevelSetBackend final : public FlowBackend {
   };
 
   static constexpr int kMaxSubsteps = 1000;
+  // The 14 Kuhn neighbours of a lattice point (kuhn_neighbour), as offsets.
+  inline static const std::array<Coord, 14> kAround = [] {
+    std::array<Coord, 14> a;
+    for (int k = 0; k < 14; ++k) {
+      const auto n = kuhn_neighbour(k);
+      a[k] = Coord(n[0], n[1], n[2]);
+    }
+    return a;
+  }();
 
   // The previous solution, for the warm start (mapped by world position, so it survives coarsening).
   struct Previous {
@@ -757,8 +783,10 @@ class LevelSetBackend final : public FlowBackend {
   // (extract()); at 1e-3 voxels per sub-step it adds far less than the volume law's own error.
   // `start` is the grid the previous front was extracted from (not its dilated copy, whose fast sweeping
   // moves the zero crossing slightly). The clamp alone keeps the outward half of that drift, so near the old
-  // front the move is also capped at 1.5 u_n dt plus ten floors: on the original grid the kept drift near the
-  // source was most of knot1.off's step-1 inverted growth (7.6 for 1.6 injected; 3.0 capped).
+  // front the move is also capped at 1.5 u_n dt plus one floor: on the original grid the kept drift near the
+  // source was most of knot1.off's step-1 inverted growth (7.6 for 1.6 injected; 3.0 capped). With ten floors
+  // its steps 2 to 4 still grew the inverted volume by 0.16 more than they injected (0.10 to 0.13), 0.025
+  // with one, where near the source the true move per sub-step is a few floors.
   void keep_outward(FloatGrid& phi, const FloatGrid& start, const Velocity& v, double dt) {
     const FloatGrid::ConstAccessor old = start.getConstAccessor();
     const Vec3SGrid::ConstAccessor vel = v.field->getConstAccessor();
@@ -775,13 +803,99 @@ class LevelSetBackend final : public FlowBackend {
       if (s * *it > bound) {
         it.setValue(s * bound);
         ++clamped;
-      } else if (std::abs(was) < 1.5 * h && s * *it < was - 1.5f * move - 10.f * floor) {
-        it.setValue(s * (was - 1.5f * move - 10.f * floor));
+      } else if (std::abs(was) < 1.5 * h && s * *it < was - 1.5f * move - floor) {
+        it.setValue(s * (was - 1.5f * move - floor));
         ++capped;
       }
     }
     stats_.add_count("outward_clamped_voxels", clamped);
     stats_.add_count("move_capped_voxels", capped);
+  }
+
+  // Whether a value of the grid lies in the leaf (the dry side): phi < 0 on the original grid, phi >= 0 on
+  // the inverted one (whose inside, phi < 0, is the fluid), as marching_tetrahedra() classifies it.
+  bool dry(float phi) const { return sign_ < 0 ? phi < 0.f : !(phi < 0.f); }
+
+  // keep_genus (docs/levelset.md, step 8): the voxels turned wet since `ref` (same lattice) go one at a time,
+  // farthest-moved first, each only while its wet Kuhn neighbours form one piece: joining two would open a
+  // hole through the leaf (elephant.off's ear opened in 13 at once). With `cuts` a flip may also part its
+  // dry neighbours if they stay joined elsewhere (a handle cut), never cut a part off the leaf (knot1.off's
+  // leaves 3 to 8 had 2 or 3 components); the corrections may not part them at all. A held voxel stays dry
+  // at min(its value in ref, 1e-3 h): the fronts stay ordered, as its wet neighbours still move. Returns
+  // the number held.
+  std::size_t hold_genus(FloatGrid& phi, const FloatGrid& ref, bool cuts) {
+    if (!options_.keep_genus) return 0;
+    ScopedTimer timer(stats_, "renormalization");
+    struct Flip {
+      Coord c;
+      float value;
+    };
+    std::vector<Flip> flips;
+    {
+      const FloatGrid::ConstAccessor old = ref.getConstAccessor();
+      for (auto it = phi.tree().cbeginValueOn(); it; ++it)
+        if (!dry(*it) && dry(old.getValue(it.getCoord()))) flips.push_back({it.getCoord(), *it});
+    }
+    if (flips.empty()) return 0;
+    const float s = float(sign_), cap = float(1e-3 * phi.voxelSize()[0]);
+    std::sort(flips.begin(), flips.end(), [&](const Flip& a, const Flip& b) { return s * a.value < s * b.value; });
+    FloatGrid::Accessor acc = phi.getAccessor();
+    {
+      const FloatGrid::ConstAccessor old = ref.getConstAccessor();
+      for (const Flip& f : flips) acc.setValue(f.c, s * std::min(s * old.getValue(f.c), cap));
+    }
+    std::vector<char> done(flips.size(), 0);
+    std::size_t held = flips.size();
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t i = 0; i < flips.size(); ++i) {
+        if (done[i]) continue;
+        std::uint16_t wet = 0;
+        for (int k = 0; k < 14; ++k)
+          if (!dry(acc.getValue(flips[i].c + kAround[k]))) wet |= std::uint16_t(1u << k);
+        if (kuhn_link_components(wet) != 1) continue;
+        const std::uint16_t dry_mask = std::uint16_t(~wet & 0x3FFF);
+        if (kuhn_link_components(dry_mask) > 1 && !(cuts && joined_without(acc, flips[i].c, dry_mask))) continue;
+        acc.setValue(flips[i].c, flips[i].value);
+        done[i] = 1;
+        --held;
+        changed = true;
+      }
+    }
+    stats_.add_count("genus_held_voxels", double(held));
+    held_ += held;
+    return held;
+  }
+
+  // Whether the dry neighbours of `c` in `dry_mask`, in several pieces around it, are joined without it through
+  // the band's dry voxels. Two searches in step, from two pieces: the first to run out is a part cut off.
+  bool joined_without(const FloatGrid::Accessor& acc, const Coord& c, std::uint16_t dry_mask) const {
+    const std::array<int, 14> piece = kuhn_link_pieces(dry_mask);
+    const int pieces = *std::max_element(piece.begin(), piece.end()) + 1;
+    const auto seed = [&](int p) { return c + kAround[std::find(piece.begin(), piece.end(), p) - piece.begin()]; };
+    for (int other = 1; other < pieces; ++other) {
+      std::unordered_map<Coord, char> side{{c, 0}, {seed(0), 1}, {seed(other), 2}};
+      std::array<std::vector<Coord>, 2> queue{std::vector<Coord>{seed(0)}, std::vector<Coord>{seed(other)}};
+      std::array<std::size_t, 2> next{0, 0};
+      bool met = false;
+      while (!met && next[0] < queue[0].size() && next[1] < queue[1].size()) {
+        for (int q = 0; q < 2 && !met; ++q) {
+          const Coord v = queue[q][next[q]++];
+          for (int k = 0; k < 14 && !met; ++k) {
+            const Coord n = v + kAround[k];
+            if (!acc.isValueOn(n) || !dry(acc.getValue(n))) continue;
+            const auto [it, added] = side.try_emplace(n, char(q + 1));
+            if (added) {
+              queue[q].push_back(n);
+            } else if (it->second == char(2 - q)) {
+              met = true;
+            }
+          }
+        }
+      }
+      if (!met) return false;
+    }
+    return true;
   }
 
   // Leaves are inverted vertex by vertex (leaves/leaf.cpp), so each flat triangle of a front becomes a
@@ -938,7 +1052,7 @@ class LevelSetBackend final : public FlowBackend {
   // A point farther outside than input_containment voxels is a feature the grid lost (a gap between fingers
   // narrower than a voxel): lowering phi there would open a wet spot in it that splits the front, so such
   // points are left and counted.
-  void contain_input(FloatGrid& phi) {
+  void contain_input(FloatGrid& phi, bool report) {
     if (options_.input_containment <= 0) return;
     ScopedTimer timer(stats_, "renormalization");
     // On the inverted grid the input's faces are curved: samples h / 8 apart of their exact images (the
@@ -946,24 +1060,35 @@ class LevelSetBackend final : public FlowBackend {
     // an input face), with the gap of keep_separated().
     const ContainmentStats c = sign_ > 0 ? contain(phi, input_, 0.125, true, options_.input_containment)
                                          : contain_flat(phi, input_, options_.input_containment);
+    if (!report) return;
     stats_.counts["input_samples_outside"] = double(c.outside);
     stats_.counts["input_samples_lost"] = double(c.skipped);
     stats_.counts["input_largest_excess"] = c.largest_excess;
   }
 
   // On the original grid the input's faces are flat and the front is the zero set of the Kuhn interpolant,
-  // linear on each piece of a face within one tetrahedron (for_each_kuhn_piece): lowering the piece's four
-  // corners by the largest excess at its vertices puts the whole piece the gap inside, with no sampling
-  // error. The gap is the outward clamp's floor, which orders the fronts strictly. Samples h / 8 apart with a
-  // gap of 0.1 h (their interpolant rises by up to half their spacing at a ridge) moved the source's side
-  // inwards wherever the flow had moved it less than the gap: hand.off's step 1 grew the inverted volume
-  // by 0.79 for 0.20 injected (0.21 without any containment). `outside` counts the pieces.
+  // linear on each piece of a face within one tetrahedron (for_each_kuhn_piece), so the piece lies the gap
+  // inside once its vertices do: no sampling error. The gap is the outward clamp's floor, which orders the
+  // fronts strictly. Each vertex p short by e_p asks its tetrahedron's corners for the least lowering that
+  // brings it in, e_p lambda_c / |lambda|^2 (lambda its barycentric coordinates), largest shortfalls first;
+  // lowering only adds, so each demand met stays met. Lowering all four corners by the piece's largest
+  // shortfall moved the front in about a voxel around every piece: knot1.off's step 1 grew the inverted volume
+  // by 6.07 for 0.11 injected, 0.25 without any containment. `outside` counts the pieces.
   ContainmentStats contain_flat(FloatGrid& phi, const SurfaceMesh& surface, double max_excess) {
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
     Demands ds(h, max_excess);
     const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
+    struct Shortfall {
+      std::array<int, 4> corner;  // into `lowering`
+      std::array<double, 4> lambda;
+      double e;
+    };
+    std::vector<Shortfall> shortfalls;
+    std::unordered_map<Coord, int> index;
+    std::vector<double> lowering;
+    std::vector<double> excess;
     for (const Face& f : surface.faces) {
       std::array<Vec3, 3> t;
       for (int m = 0; m < 3; ++m) {
@@ -972,15 +1097,48 @@ class LevelSetBackend final : public FlowBackend {
         t[m] = Vec3(x[0], x[1], x[2]);
       }
       for_each_kuhn_piece(t, [&](const std::array<std::array<int, 3>, 4>& corners, const std::vector<Vec3>& polygon) {
-        double excess = -std::numeric_limits<double>::infinity();
+        excess.clear();
         for (const Vec3& x : polygon) {
           const openvdb::Vec3d w = xf.indexToWorld(openvdb::Vec3d(x.x(), x.y(), x.z()));
-          excess = std::max(excess, sign_ * kuhn_interpolate(sample, x) + front_floor(w, h));
+          excess.push_back(sign_ * kuhn_interpolate(sample, x) + front_floor(w, h));
         }
-        if (!ds.wanted(excess)) return;
-        for (const auto& c : corners) ds.ask(Coord(c[0], c[1], c[2]), excess);
+        if (!ds.wanted(*std::max_element(excess.begin(), excess.end()))) return;
+        std::array<int, 4> at;
+        for (int m = 0; m < 4; ++m) {
+          const auto [it, added] = index.try_emplace(Coord(corners[m][0], corners[m][1], corners[m][2]), int(lowering.size()));
+          if (added) lowering.push_back(0.0);
+          at[m] = it->second;
+        }
+        for (std::size_t v = 0; v < polygon.size(); ++v) {
+          if (!(excess[v] > 0)) continue;
+          // The path corners[0] -> ... -> corners[3] raises one coordinate a step: x's barycentric coordinates
+          // are the drops of its offsets along that order (kuhn_interpolate).
+          std::array<double, 4> lambda;
+          double previous = 1.0;
+          for (int m = 0; m < 3; ++m) {
+            int axis = 0;
+            while (corners[m + 1][axis] == corners[m][axis]) ++axis;
+            const double offset = polygon[v][axis] - corners[0][axis];
+            lambda[m] = previous - offset;
+            previous = offset;
+          }
+          lambda[3] = previous;
+          shortfalls.push_back({at, lambda, excess[v]});
+        }
       });
     }
+    std::sort(shortfalls.begin(), shortfalls.end(), [](const Shortfall& a, const Shortfall& b) { return a.e > b.e; });
+    for (const Shortfall& d : shortfalls) {
+      double met = 0.0, norm = 0.0;
+      for (int m = 0; m < 4; ++m) {
+        met += d.lambda[m] * lowering[d.corner[m]];
+        norm += d.lambda[m] * d.lambda[m];
+      }
+      if (met >= d.e) continue;
+      for (int m = 0; m < 4; ++m) lowering[d.corner[m]] += (d.e - met) * d.lambda[m] / norm;
+    }
+    for (const auto& [c, i] : index)
+      if (lowering[i] > 0) ds.ask(c, lowering[i]);
     return lower_corners(phi, ds);
   }
 
@@ -1103,6 +1261,7 @@ class LevelSetBackend final : public FlowBackend {
   DenseDomain domain_;
   HarmonicPart solution_;
   int step_ = 0;
+  std::size_t held_ = 0;  ///< points the genus test held in the current step
   /// What save() keeps. advance() replaces phi_ rather than writing into it, so the saved grid is shared.
   struct Saved {
     int sign = 1;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <unordered_map>
+#include <vector>
 
 namespace foliate {
 namespace {
@@ -190,6 +191,68 @@ void for_each_kuhn_piece(const std::array<Vec3, 3>& t,
           visit(corners, piece);
         }
       }
+}
+
+std::array<int, 3> kuhn_neighbour(int k) {
+  const int m = k % 7 + 1, s = k < 7 ? 1 : -1;
+  return {s * (m & 1), s * ((m >> 1) & 1), s * ((m >> 2) & 1)};
+}
+
+namespace {
+
+// Neighbours a, b share a link edge when b - a is itself a neighbour (the triangulation is a flag complex:
+// pairwise neighbours span a simplex).
+const std::array<std::uint16_t, 14>& kuhn_link_adjacency() {
+  static const std::array<std::uint16_t, 14> adjacent = [] {
+    std::array<std::uint16_t, 14> a{};
+    for (int i = 0; i < 14; ++i)
+      for (int j = 0; j < 14; ++j) {
+        const auto u = kuhn_neighbour(i), v = kuhn_neighbour(j);
+        const int d[3] = {v[0] - u[0], v[1] - u[1], v[2] - u[2]};
+        const bool up = d[0] >= 0 && d[1] >= 0 && d[2] >= 0 && d[0] <= 1 && d[1] <= 1 && d[2] <= 1;
+        const bool down = d[0] <= 0 && d[1] <= 0 && d[2] <= 0 && d[0] >= -1 && d[1] >= -1 && d[2] >= -1;
+        if (i != j && (up || down)) a[i] |= std::uint16_t(1u << j);
+      }
+    return a;
+  }();
+  return adjacent;
+}
+
+}  // namespace
+
+std::array<int, 14> kuhn_link_pieces(std::uint16_t mask) {
+  const auto& adjacent = kuhn_link_adjacency();
+  std::array<int, 14> piece;
+  piece.fill(-1);
+  unsigned left = mask & 0x3FFFu;
+  for (int n = 0; left; ++n) {
+    unsigned front = left & (~left + 1);  // the lowest member left: grow its piece within the mask
+    unsigned grown = 0;
+    while (front) {
+      grown |= front;
+      unsigned next = 0;
+      for (int k = 0; k < 14; ++k)
+        if (front & (1u << k)) next |= adjacent[k];
+      front = next & left & ~grown;
+    }
+    for (int k = 0; k < 14; ++k)
+      if (grown & (1u << k)) piece[k] = n;
+    left &= ~grown;
+  }
+  return piece;
+}
+
+int kuhn_link_components(std::uint16_t mask) {
+  // Tabulated once for all 2^14 masks: the genus test asks it for every voxel the front passes.
+  static const std::vector<std::uint8_t> table = [] {
+    std::vector<std::uint8_t> t(1u << 14);
+    for (unsigned m = 0; m < t.size(); ++m) {
+      const auto piece = kuhn_link_pieces(std::uint16_t(m));
+      t[m] = std::uint8_t(*std::max_element(piece.begin(), piece.end()) + 1);
+    }
+    return t;
+  }();
+  return table[mask & 0x3FFF];
 }
 
 SurfaceMesh marching_tetrahedra(const std::vector<std::array<int, 3>>& cubes,

@@ -6,6 +6,7 @@
 // lattice point (psi < phi) give disjoint surfaces, the one of psi outside the one of phi: consecutive
 // leaves cannot cross through the extraction (docs/levelset.md, Extraction). No OpenVDB types.
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -34,5 +35,20 @@ double kuhn_interpolate(const std::function<float(int, int, int)>& value, const 
 void for_each_kuhn_piece(const std::array<Vec3, 3>& t,
                          const std::function<void(const std::array<std::array<int, 3>, 4>& corners,
                                                   const std::vector<Vec3>& polygon)>& visit);
+
+/// The 14 lattice neighbours of a point in the Kuhn triangulation (the points it shares a tetrahedron edge
+/// with): kuhn_neighbour(k) for k < 7 is the k+1-th vector of {0, 1}^3 by bit mask (bit 0 = x), and for
+/// k >= 7 the negative of kuhn_neighbour(k - 7).
+std::array<int, 3> kuhn_neighbour(int k);
+
+/// The number of connected pieces the neighbours in `mask` (bit k: kuhn_neighbour(k)) form in the link of
+/// the point, the triangulated sphere of its 14 neighbours in which two are joined when they share a
+/// tetrahedron edge. Flipping a point from outside to inside the zero set of kuhn_interpolate() keeps the
+/// topology of the extracted surface exactly when both its inside and its outside neighbours form one piece;
+/// with inside neighbours in two or more pieces, the flip joins them through the point.
+int kuhn_link_components(std::uint16_t mask);
+
+/// The piece (0, 1, ...) of each neighbour in `mask` as kuhn_link_components() counts them, -1 for the others.
+std::array<int, 14> kuhn_link_pieces(std::uint16_t mask);
 
 }  // namespace foliate
