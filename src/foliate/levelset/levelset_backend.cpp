@@ -818,11 +818,10 @@ class LevelSetBackend final : public FlowBackend {
 
   // keep_genus (docs/levelset.md, step 8): the voxels turned wet since `ref` (same lattice) go one at a time,
   // farthest-moved first, each only while its wet Kuhn neighbours form one piece: joining two would open a
-  // hole through the leaf (elephant.off's ear opened in 13 at once). With `cuts` a flip may also part its
-  // dry neighbours if they stay joined elsewhere (a handle cut), never cut a part off the leaf (knot1.off's
-  // leaves 3 to 8 had 2 or 3 components); the corrections may not part them at all. A held voxel stays dry
-  // at min(its value in ref, 1e-3 h): the fronts stay ordered, as its wet neighbours still move. Returns
-  // the number held.
+  // hole through the leaf (elephant.off's ear opened in 13 at once). With `cuts` a flip may part its dry
+  // neighbours (a neck pinched: a handle closes, or a part comes off); the corrections may not. A held voxel
+  // stays dry at min(its value in ref, 1e-3 h): the fronts stay ordered, as its wet neighbours still move.
+  // Returns the number held.
   std::size_t hold_genus(FloatGrid& phi, const FloatGrid& ref, bool cuts) {
     if (!options_.keep_genus) return 0;
     ScopedTimer timer(stats_, "renormalization");
@@ -855,7 +854,7 @@ class LevelSetBackend final : public FlowBackend {
           if (!dry(acc.getValue(flips[i].c + kAround[k]))) wet |= std::uint16_t(1u << k);
         if (kuhn_link_components(wet) != 1) continue;
         const std::uint16_t dry_mask = std::uint16_t(~wet & 0x3FFF);
-        if (kuhn_link_components(dry_mask) > 1 && !(cuts && joined_without(acc, flips[i].c, dry_mask))) continue;
+        if (!cuts && kuhn_link_components(dry_mask) != 1) continue;
         acc.setValue(flips[i].c, flips[i].value);
         done[i] = 1;
         --held;
@@ -865,37 +864,6 @@ class LevelSetBackend final : public FlowBackend {
     stats_.add_count("genus_held_voxels", double(held));
     held_ += held;
     return held;
-  }
-
-  // Whether the dry neighbours of `c` in `dry_mask`, in several pieces around it, are joined without it through
-  // the band's dry voxels. Two searches in step, from two pieces: the first to run out is a part cut off.
-  bool joined_without(const FloatGrid::Accessor& acc, const Coord& c, std::uint16_t dry_mask) const {
-    const std::array<int, 14> piece = kuhn_link_pieces(dry_mask);
-    const int pieces = *std::max_element(piece.begin(), piece.end()) + 1;
-    const auto seed = [&](int p) { return c + kAround[std::find(piece.begin(), piece.end(), p) - piece.begin()]; };
-    for (int other = 1; other < pieces; ++other) {
-      std::unordered_map<Coord, char> side{{c, 0}, {seed(0), 1}, {seed(other), 2}};
-      std::array<std::vector<Coord>, 2> queue{std::vector<Coord>{seed(0)}, std::vector<Coord>{seed(other)}};
-      std::array<std::size_t, 2> next{0, 0};
-      bool met = false;
-      while (!met && next[0] < queue[0].size() && next[1] < queue[1].size()) {
-        for (int q = 0; q < 2 && !met; ++q) {
-          const Coord v = queue[q][next[q]++];
-          for (int k = 0; k < 14 && !met; ++k) {
-            const Coord n = v + kAround[k];
-            if (!acc.isValueOn(n) || !dry(acc.getValue(n))) continue;
-            const auto [it, added] = side.try_emplace(n, char(q + 1));
-            if (added) {
-              queue[q].push_back(n);
-            } else if (it->second == char(2 - q)) {
-              met = true;
-            }
-          }
-        }
-      }
-      if (!met) return false;
-    }
-    return true;
   }
 
   // Leaves are inverted vertex by vertex (leaves/leaf.cpp), so each flat triangle of a front becomes a

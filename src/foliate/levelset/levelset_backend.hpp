@@ -81,11 +81,10 @@ struct LevelSetOptions {
   /// [0, 2], are features the grid lost and are left (counted as `input_samples_lost`); 0 turns it off.
   double input_containment = 1.0;
   /// A voxel of the leaf turns wet only where its wet Kuhn neighbours form one piece (kuhn_link_components),
-  /// which cannot raise the front's genus, and where parting its dry neighbours cuts a handle, not a part
-  /// off the leaf: a sheet thinning below a voxel retracts from its rim instead of opening holes, a thin
-  /// part retracts into the body, and handles close by themselves. This is the paper's rule for its surgery
-  /// (Section 2.9: faces are removed only if the genus decreases) as a local test. The clamps and
-  /// containments, which correct the flow, may not change the topology at all.
+  /// which cannot raise the front's genus: a sheet thinning below a voxel then retracts from its rim instead
+  /// of opening holes, while a thinning neck is still cut, so handles close by themselves. This is the
+  /// paper's rule for its surgery (Section 2.9: faces are removed only if the genus decreases) as a local
+  /// test. The clamps and containments, which correct the flow, may not change the topology at all.
   bool keep_genus = true;
   /// Free-surface extraction.
   SurfaceExtraction extraction = SurfaceExtraction::MarchingTetrahedra;
@@ -142,8 +141,8 @@ std::enable_if_t<std::is_same_v<std::remove_const_t<O>, LevelSetOptions>> visit_
                R::closed(0, 2)},
     o.input_containment);
   v(OptionSpec{"keep_genus", "--ls-keep-genus",
-               "A voxel of the leaf turns wet only where that cannot raise the front's genus or cut a part off "
-               "(a thinning sheet retracts from its rim; handles still close); 0 takes the grid's flow as it is"},
+               "A voxel of the leaf turns wet only where that cannot raise the front's genus (a thinning sheet "
+               "retracts from its rim instead of opening holes; handles still close); 0 lets the flow open them"},
     o.keep_genus);
   v(OptionSpec{"extraction", "--ls-extraction",
                "Free-surface extraction: tets (marching tetrahedra: fronts ordered on one grid give leaves that do "

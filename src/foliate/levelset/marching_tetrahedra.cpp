@@ -201,8 +201,8 @@ std::array<int, 3> kuhn_neighbour(int k) {
 namespace {
 
 // Neighbours a, b share a link edge when b - a is itself a neighbour (the triangulation is a flag complex:
-// pairwise neighbours span a simplex).
-const std::array<std::uint16_t, 14>& kuhn_link_adjacency() {
+// pairwise neighbours span a simplex). Returns the number of pieces the members of `mask` form.
+int count_link_pieces(unsigned mask) {
   static const std::array<std::uint16_t, 14> adjacent = [] {
     std::array<std::uint16_t, 14> a{};
     for (int i = 0; i < 14; ++i)
@@ -215,17 +215,8 @@ const std::array<std::uint16_t, 14>& kuhn_link_adjacency() {
       }
     return a;
   }();
-  return adjacent;
-}
-
-}  // namespace
-
-std::array<int, 14> kuhn_link_pieces(std::uint16_t mask) {
-  const auto& adjacent = kuhn_link_adjacency();
-  std::array<int, 14> piece;
-  piece.fill(-1);
-  unsigned left = mask & 0x3FFFu;
-  for (int n = 0; left; ++n) {
+  int pieces = 0;
+  for (unsigned left = mask; left; ++pieces) {
     unsigned front = left & (~left + 1);  // the lowest member left: grow its piece within the mask
     unsigned grown = 0;
     while (front) {
@@ -235,20 +226,19 @@ std::array<int, 14> kuhn_link_pieces(std::uint16_t mask) {
         if (front & (1u << k)) next |= adjacent[k];
       front = next & left & ~grown;
     }
-    for (int k = 0; k < 14; ++k)
-      if (grown & (1u << k)) piece[k] = n;
     left &= ~grown;
   }
-  return piece;
+  return pieces;
 }
+
+}  // namespace
 
 int kuhn_link_components(std::uint16_t mask) {
   // Tabulated once for all 2^14 masks: the genus test asks it for every voxel the front passes.
   static const std::vector<std::uint8_t> table = [] {
     std::vector<std::uint8_t> t(1u << 14);
     for (unsigned m = 0; m < t.size(); ++m) {
-      const auto piece = kuhn_link_pieces(std::uint16_t(m));
-      t[m] = std::uint8_t(*std::max_element(piece.begin(), piece.end()) + 1);
+      t[m] = std::uint8_t(count_link_pieces(m));
     }
     return t;
   }();

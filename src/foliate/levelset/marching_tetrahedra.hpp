@@ -48,7 +48,4 @@ std::array<int, 3> kuhn_neighbour(int k);
 /// with inside neighbours in two or more pieces, the flip joins them through the point.
 int kuhn_link_components(std::uint16_t mask);
 
-/// The piece (0, 1, ...) of each neighbour in `mask` as kuhn_link_components() counts them, -1 for the others.
-std::array<int, 14> kuhn_link_pieces(std::uint16_t mask);
-
 }  // namespace foliate
