@@ -43,9 +43,9 @@ std::array<int, 3> kuhn_neighbour(int k);
 
 /// The number of connected pieces the neighbours in `mask` (bit k: kuhn_neighbour(k)) form in the link of
 /// the point, the triangulated sphere of its 14 neighbours in which two are joined when they share a
-/// tetrahedron edge. Flipping a point from outside to inside the zero set of kuhn_interpolate() keeps the
-/// topology of the extracted surface exactly when both its inside and its outside neighbours form one piece;
-/// with inside neighbours in two or more pieces, the flip joins them through the point.
+/// tetrahedron edge. Changing the sign of a point's sample keeps the topology of the extracted surface when
+/// both its negative and its non-negative neighbours form one piece; when the neighbours of its new sign form
+/// two or more pieces, the change joins them through the point.
 int kuhn_link_components(std::uint16_t mask);
 
 }  // namespace foliate
