@@ -373,7 +373,8 @@ TEST_CASE("levelset, original coordinates: a thin fin keeps genus 0 as it retrac
   // (genus 0 to 5 at step 1) unless keep_genus holds them: leaf 1 then crosses the input there, by the
   // grid's own error, and the fin retracts from its rim in the later steps.
   const SurfaceMesh shape = make_fin_shape(0.02, 6);
-  const double h = (bounding_box(shape).max - bounding_box(shape).min).maxCoeff() / 64;
+  const BoundingBox box = bounding_box(shape);
+  const double h = (box.max - box.min).maxCoeff() / 64;
   int opened = 0;
   for (bool keep : {true, false}) {
     LevelSetOptions lo;

@@ -121,7 +121,7 @@ TEST_CASE("marching tetrahedra: the Kuhn pieces of a triangle tile it, and hold 
     for (std::size_t i = 1; i + 1 < p.size(); ++i) sum += (p[i] - p[0]).cross(p[i + 1] - p[0]);
     return 0.5 * sum.norm();
   };
-  double pieces_area = 0, worst_outside = 0, vertex_max = -1e30;
+  double pieces_area = 0, worst_outside = 0, vertex_max = -1e30, worst_weights = 0;
   int pieces = 0;
   for_each_kuhn_piece(t, [&](const std::array<std::array<int, 3>, 4>& c, const std::vector<Vec3>& polygon) {
     ++pieces;
@@ -134,8 +134,15 @@ TEST_CASE("marching tetrahedra: the Kuhn pieces of a triangle tile it, and hold 
       const Vec3 b = m.inverse() * (x - c0);
       worst_outside = std::max({worst_outside, -b.minCoeff(), b.sum() - 1.0});
       vertex_max = std::max(vertex_max, kuhn_interpolate(noise, x));
+      // kuhn_barycentric gives the interpolant's weights of the corners at x.
+      const std::array<double, 4> lambda = kuhn_barycentric(c, x);
+      double weighted = 0;
+      for (int k = 0; k < 4; ++k) weighted += lambda[k] * noise(c[k][0], c[k][1], c[k][2]);
+      worst_weights = std::max(worst_weights, std::abs(weighted - kuhn_interpolate(noise, x)));
     }
   });
+  // Analytic: the same linear function on the tetrahedron; 1e-6 is float round-off of the samples.
+  CHECK(worst_weights < 1e-6);
   CHECK(pieces > 20);
   // Analytic: the pieces tile the triangle (area to round-off) and lie in their tetrahedra.
   CHECK(pieces_area == Approx(area({t[0], t[1], t[2]})).epsilon(1e-12));
@@ -159,11 +166,13 @@ struct Topology {
   int components, genus;
   bool operator==(const Topology& o) const { return components == o.components && genus == o.genus; }
 };
+// Whether lattice point (i, j, k) of the n^3 block `inside` is dry; the points around the block are wet.
+bool inside_at(const std::vector<char>& inside, int n, int i, int j, int k) {
+  return i >= 0 && j >= 0 && k >= 0 && i < n && j < n && k < n && inside[(k * n + j) * n + i];
+}
+
 Topology topology_of(const std::vector<char>& inside, int n) {
-  const auto f = [&](int i, int j, int k) {
-    const bool in = i >= 0 && j >= 0 && k >= 0 && i < n && j < n && k < n && inside[(k * n + j) * n + i];
-    return in ? -1.f : 1.f;
-  };
+  const auto f = [&](int i, int j, int k) { return inside_at(inside, n, i, j, k) ? -1.f : 1.f; };
   const SurfaceMesh m = marching_tetrahedra(box_cubes(-1, n), f, 1.0);
   return {connected_components(m), genus(m)};
 }
@@ -172,9 +181,7 @@ std::uint16_t link_mask(const std::vector<char>& inside, int n, int i, int j, in
   std::uint16_t mask = 0;
   for (int b = 0; b < 14; ++b) {
     const auto d = kuhn_neighbour(b);
-    const int x = i + d[0], y = j + d[1], z = k + d[2];
-    const bool in = x >= 0 && y >= 0 && z >= 0 && x < n && y < n && z < n && inside[(z * n + y) * n + x];
-    if (in == want_inside) mask |= std::uint16_t(1u << b);
+    if (inside_at(inside, n, i + d[0], j + d[1], k + d[2]) == want_inside) mask |= std::uint16_t(1u << b);
   }
   return mask;
 }

@@ -528,25 +528,22 @@ class LevelSetBackend final : public FlowBackend {
     // no point needed holding in the step.
     if (sign_ > 0) {
       if (held_ == 0) resample(interrupter);
-      const FloatGrid::Ptr flowed = options_.keep_genus ? phi_->deepCopy() : phi_;
-      keep_separated(*phi_, *step_start, surface_);
-      if (contain_previous_) {
-        // The first front after the switch must enclose the last one of the original grid, whose flat
-        // triangles are exact in original coordinates: their exact images are sampled.
-        ScopedTimer timer(stats_, "renormalization");
-        contain(*phi_, surface_, 0.5, true);
-        contain_previous_ = false;
-      }
-      hold_genus(*phi_, *flowed, false);
+      keeping_topology([&] {
+        keep_separated(*phi_, *step_start, surface_);
+        if (contain_previous_) {
+          // The first front after the switch must enclose the last one of the original grid, whose flat
+          // triangles are exact in original coordinates: their exact images are sampled.
+          ScopedTimer timer(stats_, "renormalization");
+          contain(*phi_, surface_, 0.5, true);
+          contain_previous_ = false;
+        }
+      });
     }
     if (step_ == 1) {
       // A voxel the genus test holds in the leaf leaves the input's pieces next to it outside the front; the
       // next pass asks them of the other corners of their tetrahedra.
-      for (int pass = 0; pass < 4; ++pass) {
-        const FloatGrid::Ptr flowed = options_.keep_genus ? phi_->deepCopy() : phi_;
-        contain_input(*phi_, pass == 0);
-        if (hold_genus(*phi_, *flowed, false) == 0) break;
-      }
+      for (int pass = 0; pass < 4; ++pass)
+        if (keeping_topology([&] { contain_input(*phi_, pass == 0); }) == 0) break;
     }
     extract();
     if (sign_ < 0 && held_ == 0) switch_when_resolved(interrupter);
@@ -812,6 +809,15 @@ class LevelSetBackend final : public FlowBackend {
     stats_.add_count("move_capped_voxels", capped);
   }
 
+  // Runs `correct` on phi_, then takes back, by the genus test without cuts, its flips that would change
+  // the front's topology: a correction of the flow may not. Returns the number held.
+  template <class Correction>
+  std::size_t keeping_topology(Correction&& correct) {
+    const FloatGrid::Ptr before = options_.keep_genus ? phi_->deepCopy() : nullptr;
+    correct();
+    return before ? hold_genus(*phi_, *before, false) : 0;
+  }
+
   // Whether a value of the grid lies in the leaf (the dry side): phi < 0 on the original grid, phi >= 0 on
   // the inverted one (whose inside, phi < 0, is the fluid), as marching_tetrahedra() classifies it.
   bool dry(float phi) const { return sign_ < 0 ? phi < 0.f : !(phi < 0.f); }
@@ -827,22 +833,19 @@ class LevelSetBackend final : public FlowBackend {
     ScopedTimer timer(stats_, "renormalization");
     struct Flip {
       Coord c;
-      float value;
+      float value, was;
     };
     std::vector<Flip> flips;
-    {
-      const FloatGrid::ConstAccessor old = ref.getConstAccessor();
-      for (auto it = phi.tree().cbeginValueOn(); it; ++it)
-        if (!dry(*it) && dry(old.getValue(it.getCoord()))) flips.push_back({it.getCoord(), *it});
+    const FloatGrid::ConstAccessor old = ref.getConstAccessor();
+    for (auto it = phi.tree().cbeginValueOn(); it; ++it) {
+      const float was = old.getValue(it.getCoord());
+      if (!dry(*it) && dry(was)) flips.push_back({it.getCoord(), *it, was});
     }
     if (flips.empty()) return 0;
     const float s = float(sign_), cap = float(1e-3 * phi.voxelSize()[0]);
     std::sort(flips.begin(), flips.end(), [&](const Flip& a, const Flip& b) { return s * a.value < s * b.value; });
     FloatGrid::Accessor acc = phi.getAccessor();
-    {
-      const FloatGrid::ConstAccessor old = ref.getConstAccessor();
-      for (const Flip& f : flips) acc.setValue(f.c, s * std::min(s * old.getValue(f.c), cap));
-    }
+    for (const Flip& f : flips) acc.setValue(f.c, s * std::min(s * f.was, cap));
     std::vector<char> done(flips.size(), 0);
     std::size_t held = flips.size();
     for (bool changed = true; changed;) {
@@ -937,7 +940,7 @@ class LevelSetBackend final : public FlowBackend {
     double h;           ///< voxel size
     double max_excess;  ///< voxels; points farther out are left
     ContainmentStats stats;
-    std::unordered_map<Coord, float> lower;
+    std::unordered_map<Coord, double> lower;
 
     // Whether a point `excess` (length) outside the front, or within the gap of it, is to be contained.
     bool wanted(double excess) {
@@ -951,8 +954,8 @@ class LevelSetBackend final : public FlowBackend {
       return true;
     }
     void ask(const Coord& c, double excess) {
-      float& d = lower[c];
-      d = std::max(d, float(excess));
+      double& d = lower[c];
+      d = std::max(d, excess);
     }
   };
 
@@ -997,7 +1000,7 @@ class LevelSetBackend final : public FlowBackend {
   ContainmentStats lower_corners(FloatGrid& phi, const Demands& ds) {
     FloatGrid::Accessor out = phi.getAccessor();
     for (const auto& [ijk, d] : ds.lower) {
-      out.setValueOn(ijk, out.getValue(ijk) - float(sign_) * d);
+      out.setValueOn(ijk, out.getValue(ijk) - float(sign_) * float(d));
       for (int k = 1; k < 8; ++k) {
         const Coord n = ijk.offsetBy(-(k & 1), -((k >> 1) & 1), -((k >> 2) & 1));
         // getValue() returns a reference into the tree; for a voxel of a tile, setValueOn() replaces the
@@ -1049,13 +1052,11 @@ class LevelSetBackend final : public FlowBackend {
     const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
     struct Shortfall {
-      std::array<int, 4> corner;  // into `lowering`
+      std::array<double*, 4> corner;  // into ds.lower, whose entries stay where they are
       std::array<double, 4> lambda;
       double e;
     };
     std::vector<Shortfall> shortfalls;
-    std::unordered_map<Coord, int> index;
-    std::vector<double> lowering;
     std::vector<double> excess;
     for (const Face& f : surface.faces) {
       std::array<Vec3, 3> t;
@@ -1071,42 +1072,24 @@ class LevelSetBackend final : public FlowBackend {
           excess.push_back(sign_ * kuhn_interpolate(sample, x) + front_floor(w, h));
         }
         if (!ds.wanted(*std::max_element(excess.begin(), excess.end()))) return;
-        std::array<int, 4> at;
-        for (int m = 0; m < 4; ++m) {
-          const auto [it, added] = index.try_emplace(Coord(corners[m][0], corners[m][1], corners[m][2]), int(lowering.size()));
-          if (added) lowering.push_back(0.0);
-          at[m] = it->second;
-        }
-        for (std::size_t v = 0; v < polygon.size(); ++v) {
-          if (!(excess[v] > 0)) continue;
-          // The path corners[0] -> ... -> corners[3] raises one coordinate a step: x's barycentric coordinates
-          // are the drops of its offsets along that order (kuhn_interpolate).
-          std::array<double, 4> lambda;
-          double previous = 1.0;
-          for (int m = 0; m < 3; ++m) {
-            int axis = 0;
-            while (corners[m + 1][axis] == corners[m][axis]) ++axis;
-            const double offset = polygon[v][axis] - corners[0][axis];
-            lambda[m] = previous - offset;
-            previous = offset;
-          }
-          lambda[3] = previous;
-          shortfalls.push_back({at, lambda, excess[v]});
-        }
+        std::array<double*, 4> at;
+        for (int m = 0; m < 4; ++m) at[m] = &ds.lower[Coord(corners[m][0], corners[m][1], corners[m][2])];
+        for (std::size_t v = 0; v < polygon.size(); ++v)
+          if (excess[v] > 0) shortfalls.push_back({at, kuhn_barycentric(corners, polygon[v]), excess[v]});
       });
     }
     std::sort(shortfalls.begin(), shortfalls.end(), [](const Shortfall& a, const Shortfall& b) { return a.e > b.e; });
     for (const Shortfall& d : shortfalls) {
       double met = 0.0, norm = 0.0;
       for (int m = 0; m < 4; ++m) {
-        met += d.lambda[m] * lowering[d.corner[m]];
+        met += d.lambda[m] * *d.corner[m];
         norm += d.lambda[m] * d.lambda[m];
       }
       if (met >= d.e) continue;
-      for (int m = 0; m < 4; ++m) lowering[d.corner[m]] += (d.e - met) * d.lambda[m] / norm;
+      for (int m = 0; m < 4; ++m) *d.corner[m] += (d.e - met) * d.lambda[m] / norm;
     }
-    for (const auto& [c, i] : index)
-      if (lowering[i] > 0) ds.ask(c, lowering[i]);
+    // Corners no shortfall needed stay as they are (lower_corners would activate their cubes).
+    for (auto it = ds.lower.begin(); it != ds.lower.end();) it = it->second > 0 ? std::next(it) : ds.lower.erase(it);
     return lower_corners(phi, ds);
   }
 

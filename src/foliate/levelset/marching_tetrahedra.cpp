@@ -193,6 +193,21 @@ void for_each_kuhn_piece(const std::array<Vec3, 3>& t,
       }
 }
 
+std::array<double, 4> kuhn_barycentric(const std::array<std::array<int, 3>, 4>& corners, const Vec3& x) {
+  // The weights are the drops of x's offsets from corners[0] along the path's axes (kuhn_interpolate).
+  std::array<double, 4> lambda;
+  double previous = 1.0;
+  for (int m = 0; m < 3; ++m) {
+    int axis = 0;
+    while (corners[m + 1][axis] == corners[m][axis]) ++axis;
+    const double offset = x[axis] - corners[0][axis];
+    lambda[m] = previous - offset;
+    previous = offset;
+  }
+  lambda[3] = previous;
+  return lambda;
+}
+
 std::array<int, 3> kuhn_neighbour(int k) {
   const int m = k % 7 + 1, s = k < 7 ? 1 : -1;
   return {s * (m & 1), s * ((m >> 1) & 1), s * ((m >> 2) & 1)};

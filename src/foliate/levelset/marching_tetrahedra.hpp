@@ -36,6 +36,11 @@ void for_each_kuhn_piece(const std::array<Vec3, 3>& t,
                          const std::function<void(const std::array<std::array<int, 3>, 4>& corners,
                                                   const std::vector<Vec3>& polygon)>& visit);
 
+/// The barycentric coordinates of `x` (lattice coordinates) in the Kuhn tetrahedron `corners`, listed as
+/// for_each_kuhn_piece() visits them (the path that raises one coordinate a step): the weights of the
+/// corners' samples in kuhn_interpolate() at x.
+std::array<double, 4> kuhn_barycentric(const std::array<std::array<int, 3>, 4>& corners, const Vec3& x);
+
 /// The 14 lattice neighbours of a point in the Kuhn triangulation (the points it shares a tetrahedron edge
 /// with): kuhn_neighbour(k) for k < 7 is the k+1-th vector of {0, 1}^3 by bit mask (bit 0 = x), and for
 /// k >= 7 the negative of kuhn_neighbour(k - 7).

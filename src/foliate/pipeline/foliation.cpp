@@ -133,6 +133,8 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   out.stats.merge(out.flow.stats);
   out.warnings.insert(out.warnings.end(), out.flow.warnings.begin(), out.flow.warnings.end());
   std::optional<double> initial_error;  // metrics.initial_surface_error
+  static const std::string kLevelSetResolutionHint =
+      " (for the level set, raise --ls-original-resolution, or --ls-resolution with --ls-original-resolution 0)";
   if (!out.flow.steps.empty() && !out.stop.stopped()) {
     // A grid loses features smaller than about two voxels (gaps between fingers, thin handles; far from the
     // source on a grid of the inverted domain) before the flow starts, and leaf 1 then sticks out of leaf 0
@@ -144,9 +146,8 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
       out.warnings.push_back("the backend's first free surface departs from the input by up to " +
                              std::to_string(*initial_error) +
                              " of the bounding-box diagonal (Hausdorff): input features smaller than the "
-                             "discretization are lost, and leaf 1 may cross the input there (for the level "
-                             "set, raise --ls-original-resolution, or --ls-resolution with "
-                             "--ls-original-resolution 0)");
+                             "discretization are lost, and leaf 1 may cross the input there" +
+                             kLevelSetResolutionHint);
     }
     // A level set loses handles thinner than about two voxels before the flow starts (or fuses parts closer);
     // the genus sequence would then fall at step 0 for a reason that is not the flow.
@@ -154,9 +155,8 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     if (g_first != g_input) {
       out.warnings.push_back("the backend's first free surface has genus " + std::to_string(g_first) +
                              " but the input has genus " + std::to_string(g_input) +
-                             ": the discretization does not resolve the input's handles (for the level "
-                             "set, raise --ls-original-resolution, or --ls-resolution with "
-                             "--ls-original-resolution 0)");
+                             ": the discretization does not resolve the input's handles" +
+                             kLevelSetResolutionHint);
     }
   }
 
