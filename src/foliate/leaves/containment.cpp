@@ -1,7 +1,10 @@
 // The only translation unit of the leaf stage that includes CGAL's corefinement (slow to compile).
 #include "foliate/leaves/containment.hpp"
 
+#include <algorithm>
+#include <numeric>
 #include <optional>
+#include <tuple>
 
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
@@ -21,6 +24,33 @@ using Mesh = CgalMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 Mesh to_cgal(const SurfaceMesh& m) { return to_cgal_mesh(m, "leaf containment"); }
+
+/// CGAL's autorefinement and corefinement number the vertices they make in an order that changes from process
+/// to process (the same leaf with two vertices swapped, in two runs of the default shape: 2026-12-20). In
+/// lexicographic order, with each face rotated to start at its smallest index, two runs write the same leaves.
+SurfaceMesh from_cgal(const Mesh& m) {
+  const SurfaceMesh raw = from_cgal_mesh(m, "leaf containment");
+  std::vector<int> order(raw.vertices.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&](int v) {
+    const Vec3& p = raw.vertices[v];
+    return std::make_tuple(p.x(), p.y(), p.z(), v);
+  };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
+  SurfaceMesh out;
+  std::vector<int> rank(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    rank[order[i]] = int(i);
+    out.vertices.push_back(raw.vertices[order[i]]);
+  }
+  for (const Face& f : raw.faces) {
+    Face g{rank[f[0]], rank[f[1]], rank[f[2]]};
+    std::rotate(g.begin(), std::min_element(g.begin(), g.end()), g.end());  // keeps the orientation
+    out.faces.push_back(g);
+  }
+  std::sort(out.faces.begin(), out.faces.end());
+  return out;
+}
 
 /// `leaf` with every vertex moved `distance` against its offset direction (mesh/measures.hpp: positive
 /// against every incident face, so that the offset lies inside the leaf also at creases).
@@ -135,7 +165,7 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
     }
   }
   if (PMP::does_self_intersect(m)) return std::nullopt;
-  SurfaceMesh result = from_cgal_mesh(m, "leaf containment");
+  SurfaceMesh result = from_cgal(m);
   if (reversed) flip_orientation(result);
   if (genus(result) > genus(leaf) ||
       !(std::abs(enclosed_volume(result) - volume) <= volume_tolerance * std::abs(volume))) {
@@ -194,7 +224,7 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
       out.failure = "the intersection with leaf " + std::to_string(j) + " failed";
       continue;
     }
-    out.mesh = from_cgal_mesh(result, "leaf containment");
+    out.mesh = from_cgal(result);
     ++out.cuts;
   }
   return out;
