@@ -254,6 +254,11 @@ void apply_options(FoliationOptions& o, const py::kwargs& kwargs) {
   add("self_intersection_check", &o.validation.check_self_intersections);
   add("flatten_folds", &o.validation.flatten_folds);
   add("repair", &o.repair.enabled);
+  add("resume", &o.checkpoint.resume);
+  setters["state_dir"] = [&o](const py::handle& v) {
+    if (!py::isinstance<py::str>(v) && !py::hasattr(v, "__fspath__")) wrong_type("state_dir", "a path", v);
+    o.checkpoint.dir = py::cast<std::string>(py::module_::import("os").attr("fspath")(v));
+  };
   visit_options(o.flow, SetterAdder{setters});
   visit_options(o.fem, SetterAdder{setters});
   visit_options(o.levelset, SetterAdder{setters});
@@ -480,7 +485,8 @@ PYBIND11_MODULE(foliate, m) {
         "'levelset' into `leaves` nested leaves (0 keeps every step) around `injection` (default: a deep interior\n"
         "point). `options` are the CLI's flags without the dashes, '-' as '_': the flow's (dtau, alpha,\n"
         "sphericity, max_steps, time_budget, ...), margin, leaf_edge, leaf_faces, contain_leaves, contain_gap,\n"
-        "max_memory (MiB), self_intersection_check, flatten_folds, repair, and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
+        "max_memory (MiB), self_intersection_check, flatten_folds, repair, state_dir and resume (a stored flow state),\n"
+        "and every fem_* and ls_* backend option (docs/python.md). The GIL is released during\n"
         "the run; Ctrl-C raises foliate.Interrupted.");
   m.def("inspect", &inspect, py::arg("vertices"), py::arg("faces"), py::arg("injection") = py::none(),
         py::arg("self_intersection_check") = true, py::arg("flatten_folds") = true, py::arg("repair") = false,

@@ -245,6 +245,8 @@ void Batch::spawn(Item& item) {
     args.push_back(std::to_string(threads_));
   }
   args.insert(args.end(), passed_.begin(), passed_.end());
+  // A rerun redoes a stopped input from its start, so its runs store no flow state for --resume.
+  args.push_back("--no-checkpoint");
   if (item.redo) args.push_back("--force");  // replaces the interrupted run only once the new one is complete
   std::vector<char*> argv;
   for (std::string& s : args) argv.push_back(s.data());

@@ -1,5 +1,7 @@
 // foliate run: foliate one input with one backend, write the leaves and report.json.
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "backend_flags.hpp"
@@ -12,12 +14,66 @@
 #include "foliate/mesh/measures.hpp"
 #include "foliate/input/validate.hpp"
 #include "pictures.hpp"
+#include "foliate/core/atomic_file.hpp"
 #include "foliate/core/errors.hpp"
 #include "foliate/core/memory_bound.hpp"
+#include "foliate/flow/checkpoint.hpp"
 #include "foliate/pipeline/report.hpp"
 
 namespace foliate::cli {
 namespace {
+namespace fs = std::filesystem;
+
+/// The folder beside DIR where a run stores its flow state while it runs (flow/checkpoint.hpp) and the
+/// command it was started with; a run that stops before its end keeps them in DIR/state.
+fs::path state_folder(const std::string& out) {
+  fs::path p = fs::absolute(fs::path(out)).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p.parent_path() / ("." + p.filename().string() + ".state");
+}
+
+// The flags that are not part of a run's stored command: where it writes and how it talks, and the limits
+// that a resumed run sets anew.
+bool run_specific(const std::string& name) {
+  static const char* const names[] = {"--out", "--force", "--resume", "--quiet", "--verbose", "--help",
+                                      "--max-steps", "--time-budget", "--max-memory", "--no-checkpoint"};
+  return std::find(std::begin(names), std::end(names), name) != std::end(names);
+}
+
+/// The stored command: a run's other flags as given, and its input as an absolute path, so that --resume
+/// parses them again to the same options from any folder.
+std::vector<std::string> stored_arguments(const CLI::App& cmd, const RunArgs& a) {
+  std::vector<std::string> args;
+  if (!a.input.empty()) {
+    args.push_back(a.input.rfind("builtin:", 0) == 0 ? a.input : fs::absolute(a.input).lexically_normal().string());
+  }
+  for (const CLI::Option* opt : cmd.get_options()) {
+    const std::string name = opt->get_name();
+    if (opt->count() == 0 || name.empty() || opt->get_positional() || run_specific(name)) continue;
+    if (opt->get_expected_max() == 0) {
+      for (std::size_t k = 0; k < opt->count(); ++k) args.push_back(name);  // a flag
+    } else {
+      for (const std::string& r : opt->results()) args.push_back(name + "=" + r);
+    }
+  }
+  return args;
+}
+
+/// The flags given on the command line, by their long names.
+std::vector<std::string> given_options(const CLI::App& cmd) {
+  std::vector<std::string> given;
+  for (const CLI::Option* opt : cmd.get_options())
+    if (opt->count() > 0 && !opt->get_positional()) given.push_back(opt->get_name());
+  return given;
+}
+
+void write_command(const fs::path& state, const std::vector<std::string>& args, const std::string& sha256) {
+  std::error_code ec;
+  fs::create_directories(state, ec);
+  if (ec) throw OutputError("cannot create the state folder " + state.string() + ": " + ec.message());
+  const nlohmann::ordered_json j{{"arguments", args}, {"input_sha256", sha256}};
+  write_file_atomically(state / "command.json", [&](std::ostream& o) { o << j.dump(2) << "\n"; });
+}
 
 // Run's own stages after foliate_mesh (none polls: each is bounded by the leaves' size) start only while
 // nothing stopped the run: an interruption or the memory bound skips them, and the leaves are written as
@@ -40,12 +96,31 @@ bool skip_after_stop(Foliation& r, const FoliationOptions& o, const char* stage,
   return true;
 }
 
-int run(RunArgs& a) {
+/// Runs `a`. `stored` is its command for the state folder; with `resume`, the state folder holds it already,
+/// and its input must still have the digest `input_sha256`.
+int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false, const std::string& input_sha256 = {}) {
   const auto begin = std::chrono::steady_clock::now();
   if (a.out.empty()) throw UsageError("run: --out DIR is required");
   check_run_args(a, "run");
   check_output_dir(a.out, a.force);  // before the long run, not after
+  const fs::path state = state_folder(a.out);
+  std::error_code ec;
+  if (!resume && fs::exists(state)) {
+    if (!a.force) {
+      throw OutputError("the state of a run into " + a.out + " that stopped before its end is in " + state.string() +
+                        ": continue it with foliate run --resume " + a.out + ", or start anew with --force");
+    }
+    fs::remove_all(state, ec);
+  }
   LoadedInput in = load_input(a.input);
+  if (resume && in.sha256 != input_sha256) {
+    throw InvalidInput(in.name + " is not the input the run started from (its SHA-256 differs): a run resumes "
+                       "only on its own input");
+  }
+  if (!a.no_checkpoint) {
+    if (!resume) write_command(state, stored, in.sha256);
+    a.options.checkpoint = {state, resume && has_checkpoint(state)};
+  }
   if (a.same_triangulation && !in.uv.face.empty()) {
     // Validate with the UVs so a repair (reorientation) keeps them attached to their corners; the
     // pipeline's own validation then finds nothing left to repair. A rejected mesh goes to the pipeline as
@@ -70,9 +145,15 @@ int run(RunArgs& a) {
   const StepCallback progress = make_progress(a.verbosity, a.options.flow, a.options.backend);
   Foliation result;
   try {
-    result = foliate_mesh(std::move(in.mesh), a.options, interrupter(), progress);
-  } catch (const InvalidInput& e) {
-    throw InvalidInput(in.name + ": " + e.what());  // validation does not know the file's name
+    try {
+      result = foliate_mesh(std::move(in.mesh), a.options, interrupter(), progress);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(in.name + ": " + e.what());  // validation does not know the file's name
+    }
+  } catch (...) {
+    // Failed before step 0 (validation, the injection point, the first grid): nothing to resume from.
+    if (!resume && !has_checkpoint(state)) fs::remove_all(state, ec);
+    throw;
   }
   if (progress && !a.verbosity.verbose) std::cerr << "\n";
 
@@ -130,10 +211,25 @@ int run(RunArgs& a) {
       write_leaf_field_vdb(staging / "field.vdb", LeafField(std::move(leaves), result.injection_point), g);
     }
   };
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  write_run(a.out, result, a.options, out, total);
-
   const FlowResult& f = result.flow;
+  // A run that stopped before its end keeps its state for --resume; a finished one needs it no more.
+  const bool keep_state = !a.no_checkpoint && has_checkpoint(state) &&
+                          (result.stop.stopped() || f.stop_reason == StopReason::MaxSteps ||
+                           f.stop_reason == StopReason::TimeBudget);
+  out.extra_files = [&, write_extra = out.extra_files](const fs::path& staging) {
+    write_extra(staging);
+    if (keep_state) link_checkpoint(state, staging / "state");
+  };
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  try {
+    write_run(a.out, result, a.options, out, total);
+  } catch (const Error&) {
+    // A state that DIR would have kept lets --resume write the run again (after a full disk, say).
+    if (!keep_state) fs::remove_all(state, ec);
+    throw;
+  }
+  if (!a.no_checkpoint) fs::remove_all(state, ec);
+
   if (!a.verbosity.quiet) {
     for (const std::string& w : result.validation.warnings) std::cerr << "foliate: warning: " << w << "\n";
     for (const std::string& w : result.warnings) std::cerr << "foliate: warning: " << w << "\n";
@@ -144,7 +240,8 @@ int run(RunArgs& a) {
               << ", " << total << " s)\n";
   }
   if (result.stop.reason == StopReason::Interrupted) {
-    std::cerr << "foliate: " << result.stop.error << "; the leaves computed so far are written\n";
+    std::cerr << "foliate: " << result.stop.error << "; the leaves computed so far are written"
+              << (keep_state ? " (continue with foliate run --resume " + a.out + ")" : std::string()) << "\n";
     return kInterrupted;
   }
   if (result.stop.reason == StopReason::MaxMemory) {
@@ -156,6 +253,51 @@ int run(RunArgs& a) {
     return kSoftware;
   }
   return kOk;
+}
+
+/// foliate run --resume DIR: the stored command again, with this command's limits and verbosity, from the
+/// state beside DIR (a run that was killed, or is being resumed) or in DIR/state (a run that stopped).
+int resume(RunArgs& a, const std::vector<std::string>& given) {
+  for (const std::string& g : given) {
+    if (g != "--resume" && g != "--max-steps" && g != "--time-budget" && g != "--max-memory" && g != "--quiet" &&
+        g != "--verbose") {
+      throw UsageError("run: --resume continues a run with its own input and options: only --max-steps, "
+                       "--time-budget, --max-memory, --quiet and --verbose may be given with it, not " + g);
+    }
+  }
+  if (!a.input.empty()) throw UsageError("run: --resume takes the input of the run it continues: give no INPUT");
+  const fs::path beside = state_folder(a.resume), inside = fs::path(a.resume) / "state";
+  fs::path from;
+  if (fs::exists(beside / "command.json")) {
+    from = beside;
+  } else if (fs::exists(inside / "command.json")) {
+    from = inside;
+  } else {
+    throw InputUnreadable(a.resume + " holds no run to resume: a run keeps its state in DIR/state when it stops "
+                          "before its end (interrupted, --max-steps, --time-budget, --max-memory), and beside DIR, "
+                          "in " + beside.string() + ", while it runs");
+  }
+  std::ifstream file(from / "command.json");
+  nlohmann::json j;
+  RunArgs b;
+  try {
+    file >> j;
+    const std::vector<std::string> args = j.at("arguments").get<std::vector<std::string>>();
+    CLI::App parser;
+    parser.add_option("input", b.input);
+    add_run_options(parser, b);
+    parser.parse(std::vector<std::string>(args.rbegin(), args.rend()));  // CLI11 takes them last first
+  } catch (const std::exception& e) {
+    throw InvalidInput((from / "command.json").string() + " is not a stored run command: " + e.what());
+  }
+  if (from == inside) link_checkpoint(inside, beside);  // the resumed run stores its states beside DIR
+  b.out = a.resume;
+  b.force = true;  // DIR is the stopped run's, replaced once the resumed run is written
+  b.verbosity = a.verbosity;
+  b.options.flow.max_steps = a.options.flow.max_steps;
+  b.options.flow.time_budget_s = a.options.flow.time_budget_s;
+  b.options.max_memory_mb = a.options.max_memory_mb;
+  return run(b, {}, true, j.value("input_sha256", std::string()));
 }
 
 }  // namespace
@@ -218,12 +360,21 @@ void add_run(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "Foliate an input: write leaf_NNNN files and report.json into --out");
   cmd->add_option("input", a->input, "Input mesh (.obj .off .ply .stl); the embedded default shape if omitted");
-  cmd->add_option("--out", a->out, "Output folder (created; refused if it exists and is not empty)")->required();
+  cmd->add_option("--out", a->out, "Output folder (created; refused if it exists and is not empty); required but with --resume");
   cmd->add_flag("--force", a->force, "Replace an existing output folder once the new run is complete");
+  cmd->add_option("--resume", a->resume,
+                  "Continue the run into this folder that stopped before its end (interrupted, killed, --max-steps, "
+                  "--time-budget, --max-memory) from its last completed flow step, with its own input and options, "
+                  "to the leaves an uninterrupted run gives; only the limits and the verbosity may be given anew");
+  cmd->add_flag("--no-checkpoint", a->no_checkpoint,
+                "Store no flow state while running (by default the state after every step is kept beside --out, "
+                "and in --out/state when the run stops before its end): the run cannot be resumed");
   add_run_options(*cmd, *a);
   cmd->add_flag("--quiet,-q", a->verbosity.quiet, "No progress or summary on stderr");
   cmd->add_flag("--verbose,-v", a->verbosity.verbose, "One progress line per step on stderr, even when it is not a terminal");
-  cmd->callback([a, &exit_code] { exit_code = run(*a); });
+  cmd->callback([a, cmd, &exit_code] {
+    exit_code = a->resume.empty() ? run(*a, stored_arguments(*cmd, *a)) : resume(*a, given_options(*cmd));
+  });
 }
 
 }  // namespace foliate::cli

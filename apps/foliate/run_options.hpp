@@ -12,6 +12,8 @@ namespace foliate::cli {
 struct RunArgs {
   std::string input, out, injection, format = "ply";
   bool force = false;
+  std::string resume;  ///< --resume DIR: continue the stopped run in DIR
+  bool no_checkpoint = false;
   bool no_pictures = false;
   bool same_triangulation = false;
   double field_voxel = 0.0;

@@ -381,10 +381,11 @@ TEST_CASE("inspect, compare, map and render --help exit 0 and name the options d
     CHECK(render.count(f) == 1);
   }
 
-  // batch: run's options but INPUT, --out, --force, -q and -v, plus its own, which its table in docs/cli.md lists.
+  // batch: run's options but INPUT, --out, --force, --resume, --no-checkpoint, -q and -v, plus its own, which its
+  // table in docs/cli.md lists.
   {
     std::set<std::string> expected = help_flags(help["run"]);
-    for (const char* f : {"--force", "--verbose"}) expected.erase(f);
+    for (const char* f : {"--force", "--resume", "--no-checkpoint", "--verbose"}) expected.erase(f);
     std::set<std::string> own;
     for (const std::string& line : doc_section("## Options of `batch`")) {
       if (line.rfind("| `", 0) == 0) {
@@ -1167,4 +1168,110 @@ TEST_CASE("map leaves no debris after a failed write, and --out DIR/ --force kee
     CHECK(r.exit_code == 0);
     CHECK(fs::is_regular_file(out / "map.json"));
   }
+}
+
+// ---------------------------------------------------------------------------------------------------- resume
+
+namespace {
+
+/// Every leaf file's bytes, and the flow steps' figures of report.json but for timings.
+struct RunContent {
+  std::vector<std::string> leaves;
+  json steps;
+};
+
+RunContent run_content(const fs::path& dir) {
+  const json report = parse_json_file(dir / "report.json");
+  RunContent c;
+  for (const json& leaf : report.at("leaves")) c.leaves.push_back(read_file(dir / leaf.at("file").get<std::string>()));
+  c.steps = report.at("flow_steps");
+  return c;
+}
+
+void require_same_run(const fs::path& a, const fs::path& b) {
+  const RunContent x = run_content(a), y = run_content(b);
+  REQUIRE(x.leaves.size() == y.leaves.size());
+  for (std::size_t k = 0; k < x.leaves.size(); ++k) {
+    INFO("leaf " << k);
+    CHECK(x.leaves[k] == y.leaves[k]);
+  }
+  CHECK(x.steps == y.steps);
+}
+
+}  // namespace
+
+TEST_CASE("run --resume continues a stopped or killed run to the leaves of an uninterrupted one", "[cli][resume]") {
+  for (const std::string backend : {"fem", "levelset"}) {
+    DYNAMIC_SECTION(backend) {
+      const fs::path dir = scratch_dir("cli_resume_" + backend);
+      const std::vector<std::string> flow =
+          backend == "fem" ? std::vector<std::string>{"--backend", "fem", "--leaves", "0", "--no-pictures", "--verbose"}
+                           : std::vector<std::string>{"--backend", "levelset", "--ls-resolution", "32",
+                                                      "--ls-original-resolution", "32", "--leaves", "0",
+                                                      "--no-pictures", "--verbose"};
+      const std::string steps = "6";
+      const fs::path whole = dir / "whole";
+      const ToolResult w = run_tool(cat({"run", "--out", whole.string(), "--max-steps", steps}, flow), dir / "io");
+      INFO(w.describe());
+      REQUIRE(w.exit_code == 0);
+      REQUIRE(parse_json_file(whole / "report.json").at("steps") == 6);
+
+      // Stopped by the step cap: the state is in DIR/state, and the resumed run replaces DIR.
+      const fs::path split = dir / "split";
+      const ToolResult a = run_tool(cat({"run", "--out", split.string(), "--max-steps", "2"}, flow), dir / "io");
+      INFO(a.describe());
+      REQUIRE(a.exit_code == 0);
+      REQUIRE(fs::is_regular_file(split / "state" / "flow.state"));
+      CHECK(leftovers_beside(split).empty());
+      const ToolResult b = run_tool({"run", "--resume", split.string(), "--max-steps", steps, "--verbose"}, dir / "io");
+      INFO(b.describe());
+      REQUIRE(b.exit_code == 0);
+      CHECK(b.err.find(backend + " step 2 ") == std::string::npos);  // the stored steps are not run again
+      CHECK(b.err.find(backend + " step 3 ") != std::string::npos);
+      require_same_run(whole, split);
+
+      // Killed (SIGKILL, as timeout's second signal) in mid-run: the state is beside DIR, and DIR does not exist.
+      const fs::path killed = dir / "killed";
+      ToolOptions o;
+      o.interrupt_when_stderr_has = backend + " step 3 ";
+      o.interrupt_signal = SIGKILL;
+      const ToolResult k = run_tool(cat({"run", "--out", killed.string(), "--max-steps", steps}, flow), dir / "io", o);
+      INFO(k.describe());
+      REQUIRE(k.term_signal == SIGKILL);
+      REQUIRE(!fs::exists(killed));
+      const ToolResult c = run_tool({"run", "--resume", killed.string(), "--max-steps", steps}, dir / "io");
+      INFO(c.describe());
+      REQUIRE(c.exit_code == 0);
+      require_same_run(whole, killed);
+      CHECK(leftovers_beside(killed).empty());
+    }
+  }
+}
+
+TEST_CASE("run --resume refuses other options, a folder with nothing to resume and a changed input", "[cli][resume][exit]") {
+  const fs::path dir = scratch_dir("cli_resume_refused");
+  const fs::path input = small_sphere(dir), out = dir / "out";
+  const ToolResult a = run_tool(cat({"run", input.string(), "--out", out.string()}, kTinyLevelSet), dir / "io");
+  INFO(a.describe());
+  REQUIRE(a.exit_code == 0);
+  REQUIRE(fs::is_regular_file(out / "state" / "flow.state"));  // stopped by --max-steps 1
+  const auto code = [&](const std::vector<std::string>& args) {
+    const ToolResult r = run_tool(args, dir / "io", within(30.0));
+    INFO(r.describe());
+    return r.exit_code;
+  };
+  CHECK(code({"run", "--resume", out.string(), "--alpha", "0.2"}) == 64);
+  CHECK(code({"run", input.string(), "--resume", out.string()}) == 64);
+  CHECK(code({"run", "--resume", (dir / "io").string()}) == 66);
+  {
+    std::ofstream(input, std::ios::app) << "\n";  // the same mesh, other bytes
+    CHECK(code({"run", "--resume", out.string(), "--max-steps", "2"}) == 65);
+  }
+  // A run killed before writing its folder leaves its state beside it: a new run there needs --force.
+  const fs::path beside = dir / ".again.state";
+  fs::create_directories(beside);
+  std::ofstream(beside / "command.json") << "{}";
+  CHECK(code(cat({"run", input.string(), "--out", (dir / "again").string()}, kTinyLevelSet)) == 73);
+  CHECK(code(cat({"run", input.string(), "--out", (dir / "again").string(), "--force"}, kTinyLevelSet)) == 0);
+  CHECK(!fs::exists(beside / "command.json"));
 }

@@ -98,6 +98,23 @@ def test_levelset_options_reach_the_backend():
     assert result.stop_reason == "max_steps" and not result.converged
 
 
+def test_state_dir_and_resume_continue_a_stopped_run_to_the_same_leaves(tmp_path):
+    vertices, faces = uv_sphere()
+    args = dict(backend="fem", leaves=0, injection=(0.3, 0.1, 0.0), sphericity=1e-9)
+    whole = foliate.foliate(vertices, faces, max_steps=4, **args)
+    first = foliate.foliate(vertices, faces, max_steps=2, state_dir=tmp_path / "state", **args)
+    assert first.stop_reason == "max_steps" and len(first.leaves) == 3
+    resumed = foliate.foliate(vertices, faces, max_steps=4, state_dir=str(tmp_path / "state"), resume=True, **args)
+    assert len(resumed.leaves) == len(whole.leaves) == 5
+    for a, b in zip(whole.leaves, resumed.leaves):
+        assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
+    with pytest.raises(foliate.UsageError):  # another flow's state
+        foliate.foliate(vertices, faces, max_steps=4, alpha=0.2, state_dir=tmp_path / "state", resume=True,
+                        **{k: v for k, v in args.items()})
+    with pytest.raises(TypeError):
+        foliate.foliate(vertices, faces, state_dir=3, **args)
+
+
 def test_leaf_faces_decimates_the_leaves_and_keeps_them_nested():
     vertices, faces = uv_sphere()
     result = foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=[0.2, 0.0, 0.0],

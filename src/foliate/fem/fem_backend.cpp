@@ -156,6 +156,43 @@ class FemBackend final : public FlowBackend {
     record_sizes();
   }
 
+  // The tets as they moved (Section 2.8), not regenerated, and Eq. 16's mu of their generation: a resumed
+  // flow then takes the same solves and so the same steps.
+  void write_state(StateWriter& w) const override {
+    w.put(surface_);
+    w.put(potential_.mesh().vertices);
+    w.put(potential_.mesh().tets);
+    w.put(stats_);
+    for (double v : {mu_, edge_scale_}) w.put(v);
+    for (int v : {target_faces_, step_, tet_age_, rule_.previous(), refused_over_t2_}) w.put(v);
+    w.put(std::uint64_t(surgeries_.size()));
+    for (const SurgeryEvent& e : surgeries_) put_event(w, e);
+    w.put(warnings_);
+  }
+
+  void read_state(StateReader& r, Interrupter& interrupter) override {
+    interrupter_ = &interrupter;
+    r.get(surface_);
+    detail::TetMesh tets;
+    r.get(tets.vertices);
+    r.get(tets.tets);
+    for (const auto& t : tets.tets)
+      for (int v : t)
+        if (v < 0 || std::size_t(v) >= tets.vertices.size()) r.fail("a tet names a vertex that does not exist");
+    r.get(stats_);
+    for (double* v : {&mu_, &edge_scale_}) r.get(*v);
+    int previous = -1;
+    for (int* v : {&target_faces_, &step_, &tet_age_, &previous, &refused_over_t2_}) r.get(*v);
+    rule_.set_previous(previous);
+    surgeries_.clear();
+    for (auto n = r.get<std::uint64_t>(); n > 0; --n) surgeries_.push_back(get_event(r));
+    r.get(warnings_);
+    if (surface_.empty() || tets.tets.empty()) r.fail("it holds no free surface or no tets");
+    // The same factorization the moved tets had: the analysis depends on the connectivity alone.
+    potential_.set_mesh(std::move(tets), "fem resume");
+    record_sizes();
+  }
+
   SurfaceMesh free_surface() const override { return surface_; }
   const Stats& stats() const override { return stats_; }
 

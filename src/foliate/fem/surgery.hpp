@@ -56,6 +56,9 @@ class SurgeryRule {
   bool remove(int d);
   /// Forgets the previous count (after a surgery the surface is a new one).
   void reset() { previous_ = -1; }
+  /// The count it remembers, and setting it back, for a stored flow state (flow/checkpoint.hpp).
+  int previous() const { return previous_; }
+  void set_previous(int d) { previous_ = d; }
 
  private:
   int t1_, t2_;

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "foliate/core/progress.hpp"
+#include "foliate/core/errors.hpp"
 #include "foliate/core/stats.hpp"
+#include "foliate/flow/state_io.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate {
@@ -22,6 +24,18 @@ struct SurgeryEvent {
   int genus_after = 0;
   std::string criterion;     ///< "area" or "sdf": the one actually used at that step
 };
+
+/// SurgeryEvent in a stored state (flow/checkpoint.hpp).
+inline void put_event(StateWriter& w, const SurgeryEvent& e) {
+  for (int v : {e.step, e.degenerate_faces, e.faces_removed, e.holes, e.genus_before, e.genus_after}) w.put(v);
+  w.put(e.criterion);
+}
+inline SurgeryEvent get_event(StateReader& r) {
+  SurgeryEvent e;
+  for (int* v : {&e.step, &e.degenerate_faces, &e.faces_removed, &e.holes, &e.genus_before, &e.genus_after}) r.get(*v);
+  r.get(e.criterion);
+  return e;
+}
 
 class FlowBackend {
  public:
@@ -44,6 +58,16 @@ class FlowBackend {
   /// back a step that its step control rejects (flow/driver.hpp). Stats keep counting the rejected work.
   virtual void save() = 0;
   virtual void restore() = 0;
+
+  /// Writes everything the next advance() depends on, stats included, so that read_state() in another process
+  /// continues the flow exactly as this one would have (flow/checkpoint.hpp, `foliate run --resume`).
+  virtual void write_state(StateWriter&) const {
+    throw UsageError("the " + name() + " backend cannot store its state");
+  }
+  /// In place of initialize(): the state write_state() wrote, read back.
+  virtual void read_state(StateReader&, Interrupter&) {
+    throw UsageError("the " + name() + " backend cannot read a stored state");
+  }
 
   /// The current free surface in inverted coordinates: closed and outward-oriented.
   virtual SurfaceMesh free_surface() const = 0;

@@ -94,34 +94,69 @@ std::string to_string(StopReason reason) {
 }
 
 FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, const FlowOptions& options,
-                    Interrupter& interrupter, const StepCallback& on_step) {
+                    Interrupter& interrupter, const StepCallback& on_step, const FlowCheckpoint& checkpoint) {
   check_options(options);
   const auto begin = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(); };
 
   FlowResult result;
-  std::vector<std::string> over_bound;  // the driver's warnings: steps kept over the step control's bound
-  int rejected = 0;                     // tries taken back by the step control
+  // The driver's state between steps: result.steps in it are moved into result at the end.
+  DriverState state;
+  const std::string fingerprint =
+      checkpoint.dir.empty() ? std::string() : flow_fingerprint(backend, inverted_boundary, options);
+  std::size_t stored_steps = 0;  // step surfaces already in checkpoint.dir
+  double previous_seconds = 0.0;  // flow_total of the stored run, with checkpoint.resume
+  std::string store_error;        // why the state stopped being stored (a full disk): the flow goes on
+  auto store = [&] {
+    if (checkpoint.dir.empty() || !store_error.empty()) return;
+    state.stats.seconds["flow_total"] = previous_seconds + elapsed();
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      stored_steps = write_checkpoint(checkpoint.dir, fingerprint, state, backend, stored_steps);
+    } catch (const Error& e) {
+      store_error = (stored_steps == 0 ? std::string("the flow state could not be stored: ")
+                                       : "the flow state is stored up to step " + std::to_string(stored_steps - 1) +
+                                             " only, where a resumed run would start: ") +
+                    e.what();
+    }
+    state.stats.add_seconds("checkpoint", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  };
+  if (checkpoint.resume) {
+    if (checkpoint.dir.empty()) throw UsageError("run_flow: resume needs the state's folder");
+    state = read_checkpoint(checkpoint.dir, fingerprint, backend, interrupter);
+    stored_steps = state.steps.size();
+    previous_seconds = state.stats.seconds["flow_total"];
+  }
+  std::vector<FlowStep>& steps = state.steps;
+  std::vector<std::string>& over_bound = state.over_bound;  // the driver's warnings: steps kept over the bound
+  int& rejected = state.rejected;                            // tries taken back by the step control
   try {
-    backend.initialize(inverted_boundary, interrupter);
-    result.steps.push_back(measure(0, 0.0, 0.0, 0.0, backend.free_surface()));
-    if (on_step) on_step(result.steps.back());
+    if (!checkpoint.resume) {
+      backend.initialize(inverted_boundary, interrupter);
+      steps.push_back(measure(0, 0.0, 0.0, 0.0, backend.free_surface()));
+      if (on_step) on_step(steps.back());
+    }
 
     // Section 3.1: |Q| follows the sphere law for the current closest distance rho, times a gain that
     // corrects for the domain not being a ball: the gain is scaled by requested / achieved move. The step
     // control caps |Q| where that rule would remove more than max_step_volume of the input in one step.
-    const double volume0 = result.steps.front().original_volume;
-    double gain = 1.0;
-    // |Q| predicted to remove 0.8 of the bound. Before any step has measured it, the prediction is that of
-    // a ball about the source (the domain the rule assumes), whose inverted volume V grows by V f / (1 - f)
-    // when it loses the fraction f: the rule itself removes 1 - (1 + alpha)^-3 of a ball (25 % at alpha 0.1,
-    // five times the default bound), and every try taken back costs a whole step (hand.off's level set: 55 of
-    // its 303 sub-steps).
-    const double f0 = 0.8 * options.max_step_volume;
-    const double rho0 = result.steps.front().rho;
-    double q_cap = 4.0 * M_PI * rho0 * rho0 * rho0 / 3.0 * f0 / (1.0 - f0) / options.dtau;
+    const double volume0 = steps.front().original_volume;
+    double& gain = state.gain;
+    double& q_cap = state.q_cap;
+    if (!checkpoint.resume) {
+      // |Q| predicted to remove 0.8 of the bound. Before any step has measured it, the prediction is that
+      // of a ball about the source (the domain the rule assumes), whose inverted volume V grows by
+      // V f / (1 - f) when it loses the fraction f: the rule itself removes 1 - (1 + alpha)^-3 of a ball (25 %
+      // at alpha 0.1, five times the default bound), and every try taken back costs a whole step (hand.off's
+      // level set: 55 of its 303 sub-steps).
+      const double f0 = 0.8 * options.max_step_volume;
+      const double rho0 = steps.front().rho;
+      gain = 1.0;
+      q_cap = 4.0 * M_PI * rho0 * rho0 * rho0 / 3.0 * f0 / (1.0 - f0) / options.dtau;
+      store();
+    }
     while (true) {
-      const FlowStep& last = result.steps.back();
+      const FlowStep& last = steps.back();
       if (last.sphericity <= options.sphericity_tolerance) {
         result.stop_reason = StopReason::Sphericity;  // converged only if check_converged agrees, below
         break;
@@ -191,8 +226,9 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
       const double needed = q / sphere_injection_rate(last.rho, options.alpha, options.dtau) *
                             (achieved > 0 ? requested / achieved : options.max_gain_change);
       gain = std::clamp(needed, gain / options.max_gain_change, gain * options.max_gain_change);
-      result.steps.push_back(std::move(next));
-      if (on_step) on_step(result.steps.back());
+      steps.push_back(std::move(next));
+      store();
+      if (on_step) on_step(steps.back());
     }
   } catch (const Interrupted& e) {
     result.stop_reason = StopReason::Interrupted;
@@ -205,6 +241,7 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
     result.stop_reason = StopReason::MaxMemory;
     result.error = "out of memory: an allocation failed during the flow";
   }
+  result.steps = std::move(steps);
   if (result.steps.empty() && !result.error.empty()) {
     // Nothing to keep: the failure happened while setting up, so report it as the error it is.
     if (result.stop_reason == StopReason::Interrupted) throw Interrupted(result.error);
@@ -216,6 +253,7 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
   result.surgeries = backend.surgeries();
   result.warnings = backend.warnings();
   result.warnings.insert(result.warnings.end(), over_bound.begin(), over_bound.end());
+  if (!store_error.empty()) result.warnings.push_back(store_error);
   measure_invariants(result);
   if (result.stop_reason == StopReason::Sphericity) {
     std::string why;
@@ -223,7 +261,8 @@ FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, 
     result.converged = result.stop_reason == StopReason::Sphericity;
     if (!why.empty()) result.warnings.push_back("not converged: " + why);
   }
-  result.stats.add_seconds("flow_total", elapsed());
+  state.stats.seconds["flow_total"] = previous_seconds + elapsed();
+  result.stats.merge(state.stats);
   return result;
 }
 

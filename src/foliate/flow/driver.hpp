@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "foliate/flow/backend.hpp"
+#include "foliate/flow/checkpoint.hpp"
 #include "foliate/flow/option_table.hpp"
 
 namespace foliate {
@@ -137,8 +138,13 @@ using StepCallback = std::function<void(const FlowStep&)>;
 /// stop_reason set, so the caller can keep the leaves computed so far. The same during the backend's
 /// initialization, before step 0, throws the error (std::bad_alloc as ResourceError). Invalid options throw
 /// UsageError.
+/// With `checkpoint.dir` the state after every step is stored there (flow/checkpoint.hpp); with
+/// `checkpoint.resume` the flow continues from the state stored there instead of starting at step 0, and
+/// returns every step, the stored ones included. max_steps and time_budget_s are then this call's: the budget
+/// counts this call's time alone. Reading the state throws as read_checkpoint does.
 FlowResult run_flow(FlowBackend& backend, const SurfaceMesh& inverted_boundary, const FlowOptions& options,
-                    Interrupter& interrupter, const StepCallback& on_step = {});
+                    Interrupter& interrupter, const StepCallback& on_step = {},
+                    const FlowCheckpoint& checkpoint = {});
 
 /// |Q| that moves a sphere of radius rho to (1 + alpha) rho in one step dtau, from R^3 = R0^3 + 3|Q|t/(4 pi).
 double sphere_injection_rate(double rho, double alpha, double dtau);

@@ -1,5 +1,6 @@
 #include "foliate/levelset/levelset_backend.hpp"
 
+#include <openvdb/io/Stream.h>
 #include <openvdb/math/Operators.h>
 #include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Interpolation.h>
@@ -17,6 +18,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <unordered_map>
 
 #include "foliate/core/errors.hpp"
@@ -567,6 +569,69 @@ class LevelSetBackend final : public FlowBackend {
     surface_ = saved_.surface;
     step_ = saved_.step;
     stats_.counts["switch_step"] = saved_.switch_step;
+  }
+
+  // The grid bit for bit (OpenVDB's own stream format, lossless), the warm start and the far-field charges, so
+  // that a resumed flow takes the same solves and so the same steps.
+  void write_state(StateWriter& w) const override {
+    std::ostringstream grid;
+    openvdb::io::Stream(grid).write(openvdb::GridCPtrVec{phi_});
+    w.put(grid.str());
+    w.put(sign_);
+    w.put(original_h_);
+    w.put(std::uint64_t(charges_.size()));
+    for (const Charge& c : charges_) {
+      w.put(c.y);
+      w.put(c.q);
+    }
+    w.put(contain_previous_);
+    w.put(input_);
+    w.put(surface_);
+    w.put(stats_);
+    w.put(step_);
+    w.put(std::array<int, 3>{previous_.origin.x(), previous_.origin.y(), previous_.origin.z()});
+    w.put(previous_.dims);
+    w.put(previous_.h);
+    w.put(previous_.g);
+    w.put(previous_.unknown);
+  }
+
+  void read_state(StateReader& r, Interrupter&) override {
+    std::istringstream grid(r.get<std::string>());
+    openvdb::GridPtrVecPtr grids;
+    try {
+      grids = openvdb::io::Stream(grid).getGrids();
+    } catch (const openvdb::Exception& e) {
+      r.fail(std::string("its grid cannot be read: ") + e.what());
+    }
+    if (!grids || grids->size() != 1 || !openvdb::gridPtrCast<FloatGrid>(grids->front())) r.fail("it holds no float grid");
+    phi_ = openvdb::gridPtrCast<FloatGrid>(grids->front());
+    r.get(sign_);
+    r.get(original_h_);
+    charges_.clear();
+    for (auto n = r.get<std::uint64_t>(); n > 0; --n) {
+      Charge c;
+      r.get(c.y);
+      r.get(c.q);
+      charges_.push_back(c);
+    }
+    r.get(contain_previous_);
+    r.get(input_);
+    r.get(surface_);
+    r.get(stats_);
+    r.get(step_);
+    std::array<int, 3> origin{};
+    r.get(origin);
+    previous_ = Previous{};
+    previous_.origin = Coord(origin[0], origin[1], origin[2]);
+    r.get(previous_.dims);
+    r.get(previous_.h);
+    r.get(previous_.g);
+    r.get(previous_.unknown);
+    const std::size_t cells = std::size_t(previous_.dims[0]) * previous_.dims[1] * previous_.dims[2];
+    if (previous_.g.size() != previous_.unknown.size() || (previous_.h > 0 && previous_.g.size() != cells)) {
+      r.fail("its warm start does not fit its box");
+    }
   }
 
   SurfaceMesh free_surface() const override { return surface_; }

@@ -110,7 +110,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   const SurfaceMesh inverted = to_inverted(out.input, out.frame);
 
   try {
-    out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step);
+    out.flow = run_flow(*backend, inverted, options.flow, interrupter, on_step, options.checkpoint);
   } catch (const Interrupted& e) {
     // Stopped before step 0 (the first tet meshing, the level set's first grid): leaf 0 alone is written.
     out.flow.stop_reason = StopReason::Interrupted;

@@ -41,6 +41,9 @@ struct FoliationOptions {
   /// run stops in whatever stage it is, as an interruption would, and keeps the leaves so far (StopReason::
   /// MaxMemory). Off by default: the memory a run may take depends on the machine and what else runs there.
   double max_memory_mb = 0.0;
+  /// Where the flow stores its state after every step, and whether it continues from a state stored there
+  /// (flow/checkpoint.hpp). Nothing is stored by default; `foliate run` stores it for --resume.
+  FlowCheckpoint checkpoint;
   ValidationOptions validation;
   /// Off by default: an invalid input is rejected (exit 65) unless the user asks for its repair.
   RepairOptions repair;
