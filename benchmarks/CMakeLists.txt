@@ -9,7 +9,7 @@ if(NOT TARGET foliate OR NOT TARGET foliate::pipeline)
 endif()
 
 add_executable(foliate_bench harness.cpp)
-target_link_libraries(foliate_bench PRIVATE foliate::input foliate::mesh CLI11::CLI11 nlohmann_json::nlohmann_json foliate_warnings)
+target_link_libraries(foliate_bench PRIVATE foliate::baseline foliate::metrics foliate::input foliate::mesh CLI11::CLI11 nlohmann_json::nlohmann_json foliate_warnings)
 target_compile_definitions(foliate_bench PRIVATE
   FOLIATE_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   FOLIATE_BENCH_TOOL="$<TARGET_FILE:foliate>"

@@ -1,7 +1,9 @@
 // foliate_bench: runs a manifest of cases (mesh x backend x option preset) through the built `foliate` tool,
 // each run in its own process with an address-space limit and a wall-clock limit, so a crash or a hang is
 // recorded as a failure with its reason and the other runs go on. Writes <results>/<name>.json (every figure
-// of every run, from each run's report.json, plus the machine and the tool) and <results>/<name>.md.
+// of every run, from each run's report.json, plus the machine and the tool) and <results>/<name>.md. After the
+// runs of each case it computes the case's naive baseline in its own process: nested offsets of the input at
+// the flow's volume fractions (baseline/offset_foliation.hpp), whose time each run's time is set against.
 // docs/benchmarks.md describes the manifest, the presets and the output.
 #include <fcntl.h>
 #include <signal.h>
@@ -28,8 +30,17 @@
 #include <thread>
 #include <vector>
 
+#include "foliate/baseline/offset_foliation.hpp"
+#include "foliate/core/errors.hpp"
+#include "foliate/core/memory_bound.hpp"
+#include "foliate/core/stats.hpp"
 #include "foliate/input/io.hpp"
+#include "foliate/input/validate.hpp"
+#include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
+#include "foliate/metrics/moments.hpp"
+#include "foliate/metrics/nesting.hpp"
+#include "foliate/metrics/shape.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -163,6 +174,73 @@ std::string last_line(const fs::path& file) {
   return last;
 }
 
+std::string fmt(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string sci(double v) {
+  std::ostringstream s;
+  s << std::setprecision(2) << v;
+  return s.str();
+}
+
+/// In a child just forked: its own process group (so a timeout stops all of it), the address-space limit, no
+/// core dumps, and stdout and stderr into `log`.
+void limit_child(double memory_mb, const fs::path& log) {
+  setpgid(0, 0);
+  const rlim_t bytes = rlim_t(memory_mb * 1024 * 1024);
+  rlimit as{bytes, bytes};
+  setrlimit(RLIMIT_AS, &as);
+  rlimit core{0, 0};
+  setrlimit(RLIMIT_CORE, &core);
+  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd >= 0) {
+    dup2(fd, STDOUT_FILENO);
+    dup2(fd, STDERR_FILENO);
+    close(fd);
+  }
+}
+
+/// How a child ended: its wait status and resource usage, whether the wall-clock limit stopped it.
+struct ChildEnd {
+  int status = 0;
+  rusage usage{};
+  bool timed_out = false;
+  double wall_s = 0;
+  double cpu_s() const {
+    return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  }
+};
+
+/// Waits for the child `pid`, started at `begin`; past `timeout_s` it sends SIGTERM to the child's process
+/// group (the tool stops its flow and exits 130), then SIGKILL if the child has not exited within 10 s.
+ChildEnd wait_child(pid_t pid, double timeout_s, std::chrono::steady_clock::time_point begin) {
+  setpgid(pid, pid);
+  ChildEnd end;
+  for (;;) {
+    const pid_t w = wait4(pid, &end.status, WNOHANG, &end.usage);
+    if (w == pid) break;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    if (elapsed > timeout_s) {
+      end.timed_out = true;
+      kill(-pid, SIGTERM);
+      for (int i = 0; i < 200; ++i) {
+        siginfo_t info{};
+        if (waitid(P_PID, pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      kill(-pid, SIGKILL);
+      wait4(pid, &end.status, 0, &end.usage);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  end.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return end;
+}
+
 /// Runs one job in its own process group and fills the record: status, reason, exit code or signal, wall
 /// and CPU time, peak resident memory, and the run's report.json when it wrote one.
 json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
@@ -187,18 +265,7 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
     return r;
   }
   if (pid == 0) {
-    setpgid(0, 0);
-    const rlim_t bytes = rlim_t(job.memory_mb * 1024 * 1024);
-    rlimit as{bytes, bytes};
-    setrlimit(RLIMIT_AS, &as);
-    rlimit core{0, 0};
-    setrlimit(RLIMIT_CORE, &core);
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
-    }
+    limit_child(job.memory_mb, log);
     std::vector<char*> cargv;
     for (auto& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
     cargv.push_back(nullptr);
@@ -206,33 +273,12 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
     std::fprintf(stderr, "exec %s failed: %s\n", cargv[0], std::strerror(errno));
     _exit(127);
   }
-  setpgid(pid, pid);
-  int status = 0;
-  rusage usage{};
-  bool timed_out = false;
-  for (;;) {
-    const pid_t w = wait4(pid, &status, WNOHANG, &usage);
-    if (w == pid) break;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    if (!timed_out && elapsed > job.timeout_s) {
-      // SIGTERM first: the tool stops its flow and exits 130; SIGKILL if it does not within 10 s.
-      timed_out = true;
-      kill(-pid, SIGTERM);
-      for (int i = 0; i < 200; ++i) {
-        siginfo_t info{};
-        if (waitid(P_PID, pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
-      kill(-pid, SIGKILL);
-      wait4(pid, &status, 0, &usage);
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  r["wall_s"] = wall;
-  r["cpu_s"] = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-  r["max_rss_mb"] = usage.ru_maxrss / 1024.0;  // kB on Linux
+  const ChildEnd end = wait_child(pid, job.timeout_s, begin);
+  const int status = end.status;
+  const bool timed_out = end.timed_out;
+  r["wall_s"] = end.wall_s;
+  r["cpu_s"] = end.cpu_s();
+  r["max_rss_mb"] = end.usage.ru_maxrss / 1024.0;  // kB on Linux
   r["stderr_file"] = shown(log.string());
   const std::string tail = last_line(log);
   if (WIFEXITED(status)) r["exit_code"] = WEXITSTATUS(status);
@@ -289,29 +335,182 @@ std::vector<std::string> strings(const json& j) {
   return v;
 }
 
-/// "shape:NAME:SUBDIVISIONS": the embedded shapes at a chosen density (builtin:NAME has 5 subdivisions,
-/// 20k faces), written once as an OFF file into `dir`. Small inputs keep the quick cases quick.
+/// The embedded shape NAME at `level` subdivisions: the same shapes as the CLI's builtin:NAME
+/// (apps/foliate/cli.cpp), which has 5 subdivisions (20k faces; builtin:default 4).
+foliate::SurfaceMesh shape_mesh(const std::string& name, int level) {
+  if (name == "sphere") return foliate::make_sphere(0.5, level, foliate::Vec3(0.1, 0.05, 0.0));
+  if (name == "bumpy") return foliate::make_harmonic_sphere(0.5, 3, 0.25, level);
+  if (name == "default") return foliate::make_default_shape(level);
+  if (name == "torus") return foliate::make_torus(0.5, 0.2, 4 << level, 3 << (level - 1));
+  throw std::runtime_error("unknown shape " + name + " (sphere, bumpy, default, torus)");
+}
+
+/// "shape:NAME:SUBDIVISIONS": the embedded shapes at a chosen density, written once as an OFF file into `dir`.
+/// Small inputs keep the quick cases quick.
 fs::path generate_shape(const std::string& spec, const fs::path& dir) {
   const std::size_t colon = spec.find(':', 6);
   const std::string name = spec.substr(6, colon == std::string::npos ? std::string::npos : colon - 6);
   const int level = colon == std::string::npos ? 5 : std::max(1, std::stoi(spec.substr(colon + 1)));
-  foliate::SurfaceMesh mesh;
-  // The same shapes as the CLI's builtin:NAME (apps/foliate/cli.cpp), at `level` subdivisions.
-  if (name == "sphere") {
-    mesh = foliate::make_sphere(0.5, level, foliate::Vec3(0.1, 0.05, 0.0));
-  } else if (name == "bumpy") {
-    mesh = foliate::make_harmonic_sphere(0.5, 3, 0.25, level);
-  } else if (name == "default") {
-    mesh = foliate::make_default_shape(level);
-  } else if (name == "torus") {
-    mesh = foliate::make_torus(0.5, 0.2, 4 << level, 3 << (level - 1));
-  } else {
-    throw std::runtime_error("unknown generated shape " + spec + " (sphere, bumpy, default, torus)");
-  }
+  const foliate::SurfaceMesh mesh = shape_mesh(name, level);
   fs::create_directories(dir);
   const fs::path path = dir / (name + "-" + std::to_string(level) + ".off");
   foliate::write_mesh(path, mesh);
   return path;
+}
+
+/// The target fractions of a case's baseline: the enclosed-volume fractions (over leaf 0's) of the leaves after
+/// leaf 0 of the case's run whose last leaf went deepest, so the offsets span every run's leaves; and that run,
+/// as "backend/preset". Empty when no run of the case wrote a leaf after the input.
+std::pair<std::vector<double>, std::string> case_fractions(const json& runs, const std::string& case_name) {
+  std::vector<double> best;
+  std::string from;
+  for (const json& r : runs) {
+    if (r["case"] != case_name || !r.contains("report")) continue;
+    const json& leaves = r["report"].value("leaves", json::array());
+    if (leaves.size() < 2) continue;
+    const double v0 = leaves[0]["volume"].get<double>();
+    std::vector<double> f;
+    for (std::size_t k = 1; k < leaves.size(); ++k) f.push_back(leaves[k]["volume"].get<double>() / v0);
+    if (best.empty() || f.back() < best.back()) {
+      best = f;
+      from = r["backend"].get<std::string>() + "/" + r["preset"].get<std::string>();
+    }
+  }
+  return {best, from};
+}
+
+/// Computes the offset baseline of `input` at `fractions` and its figures, measured as the runs' are (the
+/// library's metrics): leaf 0 is the input as `foliate run` validates it at default options (the runs' leaf 0),
+/// nesting is counted over consecutive leaves from leaf 0 on, and the last leaf's sphericity is
+/// (r_max - r_min) / r_mean about its own volume centroid: an offset knows no injection point, and may end
+/// away from it (the off-centre sphere's offsets stay concentric with the sphere, past the point). With
+/// `leaf_dir`, the offsets are written there as OFF files.
+json baseline_figures(const std::string& input, const std::vector<double>& fractions, const fs::path& leaf_dir) {
+  foliate::SurfaceMesh mesh;
+  if (input.rfind("builtin:", 0) == 0) {
+    const std::string name = input.substr(8);
+    mesh = shape_mesh(name, name == "default" ? 4 : 5);
+  } else {
+    mesh = foliate::read_mesh(input);
+  }
+  foliate::validate(mesh);
+  foliate::Interrupter never;  // the harness stops the child process at the wall-clock limit
+  const foliate::OffsetFoliationOptions options;
+  const foliate::OffsetFoliation off = foliate::offset_foliation(mesh, fractions, options, never);
+  json b = {{"resolution", options.resolution}, {"voxel_size", off.voxel_size}, {"time_s", off.total_s},
+            {"stages", off.stats.seconds}, {"counts", off.stats.counts}};
+
+  const auto begin = std::chrono::steady_clock::now();
+  std::vector<foliate::SurfaceMesh> sequence{mesh};
+  for (const foliate::OffsetLeaf& l : off.leaves) sequence.push_back(l.mesh);
+  const std::vector<foliate::NestingCheck> nesting = foliate::check_consecutive_nesting(sequence);
+  const foliate::SurfaceMesh& last = sequence.back();
+  const foliate::VolumeMoments m = foliate::volume_moments(last);
+  b["final_sphericity"] = foliate::radial_extent(last, m.first / m.volume).deviation();
+  b["nesting_violations"] = foliate::nesting_violations(nesting);
+  b["metrics_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+
+  const double diagonal = foliate::bounding_box(mesh).diagonal();
+  json leaves = json::array(), genus = json::array(), components = json::array();
+  for (std::size_t k = 0; k < sequence.size(); ++k) {
+    const foliate::SurfaceMesh& leaf = sequence[k];
+    json j = {{"index", k}, {"vertices", leaf.vertices.size()}, {"faces", leaf.faces.size()}};
+    if (k == 0) {
+      j.update({{"target_fraction", 1.0}, {"volume_fraction", 1.0}, {"offset", 0.0}, {"volume", off.input_volume},
+                {"components", foliate::edge_connected_components(leaf)}, {"genus", foliate::genus(leaf)},
+                {"nonmanifold_edges", foliate::count_nonmanifold_edges(leaf)}});
+    } else {
+      const foliate::OffsetLeaf& l = off.leaves[k - 1];
+      const foliate::NestingCheck& c = nesting[k - 1];
+      // The offset distance relative to the bounding-box diagonal, as report.json gives leaf distances.
+      j.update({{"target_fraction", l.target_fraction}, {"volume_fraction", l.volume_fraction},
+                {"offset", -l.iso / diagonal}, {"volume", l.volume}, {"components", l.components},
+                {"genus", l.genus}, {"nonmanifold_edges", l.nonmanifold_edges},
+                {"nesting", {{"nested", c.nested()}, {"surfaces_intersect", c.surfaces_intersect},
+                             {"outside_samples", c.outside_samples}, {"outside_depth", c.outside_depth / diagonal}}}});
+      if (!leaf_dir.empty()) foliate::write_mesh(leaf_dir / ("offset-" + std::to_string(k) + ".off"), leaf);
+    }
+    genus.push_back(j["genus"]);
+    components.push_back(j["components"]);
+    leaves.push_back(std::move(j));
+  }
+  b["leaves"] = std::move(leaves);
+  b["genus_sequence"] = std::move(genus);
+  b["components_sequence"] = std::move(components);
+  return b;
+}
+
+/// The case's baseline row: baseline_figures() in a forked child under the case's limits (its own process,
+/// as each run, so its memory and CPU time are its own), read back from <out_dir>/baseline.json. The record
+/// has the case, the fractions and the run they came from, status and reason, the child's wall and CPU time
+/// and peak resident memory, and the figures.
+json run_baseline(const Job& job, const json& runs, const Settings& s, const fs::path& out_dir) {
+  const auto [fractions, from] = case_fractions(runs, job.case_name);
+  json b = {{"case", job.case_name}, {"input", shown(job.input)}, {"fractions_from", from},
+            {"target_fractions", fractions}, {"timeout_s", job.timeout_s}, {"memory_limit_mb", job.memory_mb},
+            {"loadavg_before", loadavg_1min()}};
+  if (fractions.empty()) {
+    b["status"] = "failed";
+    b["reason"] = "no run of the case wrote a leaf after the input";
+    return b;
+  }
+  fs::remove_all(out_dir);
+  fs::create_directories(out_dir);
+  const fs::path log = out_dir.string() + ".stderr";
+  const fs::path figures = out_dir / "baseline.json";
+  const auto begin = std::chrono::steady_clock::now();
+  std::cout.flush();
+  std::cerr.flush();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    b["status"] = "failed";
+    b["reason"] = std::string("fork failed: ") + std::strerror(errno);
+    return b;
+  }
+  if (pid == 0) {
+    // The parent has run no thread yet (OpenVDB's TBB pool starts here, in the child), so the fork is safe.
+    limit_child(job.memory_mb, log);
+    int code = 0;
+    json out;
+    try {
+      out = baseline_figures(job.input, fractions, s.keep ? out_dir : fs::path());
+    } catch (const std::exception& e) {
+      out = {{"error", e.what()}};
+      code = 1;
+    }
+    std::ofstream(figures) << out.dump(1) << "\n";
+    if (code) std::cerr << "foliate_bench: baseline failed: " << out["error"].get<std::string>() << std::endl;
+    _exit(code);
+  }
+  const ChildEnd end = wait_child(pid, job.timeout_s, begin);
+  b["wall_s"] = end.wall_s;
+  b["cpu_s"] = end.cpu_s();
+  b["max_rss_mb"] = end.usage.ru_maxrss / 1024.0;  // kB on Linux
+  b["stderr_file"] = shown(log.string());
+  json got;
+  if (std::ifstream in(figures); in) {
+    try {
+      got = json::parse(in);
+    } catch (const json::exception&) {
+    }
+  }
+  std::string reason;
+  if (end.timed_out) {
+    reason = "timeout after " + fmt(job.timeout_s, 0) + " s";
+  } else if (WIFSIGNALED(end.status)) {
+    reason = "crashed: " + signal_name(WTERMSIG(end.status));
+  } else if (got.contains("error")) {
+    reason = got["error"].get<std::string>();
+  } else if (!got.contains("leaves")) {
+    reason = "exit " + std::to_string(WEXITSTATUS(end.status)) + " without figures (" + last_line(log) + ")";
+  }
+  b["status"] = reason.empty() ? "ok" : "failed";
+  if (!reason.empty()) {
+    b["reason"] = reason;
+  } else {
+    b.update(got);
+  }
+  return b;
 }
 
 std::vector<Job> make_jobs(const json& manifest, const Settings& s) {
@@ -354,18 +553,6 @@ std::vector<Job> make_jobs(const json& manifest, const Settings& s) {
     }
   }
   return jobs;
-}
-
-std::string fmt(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
-std::string sci(double v) {
-  std::ostringstream s;
-  s << std::setprecision(2) << v;
-  return s.str();
 }
 
 std::string genus_text(const json& g) {
@@ -422,6 +609,75 @@ std::string escape_cell(std::string s) {
   return s;
 }
 
+/// Components of each leaf of a report (leaves[].components), in the run-length form of genus_text.
+std::string components_text(const json& leaves) {
+  json c = json::array();
+  for (const json& l : leaves) c.push_back(l.value("components", 0));
+  return genus_text(c);
+}
+
+/// The baseline's longest stage, with its share of the baseline's time.
+std::string top_baseline_stage(const json& b) {
+  std::string best;
+  double best_s = -1;
+  for (auto it = b["stages"].begin(); it != b["stages"].end(); ++it) {
+    if (it.value().get<double>() > best_s) {
+      best_s = it.value().get<double>();
+      best = it.key();
+    }
+  }
+  return best.empty() ? "-" : best + " " + fmt(100.0 * best_s / std::max(b["time_s"].get<double>(), 1e-9), 0) + "%";
+}
+
+/// The baselines in detail: where the fractions came from, the grid, the stages, how closely the offsets hit
+/// their fractions, and each run's time over the baseline's.
+std::string baseline_section(const json& results) {
+  const json& baselines = results.value("baselines", json::array());
+  if (baselines.empty()) return "";
+  std::ostringstream md;
+  md << "\n## Offset baseline\n\nPer case: nested inward offsets of the input (OpenVDB signed distance grid, "
+        "level sets at negative iso values by volumeToMesh; docs/benchmarks.md) at the enclosed-volume fractions "
+        "of the leaves of the case's run whose last leaf went deepest. Times in seconds: the offsets' own time "
+        "(grid build, iso search, extraction) and the child process's wall time, which adds reading and "
+        "validating the input and the metrics. Fraction error: the largest |reached - target| / target over "
+        "the leaves. Non-manifold edges: summed over the offsets (0: every offset is closed). Nesting "
+        "violations count consecutive pairs from leaf 0 (the input), as the runs' do. Ratios: each run's time "
+        "over the offsets' time.\n\n";
+  md << "| case | fractions from | voxel | time | grid | iso search | extraction | wall | last fraction | fraction "
+        "error | components | genus | non-manifold edges | nesting viol. | sphericity | run time / baseline time |\n";
+  md << "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- | ---: | ---: | ---: | --- |\n";
+  for (const json& b : baselines) {
+    md << "| " << b["case"].get<std::string>() << " | " << (b["fractions_from"].get<std::string>().empty() ? "-" : b["fractions_from"].get<std::string>()) << " | ";
+    if (b["status"] != "ok") {
+      md << "**FAILED**: " << escape_cell(b["reason"].get<std::string>()) << " | - | - | - | - | - | - | - | - | - | - | - | - | - |\n";
+      continue;
+    }
+    const json& st = b["stages"];
+    double error = 0;
+    int open_edges = 0;
+    for (const json& l : b["leaves"]) {
+      error = std::max(error, std::abs(l["volume_fraction"].get<double>() - l["target_fraction"].get<double>()) /
+                                  l["target_fraction"].get<double>());
+      open_edges += l["nonmanifold_edges"].get<int>();
+    }
+    const json& last = b["leaves"].back();
+    std::string ratios;
+    for (const json& r : results["runs"]) {
+      if (r["case"] != b["case"] || !r.contains("baseline_ratio")) continue;
+      ratios += (ratios.empty() ? "" : ", ") + r["backend"].get<std::string>() + "/" + r["preset"].get<std::string>() +
+                " " + fmt(r["baseline_ratio"].get<double>(), 1);
+    }
+    md << sci(b["voxel_size"].get<double>()) << " | " << fmt(b["time_s"].get<double>(), 2) << " | "
+       << fmt(st.value("grid_build", 0.0), 2) << " | " << fmt(st.value("iso_search", 0.0), 2) << " | "
+       << fmt(st.value("extraction", 0.0), 2) << " | " << fmt(b["wall_s"].get<double>(), 1) << " | "
+       << sci(last["target_fraction"].get<double>()) << " / " << sci(last["volume_fraction"].get<double>()) << " | "
+       << sci(error) << " | " << genus_text(b["components_sequence"]) << " | " << genus_text(b["genus_sequence"])
+       << " | " << open_edges << " | " << b["nesting_violations"] << " | " << sci(b["final_sphericity"].get<double>())
+       << " | " << (ratios.empty() ? "-" : ratios) << " |\n";
+  }
+  return md.str();
+}
+
 std::string markdown(const json& results) {
   std::ostringstream md;
   const json& m = results["machine"];
@@ -440,11 +696,16 @@ std::string markdown(const json& results) {
   md << "- command: `" << results["command"].get<std::string>() << "`\n\n";
   md << "Times in seconds, memory is the peak resident set of the run's process (MiB). Sphericity is "
         "(r_max - r_min) / r_mean of the last free surface; drift and volume error are dimensionless "
-        "(docs/report.md).\n\n";
+        "(docs/report.md). Genus and components are per written leaf, leaf 0 (the input) first. Each case's "
+        "`baseline` row is the naive foliation: offsets of the input at the volume fractions of the case's "
+        "deepest run (the section below); its time is the offsets' own (grid, iso search, extraction), its "
+        "sphericity the last offset's about its centroid, and `x baseline` is a run's time over it.\n\n";
   md << "| case | backend | preset | status | time | peak MiB | steps | converged | sphericity | nesting viol. | "
-        "moment drift | vol. error | genus | surgeries | top stage |\n";
-  md << "| --- | --- | --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | --- | --- | --- |\n";
-  for (const json& r : results["runs"]) {
+        "moment drift | vol. error | genus | components | surgeries | top stage | x baseline |\n";
+  md << "| --- | --- | --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | --- | --- | --- | --- | ---: |\n";
+  const json& runs = results["runs"];
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const json& r = runs[i];
     md << "| " << r["case"].get<std::string>() << " | " << r["backend"].get<std::string>() << " | "
        << r["preset"].get<std::string>() << " | ";
     const bool ok = r["status"] == "ok";
@@ -454,6 +715,7 @@ std::string markdown(const json& results) {
       md << "**FAILED**: " << escape_cell(r["reason"].get<std::string>());
     }
     md << " | " << fmt(r["wall_s"].get<double>(), 1) << " | " << fmt(r["max_rss_mb"].get<double>(), 0) << " | ";
+    const std::string ratio = r.contains("baseline_ratio") ? fmt(r["baseline_ratio"].get<double>(), 1) : "-";
     if (r.contains("report")) {
       const json& rep = r["report"];
       const json& mt = rep["metrics"];
@@ -461,11 +723,27 @@ std::string markdown(const json& results) {
          << (rep["converged"].get<bool>() ? std::string("yes") : "no (" + rep["stop_reason"].get<std::string>() + ")")
          << " | " << sci(mt["final_sphericity"].get<double>()) << " | " << nesting_text(mt) << " | "
          << sci(mt["moment_drift"].get<double>()) << " | " << sci(mt["volume_growth_error"].get<double>()) << " | "
-         << genus_text(mt["genus_sequence"]) << " | " << surgeries_text(rep) << " | " << top_stage(rep) << " |\n";
+         << genus_text(mt["genus_sequence"]) << " | " << components_text(rep["leaves"]) << " | " << surgeries_text(rep)
+         << " | " << top_stage(rep) << " | " << ratio << " |\n";
     } else {
-      md << "- | - | - | - | - | - | - | - | - |\n";
+      md << "- | - | - | - | - | - | - | - | - | - | " << ratio << " |\n";
+    }
+    if (i + 1 < runs.size() && runs[i + 1]["case"] == r["case"]) continue;
+    // The case's baseline row after its runs.
+    for (const json& b : results.value("baselines", json::array())) {
+      if (b["case"] != r["case"]) continue;
+      md << "| " << b["case"].get<std::string>() << " | baseline | - | ";
+      if (b["status"] != "ok") {
+        md << "**FAILED**: " << escape_cell(b["reason"].get<std::string>()) << " | - | - | - | - | - | - | - | - | - | - | - | - | - |\n";
+        continue;
+      }
+      md << "ok | " << fmt(b["time_s"].get<double>(), 1) << " | " << fmt(b["max_rss_mb"].get<double>(), 0) << " | - | - | "
+         << sci(b["final_sphericity"].get<double>()) << " | " << b["nesting_violations"] << " | - | - | "
+         << genus_text(b["genus_sequence"]) << " | " << genus_text(b["components_sequence"]) << " | - | "
+         << top_baseline_stage(b) << " | 1.0 |\n";
     }
   }
+  md << baseline_section(results);
   // High-genus inputs, FEM (with surgery, paper Section 2.9) and level set (topology changes for free) side by
   // side: one row per case and preset whose input has genus > 0.
   std::vector<std::pair<std::string, std::string>> high_genus;  // (case, preset), in manifest order
@@ -538,12 +816,27 @@ std::string markdown(const json& results) {
     }
     md << "\n\n";
   }
+  std::map<std::string, double> stages;
+  double total = 0;
+  int n = 0;
+  for (const json& b : results.value("baselines", json::array())) {
+    if (b["status"] != "ok") continue;
+    ++n;
+    total += b["time_s"].get<double>();
+    for (auto it = b["stages"].begin(); it != b["stages"].end(); ++it) stages[it.key()] += it.value().get<double>();
+  }
+  if (n > 0) {
+    md << "**baseline** (" << n << " cases, " << fmt(total, 1) << " s):";
+    for (const auto& [k, v] : stages) md << " " << k << " " << fmt(v, 1) << " s (" << fmt(100 * v / std::max(total, 1e-9), 0) << "%);";
+    md << "\n";
+  }
   return md.str();
 }
 
-/// Problems that make `results` incomplete: missing figures, and with `quick` any run that failed or did
-/// not converge.
-std::vector<std::string> check_results(const json& results, std::size_t expected_runs, bool quick) {
+/// Problems that make `results` incomplete: missing figures or baselines, and with `quick` any run that failed
+/// or did not converge and any baseline that failed.
+std::vector<std::string> check_results(const json& results, std::size_t expected_runs, std::size_t expected_cases,
+                                       bool quick) {
   std::vector<std::string> problems;
   auto need = [&](const json& j, const std::string& key, const std::string& where) {
     if (!j.contains(key) || j[key].is_null()) problems.push_back(where + ": missing " + key);
@@ -593,6 +886,32 @@ std::vector<std::string> check_results(const json& results, std::size_t expected
     if (quick && !rep.value("converged", false)) {
       problems.push_back(where + ": did not converge (" + rep.value("stop_reason", "?") + ")");
     }
+    const json& baselines = results.value("baselines", json::array());
+    const bool baseline_ok = std::any_of(baselines.begin(), baselines.end(), [&](const json& b) {
+      return b.value("case", "") == r.value("case", "") && b.value("status", "") == "ok";
+    });
+    if (baseline_ok && !r.contains("baseline_ratio")) problems.push_back(where + ": no ratio to the case's baseline");
+  }
+  // One baseline per case, with every figure; leaf 0 (the input) and one offset per target fraction.
+  const json& baselines = results.value("baselines", json::array());
+  if (baselines.size() != expected_cases) {
+    problems.push_back("baselines: " + std::to_string(baselines.size()) + " of " + std::to_string(expected_cases));
+  }
+  for (const json& b : baselines) {
+    const std::string where = b.value("case", "?") + "/baseline";
+    for (const char* k : {"case", "status", "target_fractions", "fractions_from"}) need(b, k, where);
+    if (b.value("status", "") != "ok") {
+      if (!b.contains("reason")) problems.push_back(where + ": failed without a reason");
+      if (quick) problems.push_back(where + ": failed: " + b.value("reason", "?"));
+      continue;
+    }
+    for (const char* k : {"time_s", "wall_s", "cpu_s", "max_rss_mb", "voxel_size", "stages", "leaves",
+                          "nesting_violations", "final_sphericity", "genus_sequence", "components_sequence"}) {
+      need(b, k, where);
+    }
+    if (b.value("leaves", json::array()).size() != b.value("target_fractions", json::array()).size() + 1) {
+      problems.push_back(where + ": leaves and target fractions differ in number");
+    }
   }
   return problems;
 }
@@ -624,7 +943,8 @@ int main(int argc, char** argv) {
   app.add_option("--note", s.note, "Free text recorded with the results (for example what else ran)");
   app.add_flag("--quick", s.quick, "Only the manifest's quick cases and presets (two small cases per backend)");
   app.add_flag("--check", s.check,
-               "Exit 1 unless the results file is complete (and, with --quick, every run converged)");
+               "Exit 1 unless the results file is complete (and, with --quick, every run converged and every "
+               "baseline succeeded)");
   app.add_flag("--keep", s.keep, "Keep the leaves of every run in the work folder");
   CLI11_PARSE(app, argc, argv);
   if (s.name.empty()) s.name = s.quick ? "quick" : "reference";
@@ -642,7 +962,8 @@ int main(int argc, char** argv) {
     for (int i = 0; i < argc; ++i) command += (i ? " " : "") + shell_quote(shown(argv[i]));
     json results = {{"schema", 1}, {"name", s.name}, {"created", now_utc()}, {"command", command},
                     {"quick", s.quick}, {"note", s.note}, {"manifest", shown(fs::absolute(s.manifest).string())},
-                    {"machine", machine_info()}, {"tool", tool_info(s)}, {"runs", json::array()}};
+                    {"machine", machine_info()}, {"tool", tool_info(s)}, {"runs", json::array()},
+                    {"baselines", json::array()}};
     const auto begin = std::chrono::steady_clock::now();
     double load_min = 1e9, load_max = 0;
     for (std::size_t i = 0; i < jobs.size(); ++i) {
@@ -658,6 +979,24 @@ int main(int argc, char** argv) {
       if (r.contains("report")) std::cerr << (r["report"].value("converged", false) ? ", converged" : ", not converged");
       std::cerr << "\n";
       results["runs"].push_back(std::move(r));
+      if (i + 1 == jobs.size() || jobs[i + 1].case_name != job.case_name) {
+        // The case's last run is done: its baseline, at the fractions its runs wrote, on the same machine now.
+        std::cerr << "      " << job.case_name << " offset baseline ... " << std::flush;
+        json b = run_baseline(job, results["runs"], s, s.work / s.name / (job.case_name + "-baseline"));
+        load_min = std::min(load_min, b["loadavg_before"].get<double>());
+        load_max = std::max(load_max, b["loadavg_before"].get<double>());
+        std::cerr << b["status"].get<std::string>();
+        if (b.contains("time_s")) std::cerr << " " << fmt(b["time_s"].get<double>(), 1) << " s";
+        if (b.contains("reason")) std::cerr << " (" << b["reason"].get<std::string>() << ")";
+        std::cerr << "\n";
+        if (b.contains("time_s")) {
+          // Each run's wall time over the baseline's time: how many naive foliations one run costs.
+          for (json& run : results["runs"]) {
+            if (run["case"] == job.case_name) run["baseline_ratio"] = run["wall_s"].get<double>() / b["time_s"].get<double>();
+          }
+        }
+        results["baselines"].push_back(std::move(b));
+      }
       // Written after every run, so an interrupted benchmark keeps what it measured.
       write_text(s.results / (s.name + ".partial.json"), results.dump(1) + "\n");
     }
@@ -676,10 +1015,14 @@ int main(int argc, char** argv) {
     if (s.check) {
       // Check the file as written, not the object in memory.
       std::ifstream back(json_path);
-      const std::vector<std::string> problems = check_results(json::parse(back), jobs.size(), s.quick);
+      std::vector<std::string> cases;
+      for (const Job& j : jobs) {
+        if (cases.empty() || cases.back() != j.case_name) cases.push_back(j.case_name);
+      }
+      const std::vector<std::string> problems = check_results(json::parse(back), jobs.size(), cases.size(), s.quick);
       for (const std::string& p : problems) std::cerr << "foliate_bench: check: " << p << "\n";
       if (!problems.empty()) return 1;
-      std::cerr << "foliate_bench: check passed (" << jobs.size() << " runs complete"
+      std::cerr << "foliate_bench: check passed (" << jobs.size() << " runs and " << cases.size() << " baselines complete"
                 << (s.quick ? ", all converged" : "") << ")\n";
     }
     return 0;

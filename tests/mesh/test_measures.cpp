@@ -75,3 +75,15 @@ TEST_CASE("edge-connected components count sheets that touch at a vertex apart",
   CHECK(connected_components(apart) == 2);
   CHECK(edge_connected_components(apart) == 2);
 }
+
+TEST_CASE("count_nonmanifold_edges is 0 on a closed mesh and counts open and doubled edges", "[mesh]") {
+  SurfaceMesh s = make_sphere(1, 2);
+  REQUIRE(count_nonmanifold_edges(s) == 0);
+  // A removed face leaves its three edges used once.
+  s.faces.pop_back();
+  REQUIRE(count_nonmanifold_edges(s) == 3);
+  // A face turned over is used twice in one direction along its three edges.
+  SurfaceMesh t = make_sphere(1, 2);
+  std::swap(t.faces[0][0], t.faces[0][1]);
+  REQUIRE(count_nonmanifold_edges(t) == 3);
+}

@@ -363,19 +363,6 @@ void apply_far_field(DenseDomain& d, const std::vector<Charge>& charges) {
   }
 }
 
-int count_nonmanifold_edges(const SurfaceMesh& m) {
-  // Each undirected edge of a closed, consistently oriented manifold appears once in each direction.
-  std::map<std::pair<int, int>, int> balance;
-  for (const Face& f : m.faces)
-    for (int k = 0; k < 3; ++k) {
-      const int a = f[k], b = f[(k + 1) % 3];
-      balance[{std::min(a, b), std::max(a, b)}] += a < b ? 1 : 1000;
-    }
-  int bad = 0;
-  for (const auto& [edge, code] : balance) bad += code != 1001;
-  return bad;
-}
-
 openvdb::math::BiasedGradientScheme spatial_scheme(AdvectionScheme s) {
   switch (s) {
     case AdvectionScheme::FirstOrder: return openvdb::math::FIRST_BIAS;

@@ -108,6 +108,21 @@ int euler_characteristic(const SurfaceMesh& mesh) {
   return int(v - long(edges.size()) + long(mesh.faces.size()));
 }
 
+int count_nonmanifold_edges(const SurfaceMesh& mesh) {
+  // Each undirected edge of a closed, consistently oriented manifold appears once in each direction.
+  std::unordered_map<std::uint64_t, int> balance;
+  balance.reserve(mesh.faces.size() * 2);
+  for (const Face& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[k], b = f[(k + 1) % 3];
+      balance[edge_key(a, b)] += a < b ? 1 : 1000;
+    }
+  }
+  int bad = 0;
+  for (const auto& [edge, code] : balance) bad += code != 1001;
+  return bad;
+}
+
 int genus(const SurfaceMesh& mesh) {
   return (2 * connected_components(mesh) - euler_characteristic(mesh)) / 2;
 }

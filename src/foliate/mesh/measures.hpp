@@ -35,6 +35,9 @@ int edge_connected_components(const SurfaceMesh& mesh);
 /// V - E + F, counting each undirected edge once.
 int euler_characteristic(const SurfaceMesh& mesh);
 
+/// Edges not used exactly once in each direction: 0 for a closed, consistently oriented manifold mesh.
+int count_nonmanifold_edges(const SurfaceMesh& mesh);
+
 /// Total genus of a closed orientable mesh: (2 * components - chi) / 2.
 int genus(const SurfaceMesh& mesh);
 
