@@ -597,6 +597,8 @@ std::string surgeries_text(const json& report) {
 
 /// Nesting violations, with those across a surgery (where leaves need not nest) in parentheses.
 std::string nesting_text(const json& metrics) {
+  // A run stopped before its geometric checks (report.json `stopped`, skipped `metrics`) has no nesting figures.
+  if (!metrics.contains("nesting_violations")) return "-";
   std::string out = std::to_string(metrics["nesting_violations"].get<int>());
   const int across = metrics.value("nesting_violations_across_surgery", 0);
   return across > 0 ? out + " (" + std::to_string(across) + " at surgery)" : out;
@@ -990,9 +992,12 @@ int main(int argc, char** argv) {
         if (b.contains("reason")) std::cerr << " (" << b["reason"].get<std::string>() << ")";
         std::cerr << "\n";
         if (b.contains("time_s")) {
-          // Each run's wall time over the baseline's time: how many naive foliations one run costs.
+          // Each finished run's wall time over the baseline's time: how many naive foliations one run costs (a
+          // failed run's time is its limit, not its cost).
           for (json& run : results["runs"]) {
-            if (run["case"] == job.case_name) run["baseline_ratio"] = run["wall_s"].get<double>() / b["time_s"].get<double>();
+            if (run["case"] == job.case_name && run["status"] == "ok") {
+              run["baseline_ratio"] = run["wall_s"].get<double>() / b["time_s"].get<double>();
+            }
           }
         }
         results["baselines"].push_back(std::move(b));

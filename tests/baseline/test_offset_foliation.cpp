@@ -42,7 +42,7 @@ TEST_CASE("offsets of a sphere are concentric spheres of radius R f^(1/3), neste
     const double r = R * std::cbrt(l.target_fraction);
     REQUIRE(l.iso == Approx(r - R).margin(0.5 * f.voxel_size));
     for (const Vec3& v : l.mesh.vertices) REQUIRE(std::abs((v - c).norm() - r) < f.voxel_size);
-    REQUIRE(l.volume_fraction == Approx(l.target_fraction).epsilon(0.02));
+    REQUIRE(l.volume_fraction == Approx(l.target_fraction).epsilon(2e-3));
     REQUIRE(l.volume == Approx(enclosed_volume(l.mesh)));
     REQUIRE(l.components == 1);
     REQUIRE(l.genus == 0);
@@ -66,7 +66,7 @@ TEST_CASE("offsets of a dumbbell split into its two balls and do not become roun
     INFO("fraction " << l.target_fraction);
     REQUIRE(l.nonmanifold_edges == 0);
     REQUIRE(l.genus == 0);
-    REQUIRE(l.volume_fraction == Approx(l.target_fraction).epsilon(0.05));
+    REQUIRE(l.volume_fraction == Approx(l.target_fraction).epsilon(2e-3));
   }
   // Analytic: on the outer half of each ball (|z| > 0.6) the nearest input point is on that ball, so the last
   // leaf is there the sphere of radius 0.4 - d about its centre, d = -iso the offset distance.

@@ -80,6 +80,10 @@ SurfaceMesh extract(const openvdb::FloatGrid& grid, double iso) {
   return m;
 }
 
+/// Extractions after the first, per leaf, and the relative volume error at which they stop.
+constexpr int kNewtonSteps = 4;
+constexpr double kVolumeTolerance = 1e-3;
+
 }  // namespace
 
 OffsetFoliation offset_foliation(const SurfaceMesh& input, const std::vector<double>& fractions,
@@ -144,7 +148,23 @@ OffsetFoliation offset_foliation(const SurfaceMesh& input, const std::vector<dou
     }
     ScopedTimer timer(out.stats, "extraction");
     leaf.mesh = extract(*grid, leaf.iso);
-    leaf.volume = enclosed_volume(leaf.mesh);
+    // The voxel count is exact for planes only: on a thin tube or a blob a few voxels across the mesh's volume
+    // is off by up to a few percent (knot1.off) or a factor 2 (eight.off at 1e-3). Newton steps on the mesh's
+    // own volume (its derivative in iso is the area) close that; the best try is kept.
+    const double target = f * out.input_volume;
+    double volume = enclosed_volume(leaf.mesh);
+    for (int k = 0; k < kNewtonSteps && std::abs(volume - target) > kVolumeTolerance * target; ++k) {
+      check_interrupt(interrupter, "offset baseline");
+      const double iso = std::clamp(leaf.iso + (target - volume) / surface_area(leaf.mesh), inside.min_value(), 0.0);
+      SurfaceMesh m = extract(*grid, iso);
+      const double v = enclosed_volume(m);
+      if (m.empty() || std::abs(v - target) >= std::abs(volume - target)) break;
+      leaf.iso = iso;
+      leaf.mesh = std::move(m);
+      volume = v;
+      out.stats.add_count("newton_steps", 1);
+    }
+    leaf.volume = volume;
     leaf.volume_fraction = leaf.volume / out.input_volume;
     leaf.components = edge_connected_components(leaf.mesh);
     leaf.genus = genus(leaf.mesh);

@@ -34,7 +34,8 @@ struct OffsetFoliation {
   double input_volume = 0.0;      ///< enclosed by the input mesh
   std::vector<OffsetLeaf> leaves;  ///< in the order of the fractions given
   /// Seconds of "grid_build" (the signed distance grid), "iso_search" (bisection of every iso value) and
-  /// "extraction" (volumeToMesh and the leaf's measures); counts "interior_voxels".
+  /// "extraction" (volumeToMesh, the Newton steps and the leaf's measures); counts "interior_voxels" and
+  /// "newton_steps" (extractions after each leaf's first).
   Stats stats;
   double total_s = 0.0;           ///< wall time of the whole call
 };
@@ -42,7 +43,8 @@ struct OffsetFoliation {
 /// Offsets of the closed, outward-oriented `input` whose enclosed volumes are `fractions` (each in (0, 1)) of
 /// the input's. Each iso value is found by bisection on the grid's inside volume, the voxels counted by the
 /// part of them below the iso value (linear in phi across a voxel), as a fraction of the same count at iso 0,
-/// so the grid's own bias cancels; the leaf's volume_fraction is then measured on the extracted mesh. Throws
+/// then refined by up to 4 Newton steps on the extracted mesh's volume until it is within 0.1 % of the target;
+/// the leaf's volume_fraction is the extracted mesh's. Throws
 /// UsageError for a fraction outside (0, 1) or a resolution below 8, InvalidInput for an empty input or one
 /// that encloses no volume, SolverError when a fraction is too small for the grid to resolve (the offset
 /// vanishes), Interrupted when `interrupter` asks to stop (polled by the grid build and between leaves).
