@@ -31,9 +31,6 @@
 #include <vector>
 
 #include "foliate/baseline/offset_foliation.hpp"
-#include "foliate/core/errors.hpp"
-#include "foliate/core/memory_bound.hpp"
-#include "foliate/core/stats.hpp"
 #include "foliate/input/io.hpp"
 #include "foliate/input/validate.hpp"
 #include "foliate/mesh/measures.hpp"
