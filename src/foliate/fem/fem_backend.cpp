@@ -10,6 +10,7 @@
 #include "foliate/fem/detail/surface_ops.hpp"
 #include "foliate/fem/detail/tet_mesh.hpp"
 #include "foliate/fem/detail/tet_potential.hpp"
+#include "foliate/fem/detail/tet_repair.hpp"
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/remesh/remesh.hpp"
@@ -206,7 +207,8 @@ class FemBackend final : public FlowBackend {
   }
 
   /// Moves the tets onto the surface with vertices `moved` (same connectivity as the one `samples` were
-  /// projected on), or regenerates them there when the move would invert a tet (counted).
+  /// projected on), repairs them where the move inverts tets, and regenerates them there when that fails
+  /// (counted).
   void follow_surface(const std::vector<SurfacePoint>& samples, const std::vector<Vec3>& moved,
                       const std::string& stage) {
     if (move_tets(samples, moved, stage + " (tet move)")) return;
@@ -347,7 +349,7 @@ class FemBackend final : public FlowBackend {
 
   /// Section 2.8: the tet boundary vertices move to their projections' images on the moved surface, the
   /// interior vertices by the harmonic extension L_II w_I = -L_IB w_B (reusing the factorization). Returns false
-  /// (and leaves the tets as they were) when the move would invert a tet.
+  /// (and leaves the tets as they were) when the move would invert a tet that the repair cannot mend.
   bool move_tets(const std::vector<SurfacePoint>& samples, const std::vector<Vec3>& moved_surface,
                  const std::string& stage) {
     ScopedTimer t(stats_, "fem_solve");
@@ -361,8 +363,33 @@ class FemBackend final : public FlowBackend {
     stats_.add_count("linear_solves", 1);
     std::vector<Vec3> moved(tv.size());
     for (std::size_t i = 0; i < tv.size(); ++i) moved[i] = tv[i] + w.row(i).transpose();
-    if (!(potential_.min_volume(moved) > 0)) return false;
+    if (!(potential_.min_volume(moved) > 0)) return options_.tet_repair && repair_tets(std::move(moved), stage);
     potential_.set_positions(std::move(moved), stage);
+    stats_.add_count("factorizations", 1);
+    return true;
+  }
+
+  /// The tets a move inverts have a vertex on the boundary, most of them all four (hand.off and bear.off: every
+  /// one of 508 in their early steps, 331 all four; docs/fem.md): the boundary's own motion flips tets lying on
+  /// it, which no interior move undoes. The local repair removes those and relocates interior vertices of the
+  /// others, which costs a fraction of a Mesh_3 regeneration (detail/tet_repair.hpp).
+  bool repair_tets(std::vector<Vec3> moved, const std::string& stage) {
+    detail::TetMesh mesh{std::move(moved), potential_.mesh().tets};
+    std::vector<char> fixed(mesh.vertices.size(), 0);
+    for (int b : potential_.boundary()) fixed[b] = 1;
+    const detail::TetRepairResult r = detail::repair_inverted_tets(mesh, fixed);
+    stats_.add_count("tet_moves_inverting", 1);
+    stats_.add_count("inverted_tets", r.inverted);
+    stats_.add_count("inverted_boundary_tets", r.inverted_boundary);
+    if (!r.repaired) return false;
+    stats_.add_count("tet_repairs", 1);
+    stats_.add_count("tets_removed", r.peeled);
+    stats_.add_count("tet_vertices_relocated", r.relocated);
+    if (r.connectivity_changed) {
+      potential_.set_mesh(std::move(mesh), stage + " (repaired tets)");
+    } else {
+      potential_.set_positions(std::move(mesh.vertices), stage + " (repaired tets)");
+    }
     stats_.add_count("factorizations", 1);
     return true;
   }

@@ -46,6 +46,9 @@ struct FemOptions {
   /// tets follow the surface by harmonic extension (Section 2.8). A move that would invert a tet triggers an
   /// early regeneration.
   int regenerate_every = 20;
+  /// Where moving the tets inverts some (Section 2.8), repair them locally (remove inverted tets lying on the
+  /// boundary, relocate interior vertices; fem/detail/tet_repair.hpp) and regenerate only when that fails.
+  bool tet_repair = true;
   /// Mesh_3 facet_size, relative to the surface's local edge length (normalized-space edge length of the
   /// surface mesh times |x|^2, the length an edge has after inversion).
   double tet_facet_size = 1.0;
@@ -111,6 +114,10 @@ std::enable_if_t<std::is_same_v<std::remove_const_t<O>, FemOptions>> visit_optio
   v(OptionSpec{"regenerate_every", "--fem-regenerate-every", "Regenerate the tets every N steps (Section 3.2)",
                R::at_least(1)},
     o.regenerate_every);
+  v(OptionSpec{"tet_repair", "--fem-tet-repair",
+               "Repair the tets a move inverts (remove boundary ones, relocate interior vertices) before regenerating "
+               "(1) or always regenerate (0)"},
+    o.tet_repair);
   v(OptionSpec{"tet_facet_size", "--fem-facet-size", "Mesh_3 facet size, relative to the local inverted edge length",
                R::positive()},
     o.tet_facet_size);
