@@ -1,2 +1,2 @@
-foliate_add_test(test_fem SOURCES test_fem.cpp test_surgery.cpp LIBS foliate::fem foliate::flow foliate::metrics foliate::leaves
+foliate_add_test(test_fem SOURCES test_fem.cpp test_surgery.cpp test_tet_repair.cpp LIBS foliate::fem foliate::flow foliate::metrics foliate::leaves
                  foliate::inversion foliate::pipeline)
