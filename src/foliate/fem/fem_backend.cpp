@@ -369,10 +369,11 @@ class FemBackend final : public FlowBackend {
     return true;
   }
 
-  /// The tets a move inverts have a vertex on the boundary, most of them all four (hand.off and bear.off: every
-  /// one of 508 in their early steps, 331 all four; docs/fem.md): the boundary's own motion flips tets lying on
-  /// it, which no interior move undoes. The local repair removes those and relocates interior vertices of the
-  /// others, which costs a fraction of a Mesh_3 regeneration (detail/tet_repair.hpp).
+  /// The tets a move inverts have a vertex on the boundary, most of them all four (hand.off's run and bear.off's
+  /// first steps: all 508, 331 all four; docs/fem.md): the boundary's own motion flips tets lying on
+  /// it, which no interior move undoes. The local repair removes those folded over the boundary (two or more
+  /// boundary faces) and relocates interior vertices of the others, for a fraction of a Mesh_3 regeneration
+  /// (detail/tet_repair.hpp).
   bool repair_tets(std::vector<Vec3> moved, const std::string& stage) {
     detail::TetMesh mesh{std::move(moved), potential_.mesh().tets};
     std::vector<char> fixed(mesh.vertices.size(), 0);
