@@ -238,6 +238,14 @@ ChildEnd wait_child(pid_t pid, double timeout_s, std::chrono::steady_clock::time
   return end;
 }
 
+/// A child's wall and CPU time, peak memory and log, into its record (run or baseline).
+void record_child(json& record, const ChildEnd& end, const fs::path& log) {
+  record["wall_s"] = end.wall_s;
+  record["cpu_s"] = end.cpu_s();
+  record["max_rss_mb"] = end.usage.ru_maxrss / 1024.0;  // kB on Linux
+  record["stderr_file"] = shown(log.string());
+}
+
 /// Runs one job in its own process group and fills the record: status, reason, exit code or signal, wall
 /// and CPU time, peak resident memory, and the run's report.json when it wrote one.
 json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
@@ -273,10 +281,7 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
   const ChildEnd end = wait_child(pid, job.timeout_s, begin);
   const int status = end.status;
   const bool timed_out = end.timed_out;
-  r["wall_s"] = end.wall_s;
-  r["cpu_s"] = end.cpu_s();
-  r["max_rss_mb"] = end.usage.ru_maxrss / 1024.0;  // kB on Linux
-  r["stderr_file"] = shown(log.string());
+  record_child(r, end, log);
   const std::string tail = last_line(log);
   if (WIFEXITED(status)) r["exit_code"] = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r["signal"] = signal_name(WTERMSIG(status));
@@ -480,10 +485,7 @@ json run_baseline(const Job& job, const json& runs, const Settings& s, const fs:
     _exit(code);
   }
   const ChildEnd end = wait_child(pid, job.timeout_s, begin);
-  b["wall_s"] = end.wall_s;
-  b["cpu_s"] = end.cpu_s();
-  b["max_rss_mb"] = end.usage.ru_maxrss / 1024.0;  // kB on Linux
-  b["stderr_file"] = shown(log.string());
+  record_child(b, end, log);
   json got;
   if (std::ifstream in(figures); in) {
     try {

@@ -1,7 +1,9 @@
 // foliate run: foliate one input with one backend, write the leaves and report.json.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iostream>
 
 #include "backend_flags.hpp"
@@ -32,12 +34,17 @@ fs::path state_folder(const std::string& out) {
   return p.parent_path() / ("." + p.filename().string() + ".state");
 }
 
-// The flags that are not part of a run's stored command: where it writes and how it talks, and the limits
-// that a resumed run sets anew.
+bool named(const std::initializer_list<const char*>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The flags a resumed run takes anew: the limits and how it talks.
+const std::initializer_list<const char*> kGivenAnew = {"--max-steps", "--time-budget", "--max-memory", "--quiet",
+                                                         "--verbose"};
+
+// The flags that are not part of a run's stored command: those, and where and whether it writes.
 bool run_specific(const std::string& name) {
-  static const char* const names[] = {"--out", "--force", "--resume", "--quiet", "--verbose", "--help",
-                                      "--max-steps", "--time-budget", "--max-memory", "--no-checkpoint"};
-  return std::find(std::begin(names), std::end(names), name) != std::end(names);
+  return named(kGivenAnew, name) || named({"--out", "--force", "--resume", "--help", "--no-checkpoint"}, name);
 }
 
 /// The stored command: a run's other flags as given, and its input as an absolute path, so that --resume
@@ -259,8 +266,7 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
 /// state beside DIR (a run that was killed, or is being resumed) or in DIR/state (a run that stopped).
 int resume(RunArgs& a, const std::vector<std::string>& given) {
   for (const std::string& g : given) {
-    if (g != "--resume" && g != "--max-steps" && g != "--time-budget" && g != "--max-memory" && g != "--quiet" &&
-        g != "--verbose") {
+    if (g != "--resume" && !named(kGivenAnew, g)) {
       throw UsageError("run: --resume continues a run with its own input and options: only --max-steps, "
                        "--time-budget, --max-memory, --quiet and --verbose may be given with it, not " + g);
     }

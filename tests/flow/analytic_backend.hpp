@@ -1,6 +1,7 @@
 #pragma once
-// The flow tests' analytic backend (tests/flow): its shape is known in closed form as a function of the
-// injected volume, so the driver can be checked exactly, independently of either real backend.
+// The flow tests' analytic backend (tests/flow), whose shape is known in closed form as a function of the
+// injected volume, so the driver can be checked exactly, independently of either real backend; and an
+// interrupter that stops after a given number of polls.
 #include <array>
 #include <cmath>
 #include <limits>
@@ -63,6 +64,16 @@ class AnalyticBackend : public FlowBackend {
   int steps_ = 0;
   std::array<double, 2> saved_{1, 0};
   Stats stats_;
+};
+
+/// Asks to stop at its `polls`-th poll and after, as a Ctrl-C in the middle of a step would.
+class CountdownInterrupter : public Interrupter {
+ public:
+  explicit CountdownInterrupter(int polls) : polls_(polls) {}
+  bool wasInterrupted(int) override { return --polls_ < 0; }
+
+ private:
+  int polls_;
 };
 
 }  // namespace foliate::test

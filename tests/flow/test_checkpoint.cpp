@@ -14,6 +14,7 @@
 
 using namespace foliate;
 using foliate::test::AnalyticBackend;
+using foliate::test::CountdownInterrupter;
 namespace fs = std::filesystem;
 
 namespace {
@@ -26,16 +27,6 @@ fs::path fresh_folder(const std::string& name) {
   fs::remove_all(p);
   return p;
 }
-
-/// Stops at the n-th poll, as a Ctrl-C in the middle of a step would.
-class StopAfter : public Interrupter {
- public:
-  explicit StopAfter(int polls) : polls_(polls) {}
-  bool wasInterrupted(int) override { return --polls_ < 0; }
-
- private:
-  int polls_;
-};
 
 void require_same_steps(const FlowResult& a, const FlowResult& b) {
   REQUIRE(a.steps.size() == b.steps.size());
@@ -96,11 +87,11 @@ TEST_CASE("a flow resumed from a stored step ends with the steps of an uninterru
   SECTION("interrupted in the middle of a step, then resumed twice") {
     const fs::path dir = fresh_folder("interrupt");
     AnalyticBackend a(e);
-    StopAfter stop(4);
+    CountdownInterrupter stop(4);
     const FlowResult part = run_flow(a, start, o, stop, {}, {dir, false});
     REQUIRE(part.stop_reason == StopReason::Interrupted);
     AnalyticBackend b(e);
-    StopAfter again(int(part.steps.size()) + 4);  // reading polls once per stored step
+    CountdownInterrupter again(int(part.steps.size()) + 4);  // reading polls once per stored step
     const FlowResult more = run_flow(b, start, o, again, {}, {dir, true});
     REQUIRE(more.stop_reason == StopReason::Interrupted);
     REQUIRE(more.steps.size() > part.steps.size());

@@ -15,6 +15,7 @@
 
 using namespace foliate;
 using foliate::test::AnalyticBackend;
+using foliate::test::CountdownInterrupter;
 
 namespace {
 
@@ -24,15 +25,6 @@ FlowOptions paper_rule_only() {
   o.max_step_volume = 0.99;
   return o;
 }
-
-class CountdownInterrupter : public Interrupter {
- public:
-  explicit CountdownInterrupter(int polls) : polls_(polls) {}
-  bool wasInterrupted(int) override { return --polls_ < 0; }
-
- private:
-  int polls_;
-};
 
 }  // namespace
 

@@ -2,8 +2,6 @@
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/MeshToVolume.h>
-#include <openvdb/tools/VolumeToMesh.h>
-#include <openvdb/util/NullInterrupter.h>
 
 #include <algorithm>
 #include <chrono>
@@ -11,23 +9,11 @@
 #include <string>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/levelset/detail/domain.hpp"
 #include "foliate/mesh/measures.hpp"
 
 namespace foliate {
 namespace {
-
-/// Forwards OpenVDB's interrupter calls, so that a long grid build stops too (it returns early; the caller
-/// then throws Interrupted).
-class VdbForward : public openvdb::util::NullInterrupter {
- public:
-  explicit VdbForward(Interrupter& inner) : inner_(inner) {}
-  void start(const char* name = nullptr) override { inner_.start(name ? name : "openvdb"); }
-  void end() override { inner_.end(); }
-  bool wasInterrupted(int percent = -1) override { return inner_.wasInterrupted(percent); }
-
- private:
-  Interrupter& inner_;
-};
 
 /// The grid's values below half a voxel (the only ones that count for iso <= 0), sorted, so that the inside
 /// volume at any iso value is a binary search plus the few voxels the level set crosses.
@@ -60,25 +46,8 @@ class InsideVolume {
   std::vector<float> values_;
 };
 
-SurfaceMesh extract(const openvdb::FloatGrid& grid, double iso) {
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> triangles;
-  std::vector<openvdb::Vec4I> quads;
-  // Adaptivity 0: one vertex per crossed voxel, the finest mesh volumeToMesh gives.
-  openvdb::tools::volumeToMesh(grid, points, triangles, quads, iso, 0.0);
-  SurfaceMesh m;
-  m.vertices.reserve(points.size());
-  for (const auto& p : points) m.vertices.emplace_back(p[0], p[1], p[2]);
-  m.faces.reserve(triangles.size() + 2 * quads.size());
-  for (const auto& t : triangles) m.faces.push_back({int(t[0]), int(t[1]), int(t[2])});
-  for (const auto& q : quads) {
-    m.faces.push_back({int(q[0]), int(q[1]), int(q[2])});
-    m.faces.push_back({int(q[0]), int(q[2]), int(q[3])});
-  }
-  // volumeToMesh orients every polygon the same way; make that way outward.
-  if (enclosed_volume(m) < 0) flip_orientation(m);
-  return m;
-}
+// Adaptivity 0: one vertex per crossed voxel, the finest mesh volumeToMesh gives.
+SurfaceMesh extract(const openvdb::FloatGrid& grid, double iso) { return detail::volume_to_mesh(grid, iso, 0.0); }
 
 /// Extractions after the first, per leaf, and the relative volume error at which they stop.
 constexpr int kNewtonSteps = 4;
@@ -116,7 +85,7 @@ OffsetFoliation offset_foliation(const SurfaceMesh& input, const std::vector<dou
     const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(h);
     // meshToLevelSet's band is as wide inside as outside; the deep offsets need the distance everywhere
     // inside, which the same conversion gives with an interior band as wide as the input (in voxels).
-    VdbForward vdb(interrupter);
+    detail::VdbInterrupter vdb(interrupter);
     grid = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
         vdb, *xform, points, triangles, {}, 3.0f, float(options.resolution + 2));
     check_interrupt(interrupter, "offset baseline grid build");

@@ -9,7 +9,6 @@
 #include "foliate/core/atomic_file.hpp"
 #include "foliate/core/errors.hpp"
 #include "foliate/core/sha256.hpp"
-#include "foliate/flow/driver.hpp"
 
 namespace foliate {
 namespace fs = std::filesystem;

@@ -11,17 +11,9 @@
 
 #include "foliate/core/stats.hpp"
 #include "foliate/flow/backend.hpp"
+#include "foliate/flow/driver.hpp"
 
 namespace foliate {
-
-struct FlowStep;
-struct FlowOptions;
-
-/// Where run_flow stores its state, and whether it starts from it.
-struct FlowCheckpoint {
-  std::filesystem::path dir;  ///< empty: the flow stores nothing
-  bool resume = false;        ///< continue from the state in `dir` instead of initializing the backend
-};
 
 /// The driver's own state between steps (flow/driver.cpp).
 struct DriverState {

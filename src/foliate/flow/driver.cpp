@@ -7,6 +7,7 @@
 #include <new>
 
 #include "foliate/core/errors.hpp"
+#include "foliate/flow/checkpoint.hpp"
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/moments.hpp"

@@ -1,5 +1,6 @@
 #pragma once
 // The shared flow driver: step loop, adaptive injection rate (paper, Section 3.1), stopping test.
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <type_traits>
@@ -7,7 +8,6 @@
 #include <vector>
 
 #include "foliate/flow/backend.hpp"
-#include "foliate/flow/checkpoint.hpp"
 #include "foliate/flow/option_table.hpp"
 
 namespace foliate {
@@ -130,6 +130,12 @@ struct FlowResult {
 };
 
 using StepCallback = std::function<void(const FlowStep&)>;
+
+/// Where run_flow stores its state after every step (flow/checkpoint.hpp), and whether it starts from it.
+struct FlowCheckpoint {
+  std::filesystem::path dir;  ///< empty: the flow stores nothing
+  bool resume = false;        ///< continue from the state in `dir` instead of initializing the backend
+};
 
 /// Runs the flow from `inverted_boundary` until the stopping test holds: the last front is round and
 /// (converged) it has genus 0, one component and the invariants within their bounds, or (not converged)

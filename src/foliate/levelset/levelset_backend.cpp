@@ -45,6 +45,24 @@ openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, 
   return grid;
 }
 
+SurfaceMesh volume_to_mesh(const openvdb::FloatGrid& grid, double iso, double adaptivity) {
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> triangles;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(grid, points, triangles, quads, iso, adaptivity);
+  SurfaceMesh m;
+  m.vertices.reserve(points.size());
+  for (const auto& p : points) m.vertices.emplace_back(p[0], p[1], p[2]);
+  m.faces.reserve(triangles.size() + 2 * quads.size());
+  for (const auto& t : triangles) m.faces.push_back({int(t[0]), int(t[1]), int(t[2])});
+  for (const auto& q : quads) {
+    m.faces.push_back({int(q[0]), int(q[1]), int(q[2])});
+    m.faces.push_back({int(q[0]), int(q[2]), int(q[3])});
+  }
+  if (enclosed_volume(m) < 0) flip_orientation(m);
+  return m;
+}
+
 void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin, DenseDomain& d) {
   d.h = phi.voxelSize()[0];
   d.sign = sign;
@@ -1198,23 +1216,9 @@ class LevelSetBackend final : public FlowBackend {
       finish_surface(sign_ > 0 ? std::move(m) : invert_mesh(m));
       return;
     }
-    std::vector<openvdb::Vec3s> points;
-    std::vector<openvdb::Vec3I> triangles;
-    std::vector<openvdb::Vec4I> quads;
-    openvdb::tools::volumeToMesh(*phi_, points, triangles, quads, 0.0, options_.mesh_adaptivity);
-    SurfaceMesh m;
-    m.vertices.reserve(points.size());
-    for (const auto& p : points) m.vertices.emplace_back(p[0], p[1], p[2]);
-    m.faces.reserve(triangles.size() + 2 * quads.size());
-    for (const auto& t : triangles) m.faces.push_back({int(t[0]), int(t[1]), int(t[2])});
-    for (const auto& q : quads) {
-      m.faces.push_back({int(q[0]), int(q[1]), int(q[2])});
-      m.faces.push_back({int(q[0]), int(q[2]), int(q[3])});
-    }
-    // volumeToMesh orients every polygon the same way; make that way outward.
-    if (sign_ < 0) m = invert_mesh(m);
-    if (enclosed_volume(m) < 0) flip_orientation(m);
-    finish_surface(std::move(m));
+    // Inversion keeps an outward orientation outward (docs/architecture.md, Decisions).
+    SurfaceMesh m = detail::volume_to_mesh(*phi_, 0.0, options_.mesh_adaptivity);
+    finish_surface(sign_ > 0 ? std::move(m) : invert_mesh(m));
   }
 
   void finish_surface(SurfaceMesh m) {

@@ -1,6 +1,6 @@
 #pragma once
 // Internal to src/foliate/levelset (OpenVDB types allowed): the pieces the backend shares with
-// benchmarks/solver_comparison.cpp. Included by no public header.
+// benchmarks/solver_comparison.cpp and the offset baseline (baseline/). Included by no public header.
 #include <openvdb/openvdb.h>
 #include <openvdb/util/NullInterrupter.h>
 
@@ -30,6 +30,10 @@ class VdbInterrupter : public openvdb::util::NullInterrupter {
 /// and `half_width` voxels each side; voxel centres sit at integer index times voxel_size.
 openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, double half_width,
                                     VdbInterrupter& interrupter);
+
+/// `tools::volumeToMesh` of `grid` at `iso` with `adaptivity`, quads split in two, oriented outward (it orients
+/// every polygon the same way).
+SurfaceMesh volume_to_mesh(const openvdb::FloatGrid& grid, double iso, double adaptivity);
 
 /// A box face of the original-coordinates domain where the far field enters as the Robin condition
 /// du/dn + kappa u = f (kappa = x.n / |x|^2, exact for a point charge at the source): the unknown `cell`'s
