@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "foliate/core/errors.hpp"
@@ -19,12 +20,10 @@ namespace foliate::cli {
 LoadedInput load_input(const std::string& path) {
   if (path.empty() || path == "builtin:default") return {make_default_shape(), "builtin:default", {}, {}};
   if (path.rfind("builtin:", 0) == 0) {
-    const std::string name = path.substr(8);
-    // Shapes for tests and benchmarks, unit-sized like the default shape.
-    if (name == "sphere") return {make_sphere(0.5, 5, Vec3(0.1, 0.05, 0.0)), path, {}, {}};
-    if (name == "bumpy") return {make_harmonic_sphere(0.5, 3, 0.25, 5), path, {}, {}};
-    if (name == "torus") return {make_torus(0.5, 0.2, 128, 48), path, {}, {}};
-    throw UsageError("unknown embedded shape '" + path + "' (builtin:default, builtin:sphere, builtin:bumpy, builtin:torus)");
+    if (std::optional<SurfaceMesh> shape = builtin_shape(path.substr(8))) return {std::move(*shape), path, {}, {}};
+    std::string names;
+    for (const std::string& n : builtin_shape_names()) names += (names.empty() ? "builtin:" : ", builtin:") + n;
+    throw UsageError("unknown embedded shape '" + path + "' (" + names + ")");
   }
   LoadedInput in;
   in.name = path;

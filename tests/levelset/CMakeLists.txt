@@ -1,2 +1,2 @@
-foliate_add_test(test_levelset SOURCES test_potential_solver.cpp test_levelset_flow.cpp test_marching_tetrahedra.cpp
+foliate_add_test(test_levelset SOURCES test_potential_solver.cpp test_levelset_flow.cpp
                  LIBS foliate::levelset foliate::flow foliate::metrics foliate::inversion foliate::mesh)

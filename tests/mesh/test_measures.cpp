@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
@@ -86,4 +88,41 @@ TEST_CASE("count_nonmanifold_edges is 0 on a closed mesh and counts open and dou
   SurfaceMesh t = make_sphere(1, 2);
   std::swap(t.faces[0][0], t.faces[0][1]);
   REQUIRE(count_nonmanifold_edges(t) == 3);
+}
+
+TEST_CASE("an implicit sphere is closed, on the sphere, with the analytic volume", "[mesh]") {
+  const double r = 0.7, h = 0.05;
+  const SurfaceMesh s = make_implicit_surface([&](const Vec3& p) { return p.norm() - r; }, Vec3::Constant(-r),
+                                              Vec3::Constant(r), h);
+  REQUIRE(count_nonmanifold_edges(s) == 0);
+  CHECK(genus(s) == 0);
+  CHECK(connected_components(s) == 1);
+  double off = 0;
+  for (const Vec3& p : s.vertices) off = std::max(off, std::abs(p.norm() - r));
+  CHECK(off < 1e-3 * r);  // the Newton projection of the smoothing
+  // Inscribed flat faces of edge ~h fall short of the ball by about h^2 / (4 r) in depth: under 1 %.
+  CHECK(enclosed_volume(s) == Approx(4.0 / 3.0 * M_PI * r * r * r).epsilon(0.01));
+  // No sliver: the samples pushed 0.2 h off zero keep every face's area above a fixed fraction of h^2.
+  double smallest = 1e300;
+  for (const Face& f : s.faces) {
+    smallest = std::min(smallest, 0.5 * (s.vertices[f[1]] - s.vertices[f[0]]).cross(s.vertices[f[2]] - s.vertices[f[0]]).norm());
+  }
+  CHECK(smallest > 1e-3 * h * h);
+}
+
+TEST_CASE("holed plates and the double torus have the genus of their holes", "[mesh]") {
+  const std::vector<PlateHole> holes{{-0.28, 0, 0.12}, {0.02, 0.04, 0.09}, {0.28, -0.05, 0.06}};
+  for (std::size_t n = 1; n <= holes.size(); ++n) {
+    const SurfaceMesh plate =
+        make_holed_plate(Vec3(0.5, 0.3, 0.06), std::vector<PlateHole>(holes.begin(), holes.begin() + n), 0.035);
+    INFO(n << " holes");
+    REQUIRE(count_nonmanifold_edges(plate) == 0);
+    CHECK(genus(plate) == int(n));
+    CHECK(connected_components(plate) == 1);
+    CHECK(enclosed_volume(plate) > 0);
+  }
+  const SurfaceMesh two = make_double_torus(0.25, 0.1, 0.045);
+  REQUIRE(count_nonmanifold_edges(two) == 0);
+  CHECK(genus(two) == 2);
+  CHECK(connected_components(two) == 1);
 }

@@ -12,6 +12,7 @@
 #include "foliate/fem/detail/tet_potential.hpp"
 #include "foliate/fem/detail/tet_repair.hpp"
 #include "foliate/inversion/inversion.hpp"
+#include "foliate/mesh/detail/self_intersections.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/remesh/remesh.hpp"
 
@@ -121,9 +122,9 @@ class FemBackend final : public FlowBackend {
         // Equal sub-steps over what is left, so that the last one is not a sliver of time.
         h = remaining / std::ceil(remaining / h_max);
       }
-      substep(q, h, grad_g0, samples, stage);
-      remaining = remaining - h > 1e-12 * dtau ? remaining - h : 0.0;
       ++substeps;
+      if (!substep(q, h, grad_g0, samples, stage)) continue;  // cut at a contact: the time is still to go
+      remaining = remaining - h > 1e-12 * dtau ? remaining - h : 0.0;
     }
     stats_.add_count("substeps", substeps);
     stats_.counts["max_substeps"] = std::max(stats_.counts["max_substeps"], double(substeps));
@@ -205,8 +206,9 @@ class FemBackend final : public FlowBackend {
  private:
   /// One explicit update over h: predictor with grad_g0 (computed on the current surface; `samples` holds
   /// the projections of the tet boundary onto it), optional Heun corrector, Eq. 16 regularization; then the
-  /// tets follow the new surface (Section 2.8), or are regenerated on it when that would invert one.
-  void substep(double q, double h, const std::vector<Vec3>& grad_g0, std::vector<SurfacePoint>& samples,
+  /// tets follow the new surface (Section 2.8), or are regenerated on it when that would invert one. Returns
+  /// false when, instead, a handle was cut where the update would have made the surface pass through itself.
+  bool substep(double q, double h, const std::vector<Vec3>& grad_g0, std::vector<SurfacePoint>& samples,
                const std::string& stage) {
     const std::vector<Vec3> x0 = surface_.vertices;
     std::vector<Vec3> x1 = integrate(x0, grad_g0, grad_g0, q, h);
@@ -237,10 +239,83 @@ class FemBackend final : public FlowBackend {
                        detail::relax_thin_parts(surface_, options_.thin_relax, options_.thin_relax_iterations));
       x1 = surface_.vertices;
     }
+    if (contact_surgery(x0, stage)) return false;
     if (!(enclosed_volume(surface_) > volume_before)) {
       throw StepRejected(stage + ": the free surface folded (its enclosed volume did not grow)");
     }
     follow_surface(samples, x1, stage);
+    return true;
+  }
+
+  /// The contact criterion (SurgeryOptions::contact): surface_ holds the update's result, `x0` the positions
+  /// before it. When the leaf would intersect itself at genus above 0 and removing the faces involved, with the
+  /// criterion's degenerate faces and grown ring by ring, from the surface at x0 lowers its genus and gives a
+  /// surface free of self-intersections (filled and remeshed), that surgery is made there and true returned;
+  /// otherwise surface_ is left as the update gave it.
+  bool contact_surgery(const std::vector<Vec3>& x0, const std::string& stage) {
+    if (!options_.surgery.contact || options_.surgery.criterion == SurgeryCriterion::Off) return false;
+    if (genus(surface_) == 0) return false;
+    std::optional<ScopedTimer> t(std::in_place, stats_, "surgery");
+    std::vector<int> contact;
+    try {
+      contact = detail::self_intersecting_faces(invert_mesh(surface_), 100000);
+    } catch (const InvalidInput&) {
+      return false;  // not a manifold: the fold test and the tet move answer for it
+    }
+    if (contact.empty()) return false;
+    stats_.add_count("contact_updates", 1);
+    {
+      SurfaceMesh before = surface_;
+      before.vertices = x0;
+      std::vector<char> chosen(before.faces.size(), 0);
+      for (int f : contact) chosen[f] = 1;
+      // With the degenerate faces of the step's criterion: the thin part around the contact goes with the cut,
+      // not only the band where the sides meet (its stubs would cross next).
+      for (int f : degenerate_faces(before).faces) chosen[f] = 1;
+      std::vector<std::vector<int>> incident(before.vertices.size());
+      for (std::size_t i = 0; i < before.faces.size(); ++i) {
+        for (int v : before.faces[i]) incident[v].push_back(int(i));
+      }
+      for (int ring = 0; ring <= kContactRings; ++ring) {
+        if (ring > 0) {
+          std::vector<char> grown = chosen;
+          for (std::size_t i = 0; i < before.faces.size(); ++i) {
+            if (!chosen[i]) continue;
+            for (int v : before.faces[i]) {
+              for (int g : incident[v]) grown[g] = 1;
+            }
+          }
+          chosen = std::move(grown);
+        }
+        std::vector<int> faces;
+        for (std::size_t i = 0; i < chosen.size(); ++i) {
+          if (chosen[i]) faces.push_back(int(i));
+        }
+        SurgeryResult r;
+        try {
+          r = remove_and_fill(before, faces);
+        } catch (const SolverError& e) {
+          throw SolverError(stage + " (contact surgery): " + e.what());
+        }
+        if (!r.applied) continue;
+        // A filled opening that passes through the rest of the surface, as filled or as remeshed, would trade
+        // one crossing for another.
+        const SurfaceMesh updated = std::move(surface_);
+        const double edge_scale = edge_scale_;
+        surface_ = std::move(r.surface);
+        remesh_surface(stage + " (after surgery)");
+        if (detail::find_self_intersections(invert_mesh(surface_)).pairs > 0) {
+          surface_ = updated;
+          edge_scale_ = edge_scale;
+          continue;
+        }
+        t.reset();
+        record_surgery(int(contact.size()), "contact", r, stage);
+        return true;
+      }
+    }
+    stats_.add_count("contacts_unresolved", 1);
+    return false;
   }
 
   /// Moves the tets onto the surface with vertices `moved` (same connectivity as the one `samples` were
@@ -460,13 +535,7 @@ class FemBackend final : public FlowBackend {
     const int g = genus(surface_);
     if (g == 0) return;
     std::optional<ScopedTimer> t(std::in_place, stats_, "surgery");  // detection and removal, not the remeshing
-    const DegenerateFaces found = find_degenerate_faces(surface_, options_.surgery);
-    if (!found.warning.empty()) {
-      stats_.add_count("sdf_fallbacks", 1);
-      if (std::find(warnings_.begin(), warnings_.end(), found.warning) == warnings_.end()) {
-        warnings_.push_back(found.warning);
-      }
-    }
+    const DegenerateFaces found = degenerate_faces(surface_);
     const int d = int(found.faces.size());
     stats_.counts["degenerate_faces_max"] = std::max(stats_.counts["degenerate_faces_max"], double(d));
     if (d <= options_.surgery.t2) refused_over_t2_ = 0;
@@ -492,22 +561,39 @@ class FemBackend final : public FlowBackend {
       return;
     }
     refused_over_t2_ = 0;
+    t.reset();
     surface_ = std::move(r.surface);
+    remesh_surface(stage + " (after surgery)");
+    record_surgery(d, to_string(found.criterion), r, stage);
+  }
+
+  /// The degenerate faces by the surgery criterion; an SDF fallback is counted and its warning kept once.
+  DegenerateFaces degenerate_faces(const SurfaceMesh& surface) {
+    DegenerateFaces found = find_degenerate_faces(surface, options_.surgery);
+    if (!found.warning.empty()) {
+      stats_.add_count("sdf_fallbacks", 1);
+      if (std::find(warnings_.begin(), warnings_.end(), found.warning) == warnings_.end()) {
+        warnings_.push_back(found.warning);
+      }
+    }
+    return found;
+  }
+
+  /// Records a surgery whose surface surface_ now holds, remeshed (the filled patches have the density of their
+  /// rims and fairing leaves them smooth but uneven: the remesher restores the leaf's uniform resolution), and
+  /// rebuilds the tets on the new topology.
+  void record_surgery(int count, const std::string& criterion, const SurgeryResult& r, const std::string& stage) {
     SurgeryEvent e;
     e.step = step_;
-    e.degenerate_faces = d;
+    e.degenerate_faces = count;
     e.faces_removed = r.faces_removed;
     e.holes = r.holes;
     e.genus_before = r.genus_before;
     e.genus_after = r.genus_after;
-    e.criterion = to_string(found.criterion);
+    e.criterion = criterion;
     surgeries_.push_back(e);
     stats_.add_count("surgeries", 1);
     rule_.reset();  // a new surface: its counts do not continue the old sequence
-    t.reset();
-    // The filled patches have the density of their rims and fairing leaves them smooth but uneven: the
-    // remesher restores the leaf's uniform resolution, and the tets must be rebuilt on the new topology.
-    remesh_surface(stage + " (after surgery)");
     stats_.add_count("regenerations", 1);
     regenerate(stage + " (tet meshing after surgery)");
   }

@@ -193,6 +193,10 @@ std::enable_if_t<std::is_same_v<std::remove_const_t<O>, FemOptions>> visit_optio
                "whose removal would not lower the genus",
                R::at_least(1)},
     o.surgery.patience);
+  v(OptionSpec{"surgery_contact", "--fem-surgery-contact",
+               "Cut a handle where a sub-step would make the free surface pass through itself (1), or only by the "
+               "degenerate-face rule once per step (0)"},
+    o.surgery.contact);
   v(OptionSpec{"surgery_sdf_rays", "--fem-surgery-sdf-rays", "Rays per face of the shape diameter function",
                R::at_least(1)},
     o.surgery.sdf_rays);

@@ -1,7 +1,8 @@
 #pragma once
 // Surgery past flow singularities on high-genus shapes (paper, Section 2.9): degenerate faces of the evolving
 // free surface are counted every step, the t1/t2 rule decides when to remove them, and the removal is applied
-// only when the surface's genus drops; the openings are filled so that the surface is closed again.
+// only when the surface's genus drops; the openings are filled so that the surface is closed again. The FEM
+// backend also cuts where a sub-step would make the surface pass through itself (SurgeryOptions::contact).
 // docs/fem.md ("High genus") gives the measurements behind the defaults.
 #include <string>
 #include <vector>
@@ -16,6 +17,11 @@ enum class SurgeryCriterion {
   Area,  ///< face area below theta
   Sdf,   ///< shape diameter function below mu
 };
+
+/// Rings of neighbours added to the faces an update would make intersect, one at a time, until removing them
+/// lowers the genus: contact begins as two small patches on the two sides of a thread, and the cut needs the
+/// band around it.
+constexpr int kContactRings = 3;
 
 /// "off", "area" or "sdf".
 std::string to_string(SurgeryCriterion c);
@@ -39,6 +45,13 @@ struct SurgeryOptions {
   /// paper says what d > t2 triggers, not what happens when that removal is refused; elephant.off has such
   /// counts (over 400) on steps 1 to 3 and a removal that lowers the genus at step 4.
   int patience = 10;
+  /// Cut a handle where the free surface would pass through itself (an addition to Section 2.9, whose criteria
+  /// are evaluated once per step): while the genus is above 0, every sub-step's update is tested for
+  /// self-intersections of the leaf, and when it has some, the update is taken back and the faces it would make
+  /// intersect, with the criterion's degenerate faces, grown by up to kContactRings rings, are removed from the
+  /// surface before it, if that lowers the genus and the filled surface does not intersect itself. A collapsing
+  /// handle's sides otherwise cross several sub-steps before its faces count as degenerate.
+  bool contact = true;
   /// Rays per face of the SDF (CGAL's default 25) and their cone's opening angle in radians (CGAL: 2 pi / 3).
   int sdf_rays = 25;
   double sdf_cone_angle = 2.0943951023931953;

@@ -17,12 +17,12 @@ namespace foliate {
 /// surgery of the paper's Section 2.9), for the report and the progress output.
 struct SurgeryEvent {
   int step = 0;              ///< the driver step at whose end it happened
-  int degenerate_faces = 0;  ///< the count d that triggered it
+  int degenerate_faces = 0;  ///< the count d that triggered it (criterion "contact": the faces the update would make intersect)
   int faces_removed = 0;     ///< d plus the faces removed to keep the rest one manifold piece
   int holes = 0;             ///< openings filled
   int genus_before = 0;
   int genus_after = 0;
-  std::string criterion;     ///< "area" or "sdf": the one actually used at that step
+  std::string criterion;     ///< "area" or "sdf" (the one actually used at that step), or "contact"
 };
 
 /// SurgeryEvent in a stored state (flow/checkpoint.hpp).

@@ -167,7 +167,7 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
   if (PMP::does_self_intersect(m)) return std::nullopt;
   SurfaceMesh result = from_cgal(m);
   if (reversed) flip_orientation(result);
-  if (genus(result) > genus(leaf) ||
+  if (genus(result) != genus(leaf) || connected_components(result) != connected_components(leaf) ||
       !(std::abs(enclosed_volume(result) - volume) <= volume_tolerance * std::abs(volume))) {
     return std::nullopt;
   }
@@ -179,10 +179,10 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
 /// the regions between the crossed sides are enclosed -1 times and drop out; eight.off's collapsed handles).
 /// Which side of the faces CGAL 5.5's autorefinement keeps is not fixed (measured: given outward, dino.off's
 /// leaves keep only their inside-out pockets, eight.off's leaves 5 to 7 their body), so the leaf is tried
-/// reversed, then as given. A result is accepted only as a closed 2-manifold without self-intersections, of no
-/// higher genus than the leaf (lower where a handle collapsed into a sheet that crossed itself, before the
-/// flow's surgery removes it), whose enclosed volume differs from the leaf's by at most `volume_tolerance`
-/// (relative); otherwise `leaf` is left as it was and false returned.
+/// reversed, then as given. A result is accepted only as a closed 2-manifold without self-intersections, of the
+///X
+/// enclosed volume differs from the leaf's by at most `volume_tolerance` (relative); otherwise `leaf` is left
+/// as it was and false returned.
 bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
   for (const bool reversed : {true, false}) {
     if (std::optional<SurfaceMesh> r = autorefined(leaf, reversed, volume_tolerance)) {
@@ -264,7 +264,8 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
       raw[k] = original[k];
       r.untangled = untangle(raw[k], options.untangle_volume_tolerance);
       if (!r.untangled) {
-        r.failure = "the leaf intersects itself beyond local folds, and its autorefinement raises its genus or changes its volume";
+        r.failure = "the leaf intersects itself beyond local folds, and its autorefinement changes its genus, "
+                    "its components or its volume";
         continue;
       }
       // Where the crossed sheets were cut off, the untangled leaf has creases with no inward offset direction,
@@ -295,9 +296,16 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
       nested = check_nesting(leaves[k - 1], s.mesh, kEveryVertex).nested();
       if (nested) c = std::move(s);
     }
-    r.cuts = c.cuts;
-    if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
-    if (r.cuts > 0) leaves[k] = std::move(c.mesh);
+    // The clipping is a safety net for round-off: a cut that splits the leaf or opens or closes a handle would
+    // hide a flow that went wrong there, so the leaf is then written as the flow gave it.
+    if (c.cuts > 0 && (genus(c.mesh) != genus(raw[k]) ||
+                       connected_components(c.mesh) != connected_components(raw[k]))) {
+      r.failure = "clipping it to its predecessors would change its genus or its components";
+    } else {
+      r.cuts = c.cuts;
+      if (!nested) r.failure = c.failure.empty() ? "the clipped leaf still crosses the previous one" : c.failure;
+      if (r.cuts > 0) leaves[k] = std::move(c.mesh);
+    }
     if (r.changed()) {
       DistanceOptions d;
       d.samples = options.distance_samples;

@@ -23,7 +23,7 @@ struct ContainmentOptions {
   /// it is clipped.
   int unfold_rounds = 8;
   /// A leaf that still intersects itself after those rounds is replaced by the boundary of the region it
-  /// encloses once (CGAL's autorefinement) if that does not raise its genus and changes its enclosed volume
+  /// encloses once (CGAL's autorefinement) if that keeps its genus and components and changes its enclosed volume
   /// by at most this fraction; otherwise it is kept as it is.
   double untangle_volume_tolerance = 0.01;
   /// Flatten the creases such a replacement leaves where the crossed sheets were cut (mesh/measures.hpp's
@@ -55,8 +55,10 @@ void check_options(const ContainmentOptions& options);
 /// strictly inside every clipped predecessor. Where that still crosses leaf k - 1 (an offset that crosses its
 /// own leaf at a fold or a needle-sharp vertex), the clipping is redone without such offsets. A leaf that
 /// needs clipping but intersects itself is first smoothed where it does (local folds); if that does not
-/// untangle it, it is replaced by the boundary of the region it encloses once, where that does not raise
-/// its genus and keeps its volume; otherwise it cannot be clipped: it is kept and `failure` says so. Leaves that nest are left as they are,
+/// untangle it, it is replaced by the boundary of the region it encloses once, where that keeps its genus,
+/// components and volume; otherwise it cannot be clipped: it is kept and `failure` says so. A clipped leaf of
+/// another genus or number of components than the leaf it replaces is not written either (`failure`): the
+/// containment never changes a leaf's topology. Leaves that nest are left as they are,
 /// leaf 0 is never changed. Throws UsageError for invalid options (check_options), Interrupted when
 /// `interrupter` asks. One entry per leaf.
 std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves_outer_to_inner,

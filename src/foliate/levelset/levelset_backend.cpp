@@ -24,7 +24,7 @@
 #include "foliate/core/errors.hpp"
 #include "foliate/inversion/inversion.hpp"
 #include "foliate/levelset/detail/domain.hpp"
-#include "foliate/levelset/marching_tetrahedra.hpp"
+#include "foliate/mesh/marching_tetrahedra.hpp"
 #include "foliate/mesh/measures.hpp"
 
 namespace foliate {

@@ -2,7 +2,11 @@
 
 #include <cmath>
 #include <algorithm>
+#include <array>
 #include <map>
+
+#include "foliate/core/errors.hpp"
+#include "foliate/mesh/marching_tetrahedra.hpp"
 
 namespace foliate {
 namespace {
@@ -91,6 +95,94 @@ SurfaceMesh make_torus(double major, double minor, int nu, int nv, const Vec3& c
   return m;
 }
 
+SurfaceMesh make_implicit_surface(const std::function<double(const Vec3&)>& f, const Vec3& lo, const Vec3& hi,
+                                  double h) {
+  if (!(h > 0) || !((hi - lo).minCoeff() > 2 * h)) throw UsageError("implicit surface: the box must span more than 2 h");
+  // Two layers of samples outside the box on every side, so that the surface stays off the lattice's rim.
+  const std::array<int, 3> n{int(std::ceil((hi - lo).x() / h)) + 5, int(std::ceil((hi - lo).y() / h)) + 5,
+                             int(std::ceil((hi - lo).z() / h)) + 5};
+  const Vec3 origin = lo - Vec3::Constant(2 * h);
+  std::vector<float> sample(std::size_t(n[0]) * n[1] * n[2]);
+  auto index = [&](int i, int j, int k) { return (std::size_t(k) * n[1] + j) * n[0] + i; };
+  for (int k = 0; k < n[2]; ++k) {
+    for (int j = 0; j < n[1]; ++j) {
+      for (int i = 0; i < n[0]; ++i) {
+        const double v = f(origin + h * Vec3(i, j, k));
+        sample[index(i, j, k)] = float(std::abs(v) < 0.2 * h ? (v < 0 ? -0.2 * h : 0.2 * h) : v);
+      }
+    }
+  }
+  std::vector<std::array<int, 3>> cubes;
+  for (int k = 0; k + 1 < n[2]; ++k) {
+    for (int j = 0; j + 1 < n[1]; ++j) {
+      for (int i = 0; i + 1 < n[0]; ++i) {
+        bool inside = false, outside = false;
+        for (int c = 0; c < 8; ++c) {
+          (sample[index(i + (c & 1), j + (c >> 1 & 1), k + (c >> 2))] < 0 ? inside : outside) = true;
+        }
+        if (inside && outside) cubes.push_back({i, j, k});
+      }
+    }
+  }
+  SurfaceMesh m = marching_tetrahedra(
+      cubes, [&](int i, int j, int k) { return sample[index(i, j, k)]; }, h);
+  for (Vec3& p : m.vertices) p += origin;
+  std::vector<std::vector<int>> ring(m.vertices.size());
+  for (const Face& t : m.faces) {
+    for (int e = 0; e < 3; ++e) ring[t[e]].push_back(t[(e + 1) % 3]);
+  }
+  const double d = 1e-4 * h;
+  for (int round = 0; round < 3; ++round) {
+    std::vector<Vec3> moved = m.vertices;
+    for (std::size_t v = 0; v < moved.size(); ++v) {
+      if (ring[v].empty()) continue;
+      Vec3 c = Vec3::Zero();
+      for (int w : ring[v]) c += m.vertices[w];
+      Vec3 p = c / double(ring[v].size());
+      const double value = f(p);
+      const Vec3 grad((f(p + Vec3(d, 0, 0)) - value) / d, (f(p + Vec3(0, d, 0)) - value) / d,
+                      (f(p + Vec3(0, 0, d)) - value) / d);
+      if (grad.squaredNorm() > 0) p -= value * grad / grad.squaredNorm();
+      moved[v] = p;
+    }
+    m.vertices = std::move(moved);
+  }
+  return m;
+}
+
+namespace {
+
+/// max(a, b) rounded over a width k (the polynomial smooth maximum): equal to max(a, b) where |a - b| >= k.
+double smooth_max(double a, double b, double k) {
+  const double t = std::clamp(0.5 + 0.5 * (a - b) / k, 0.0, 1.0);
+  return b + (a - b) * t + k * t * (1.0 - t);
+}
+
+}  // namespace
+
+SurfaceMesh make_holed_plate(const Vec3& half, const std::vector<PlateHole>& holes, double h) {
+  const double c = half.z();
+  auto f = [&](const Vec3& p) {
+    // The rounded box: the distance to the box shrunk by c, minus c.
+    const Vec3 q = p.cwiseAbs() - (half - Vec3::Constant(c));
+    double v = q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0) - c;
+    for (const PlateHole& hole : holes) {
+      v = smooth_max(v, hole.radius - std::hypot(p.x() - hole.x, p.y() - hole.y), 0.5 * c);
+    }
+    return v;
+  };
+  return make_implicit_surface(f, -half, half, h);
+}
+
+SurfaceMesh make_double_torus(double major, double minor, double h) {
+  auto tube = [&](const Vec3& p, double cx) {
+    return std::hypot(std::hypot(p.x() - cx, p.y()) - major, p.z()) - minor;
+  };
+  auto f = [&](const Vec3& p) { return -smooth_max(-tube(p, -major), -tube(p, major), minor); };
+  const Vec3 half(2 * major + 1.5 * minor, major + 1.5 * minor, 1.5 * minor);  // with the fused part's bulge
+  return make_implicit_surface(f, -half, half, h);
+}
+
 SurfaceMesh make_dumbbell(double bulb, double separation, double neck, int rings, int segments) {
   const double pole = separation + bulb;
   auto profile = [&](double z) {
@@ -146,6 +238,28 @@ SurfaceMesh make_default_shape(int subdivisions) {
     v *= 0.5 * r;
   }
   return m;
+}
+
+std::optional<SurfaceMesh> builtin_shape(const std::string& name) {
+  if (name == "default") return make_default_shape();
+  if (name == "sphere") return make_sphere(0.5, 5, Vec3(0.1, 0.05, 0.0));
+  if (name == "bumpy") return make_harmonic_sphere(0.5, 3, 0.25, 5);
+  if (name == "torus") return make_torus(0.5, 0.2, 128, 48);
+  // Edges of 3.5 % to 4.5 % of the size: 7.7k to 9k faces, and 7 or more edges around the smallest hole.
+  if (name == "double-torus") return make_double_torus(0.25, 0.1, 0.045);
+  if (name == "plate3") {
+    return make_holed_plate(Vec3(0.5, 0.3, 0.06), {{-0.28, 0, 0.12}, {0.02, 0.04, 0.09}, {0.28, -0.05, 0.06}}, 0.035);
+  }
+  if (name == "plate4") {
+    return make_holed_plate(Vec3(0.5, 0.5, 0.06),
+                            {{-0.22, -0.22, 0.14}, {0.22, -0.22, 0.1}, {-0.22, 0.22, 0.075}, {0.22, 0.22, 0.05}},
+                            0.045);
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> builtin_shape_names() {
+  return {"default", "sphere", "bumpy", "torus", "double-torus", "plate3", "plate4"};
 }
 
 }  // namespace foliate

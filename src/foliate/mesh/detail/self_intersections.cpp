@@ -4,6 +4,8 @@
 
 #include <boost/iterator/function_output_iterator.hpp>
 
+#include <algorithm>
+
 #include "foliate/mesh/cgal_bridge.hpp"
 
 namespace foliate::detail {
@@ -24,6 +26,23 @@ SelfIntersections find_self_intersections(const SurfaceMesh& mesh) {
   };
   CGAL::Polygon_mesh_processing::self_intersections(sm, boost::make_function_output_iterator(count));
   return result;
+}
+
+std::vector<int> self_intersecting_faces(const SurfaceMesh& mesh, long max_pairs) {
+  using Mesh = CgalMesh;
+  const Mesh sm = to_cgal_mesh(mesh, "self-intersection test");
+  std::vector<int> faces;
+  long pairs = 0;
+  auto collect = [&](const std::pair<Mesh::Face_index, Mesh::Face_index>& pair) {
+    if (pair.first == pair.second || pairs >= max_pairs) return;
+    ++pairs;
+    faces.push_back(int(pair.first));
+    faces.push_back(int(pair.second));
+  };
+  CGAL::Polygon_mesh_processing::self_intersections(sm, boost::make_function_output_iterator(collect));
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  return faces;
 }
 
 }  // namespace foliate::detail

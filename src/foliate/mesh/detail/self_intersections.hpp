@@ -1,6 +1,8 @@
 #pragma once
 // Bridge to CGAL's self-intersection test, so that only one translation unit of the mesh stage
 // compiles the CGAL templates. Internal to the mesh stage.
+#include <vector>
+
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate::detail {
@@ -15,5 +17,9 @@ struct SelfIntersections {
 /// (CGAL::Polygon_mesh_processing::self_intersections on a Surface_mesh<Epick::Point_3>; exact predicates).
 /// Throws InvalidInput if the faces do not form a manifold CGAL Surface_mesh.
 SelfIntersections find_self_intersections(const SurfaceMesh& mesh);
+
+/// The faces of `mesh` in an intersecting pair (as find_self_intersections counts them), ascending, from at
+/// most `max_pairs` pairs: where a surface moved through itself.
+std::vector<int> self_intersecting_faces(const SurfaceMesh& mesh, long max_pairs);
 
 }  // namespace foliate::detail

@@ -6,7 +6,7 @@
 
 #include <Eigen/Dense>
 
-#include "foliate/levelset/marching_tetrahedra.hpp"
+#include "foliate/mesh/marching_tetrahedra.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/nesting.hpp"
 

@@ -1,10 +1,11 @@
 #pragma once
-// Free-surface extraction of the level-set backend: the zero set of the piecewise-linear interpolant of
+// The zero set of the piecewise-linear interpolant of
 // lattice samples on the Freudenthal (Kuhn) tetrahedralization of the integer lattice. Unlike dual
 // contouring (OpenVDB's volumeToMesh places one vertex per voxel at an average of edge crossings), this
 // surface is exactly the zero set of one continuous function, so two fields ordered strictly at every
 // lattice point (psi < phi) give disjoint surfaces, the one of psi outside the one of phi: consecutive
-// leaves cannot cross through the extraction (docs/levelset.md, Extraction). No OpenVDB types.
+// leaves cannot cross through the extraction (docs/levelset.md, Extraction). The level-set backend extracts its
+// fronts with it, and shapes.hpp meshes implicit solids.
 #include <array>
 #include <cstdint>
 #include <functional>

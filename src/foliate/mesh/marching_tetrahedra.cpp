@@ -1,4 +1,4 @@
-#include "foliate/levelset/marching_tetrahedra.hpp"
+#include "foliate/mesh/marching_tetrahedra.hpp"
 
 #include <algorithm>
 #include <cmath>
