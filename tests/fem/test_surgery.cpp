@@ -335,8 +335,8 @@ TEST_CASE("a solid torus converges through an area surgery", "[fem][surgery][slo
 }
 
 TEST_CASE("high-genus shapes converge to a sphere through surgeries that each lower the genus", "[fem][surgery][slow]") {
-  // Built in code (mesh/shapes.hpp): genus 1 to 4; and the real meshes of genus 1 to 3.
-  for (const char* name : {"torus", "double-torus", "plate3", "plate4"}) {
+  // Built in code (mesh/shapes.hpp): genus 1 to 5; and the real meshes of genus 1 to 3.
+  for (const char* name : {"torus", "double-torus", "plate3", "plate4", "plate5"}) {
     const SurgeryRun r = run_with_surgery(*builtin_shape(name), SurgeryCriterion::Sdf);
     check_surgeries(r, SurgeryCriterion::Sdf, name);
     check_nesting_except_surgery(r);

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "foliate/mesh/measures.hpp"
@@ -120,6 +121,13 @@ TEST_CASE("holed plates and the double torus have the genus of their holes", "[m
     CHECK(genus(plate) == int(n));
     CHECK(connected_components(plate) == 1);
     CHECK(enclosed_volume(plate) > 0);
+  }
+  for (const auto& [name, g] : {std::pair<const char*, int>{"plate4", 4}, {"plate5", 5}}) {
+    INFO(name);
+    const SurfaceMesh plate = *builtin_shape(name);
+    REQUIRE(count_nonmanifold_edges(plate) == 0);
+    CHECK(genus(plate) == g);
+    CHECK(connected_components(plate) == 1);
   }
   const SurfaceMesh two = make_double_torus(0.25, 0.1, 0.045);
   REQUIRE(count_nonmanifold_edges(two) == 0);

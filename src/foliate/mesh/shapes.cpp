@@ -245,7 +245,7 @@ std::optional<SurfaceMesh> builtin_shape(const std::string& name) {
   if (name == "sphere") return make_sphere(0.5, 5, Vec3(0.1, 0.05, 0.0));
   if (name == "bumpy") return make_harmonic_sphere(0.5, 3, 0.25, 5);
   if (name == "torus") return make_torus(0.5, 0.2, 128, 48);
-  // Edges of 3.5 % to 4.5 % of the size: 7.7k to 9k faces, and 7 or more edges around the smallest hole.
+  // Edges of 3.5 % to 4.5 % of the size: 7.5k to 9k faces, and 7 or more edges around the smallest hole.
   if (name == "double-torus") return make_double_torus(0.25, 0.1, 0.045);
   if (name == "plate3") {
     return make_holed_plate(Vec3(0.5, 0.3, 0.06), {{-0.28, 0, 0.12}, {0.02, 0.04, 0.09}, {0.28, -0.05, 0.06}}, 0.035);
@@ -255,11 +255,17 @@ std::optional<SurfaceMesh> builtin_shape(const std::string& name) {
                             {{-0.22, -0.22, 0.14}, {0.22, -0.22, 0.1}, {-0.22, 0.22, 0.075}, {0.22, 0.22, 0.05}},
                             0.045);
   }
+  if (name == "plate5") {
+    return make_holed_plate(Vec3(0.5, 0.5, 0.06),
+                            {{-0.25, -0.25, 0.13}, {0.25, -0.25, 0.1}, {-0.25, 0.25, 0.08}, {0.25, 0.25, 0.065},
+                             {0.0, 0.0, 0.05}},
+                            0.045);
+  }
   return std::nullopt;
 }
 
 std::vector<std::string> builtin_shape_names() {
-  return {"default", "sphere", "bumpy", "torus", "double-torus", "plate3", "plate4"};
+  return {"default", "sphere", "bumpy", "torus", "double-torus", "plate3", "plate4", "plate5"};
 }
 
 }  // namespace foliate
