@@ -68,7 +68,7 @@ PotentialSolverComparison compare_potential_solvers(const SurfaceMesh& boundary,
   detail::VdbInterrupter vdb(none);
   const BoundingBox box = bounding_box(boundary);
   const double h = (box.max - box.min).maxCoeff() / resolution;
-  const openvdb::FloatGrid::Ptr grid = detail::mesh_to_sdf(boundary, h, 3.0, vdb);
+  const openvdb::FloatGrid::Ptr grid = detail::mesh_to_sdf(boundary, h, 3.0, 3.0, vdb);
   const DenseDomain d = detail::make_dense_domain(*grid, 1e-3);
   PotentialSolverComparison out;
   for (float v : d.problem.diagonal) out.interior_voxels += v > 0;

@@ -1,7 +1,6 @@
 #include "foliate/baseline/offset_foliation.hpp"
 
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/MeshToVolume.h>
 
 #include <algorithm>
 #include <chrono>
@@ -76,18 +75,9 @@ OffsetFoliation offset_foliation(const SurfaceMesh& input, const std::vector<dou
   openvdb::FloatGrid::Ptr grid;
   {
     ScopedTimer timer(out.stats, "grid_build");
-    std::vector<openvdb::Vec3s> points;
-    points.reserve(input.vertices.size());
-    for (const Vec3& v : input.vertices) points.emplace_back(float(v.x()), float(v.y()), float(v.z()));
-    std::vector<openvdb::Vec3I> triangles;
-    triangles.reserve(input.faces.size());
-    for (const Face& f : input.faces) triangles.emplace_back(f[0], f[1], f[2]);
-    const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(h);
-    // meshToLevelSet's band is as wide inside as outside; the deep offsets need the distance everywhere
-    // inside, which the same conversion gives with an interior band as wide as the input (in voxels).
+    // The deep offsets need the distance everywhere inside: an interior band as wide as the input (in voxels).
     detail::VdbInterrupter vdb(interrupter);
-    grid = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
-        vdb, *xform, points, triangles, {}, 3.0f, float(options.resolution + 2));
+    grid = detail::mesh_to_sdf(input, h, 3.0, options.resolution + 2, vdb);
     check_interrupt(interrupter, "offset baseline grid build");
   }
 

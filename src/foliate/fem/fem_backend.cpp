@@ -161,30 +161,21 @@ class FemBackend final : public FlowBackend {
   // The tets as they moved (Section 2.8), not regenerated, and Eq. 16's mu of their generation: a resumed
   // flow then takes the same solves and so the same steps.
   void write_state(StateWriter& w) const override {
-    w.put(surface_);
-    w.put(potential_.mesh().vertices);
-    w.put(potential_.mesh().tets);
-    w.put(stats_);
-    for (double v : {mu_, edge_scale_}) w.put(v);
-    for (int v : {target_faces_, step_, tet_age_, rule_.previous(), refused_over_t2_}) w.put(v);
-    w.put(std::uint64_t(surgeries_.size()));
+    w.put_all(surface_, potential_.mesh().vertices, potential_.mesh().tets, stats_, mu_, edge_scale_, target_faces_,
+              step_, tet_age_, rule_.previous(), refused_over_t2_, std::uint64_t(surgeries_.size()));
     for (const SurgeryEvent& e : surgeries_) put_event(w, e);
     w.put(warnings_);
   }
 
   void read_state(StateReader& r, Interrupter& interrupter) override {
     interrupter_ = &interrupter;
-    r.get(surface_);
     detail::TetMesh tets;
-    r.get(tets.vertices);
-    r.get(tets.tets);
+    int previous = -1;
+    r.get_all(surface_, tets.vertices, tets.tets, stats_, mu_, edge_scale_, target_faces_, step_, tet_age_, previous,
+              refused_over_t2_);
     for (const auto& t : tets.tets)
       for (int v : t)
         if (v < 0 || std::size_t(v) >= tets.vertices.size()) r.fail("a tet names a vertex that does not exist");
-    r.get(stats_);
-    for (double* v : {&mu_, &edge_scale_}) r.get(*v);
-    int previous = -1;
-    for (int* v : {&target_faces_, &step_, &tet_age_, &previous, &refused_over_t2_}) r.get(*v);
     rule_.set_previous(previous);
     surgeries_.clear();
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) surgeries_.push_back(get_event(r));
@@ -264,55 +255,47 @@ class FemBackend final : public FlowBackend {
     }
     if (contact.empty()) return false;
     stats_.add_count("contact_updates", 1);
-    {
-      SurfaceMesh before = surface_;
-      before.vertices = x0;
-      std::vector<char> chosen(before.faces.size(), 0);
-      for (int f : contact) chosen[f] = 1;
-      // With the degenerate faces of the step's criterion: the thin part around the contact goes with the cut,
-      // not only the band where the sides meet (its stubs would cross next).
-      for (int f : degenerate_faces(before).faces) chosen[f] = 1;
-      std::vector<std::vector<int>> incident(before.vertices.size());
+    SurfaceMesh before = surface_;
+    before.vertices = x0;
+    std::vector<char> chosen(before.faces.size(), 0);
+    for (int f : contact) chosen[f] = 1;
+    // With the degenerate faces of the step's criterion: the thin part around the contact goes with the cut,
+    // not only the band where the sides meet (its stubs would cross next).
+    for (int f : degenerate_faces(before).faces) chosen[f] = 1;
+    // Ring k >= 1: every face touching the chosen faces' vertices grown by k - 1 vertex rings.
+    const std::vector<std::vector<int>> neighbours = vertex_neighbours(before);
+    std::vector<char> region(before.vertices.size(), 0);
+    for (std::size_t i = 0; i < chosen.size(); ++i) {
+      if (chosen[i]) for (int v : before.faces[i]) region[v] = 1;
+    }
+    for (int ring = 0; ring <= kContactRings; ++ring) {
+      if (ring > 1) grow_by_one_ring(region, neighbours);
+      std::vector<int> faces;
       for (std::size_t i = 0; i < before.faces.size(); ++i) {
-        for (int v : before.faces[i]) incident[v].push_back(int(i));
+        const Face& f = before.faces[i];
+        if (ring == 0 ? chosen[i] : region[f[0]] || region[f[1]] || region[f[2]]) faces.push_back(int(i));
       }
-      for (int ring = 0; ring <= kContactRings; ++ring) {
-        if (ring > 0) {
-          std::vector<char> grown = chosen;
-          for (std::size_t i = 0; i < before.faces.size(); ++i) {
-            if (!chosen[i]) continue;
-            for (int v : before.faces[i]) {
-              for (int g : incident[v]) grown[g] = 1;
-            }
-          }
-          chosen = std::move(grown);
-        }
-        std::vector<int> faces;
-        for (std::size_t i = 0; i < chosen.size(); ++i) {
-          if (chosen[i]) faces.push_back(int(i));
-        }
-        SurgeryResult r;
-        try {
-          r = remove_and_fill(before, faces);
-        } catch (const SolverError& e) {
-          throw SolverError(stage + " (contact surgery): " + e.what());
-        }
-        if (!r.applied) continue;
-        // A filled opening that passes through the rest of the surface, as filled or as remeshed, would trade
-        // one crossing for another.
-        const SurfaceMesh updated = std::move(surface_);
-        const double edge_scale = edge_scale_;
-        surface_ = std::move(r.surface);
-        remesh_surface(stage + " (after surgery)");
-        if (detail::find_self_intersections(invert_mesh(surface_)).pairs > 0) {
-          surface_ = updated;
-          edge_scale_ = edge_scale;
-          continue;
-        }
-        t.reset();
-        record_surgery(int(contact.size()), "contact", r, stage);
-        return true;
+      SurgeryResult r;
+      try {
+        r = remove_and_fill(before, faces);
+      } catch (const SolverError& e) {
+        throw SolverError(stage + " (contact surgery): " + e.what());
       }
+      if (!r.applied) continue;
+      // A filled opening that passes through the rest of the surface, as filled or as remeshed, would trade
+      // one crossing for another.
+      SurfaceMesh updated = std::move(surface_);
+      const double edge_scale = edge_scale_;
+      surface_ = std::move(r.surface);
+      remesh_surface(stage + " (after surgery)");
+      if (detail::find_self_intersections(invert_mesh(surface_)).pairs > 0) {
+        surface_ = std::move(updated);
+        edge_scale_ = edge_scale;
+        continue;
+      }
+      t.reset();
+      record_surgery(int(contact.size()), "contact", r, stage);
+      return true;
     }
     stats_.add_count("contacts_unresolved", 1);
     return false;

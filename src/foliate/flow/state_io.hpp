@@ -56,6 +56,11 @@ class StateWriter {
     put(s.seconds);
     put(s.counts);
   }
+  /// Each in order: a writer and its reader name the same fields alike (StateReader::get_all).
+  template <class... T>
+  void put_all(const T&... v) {
+    (put(v), ...);
+  }
   const std::string& bytes() const { return bytes_; }
 
  private:
@@ -124,6 +129,10 @@ class StateReader {
   /// Throws unless every byte was read.
   void expect_end() const {
     if (at_ != bytes_.size()) fail("it has " + std::to_string(bytes_.size() - at_) + " bytes more than expected");
+  }
+  template <class... T>
+  void get_all(T&... v) {
+    (get(v), ...);
   }
   [[noreturn]] void fail(const std::string& why) const {
     throw InvalidInput(what_ + " is not a valid foliate state: " + why);

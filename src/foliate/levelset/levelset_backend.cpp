@@ -30,7 +30,7 @@
 namespace foliate {
 namespace detail {
 
-openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, double half_width,
+openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, double exterior, double interior,
                                     VdbInterrupter& interrupter) {
   std::vector<openvdb::Vec3s> points;
   points.reserve(mesh.vertices.size());
@@ -39,8 +39,8 @@ openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, 
   triangles.reserve(mesh.faces.size());
   for (const Face& f : mesh.faces) triangles.emplace_back(f[0], f[1], f[2]);
   const openvdb::math::Transform::Ptr xform = openvdb::math::Transform::createLinearTransform(voxel_size);
-  openvdb::FloatGrid::Ptr grid =
-      openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(interrupter, *xform, points, triangles, float(half_width));
+  openvdb::FloatGrid::Ptr grid = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
+      interrupter, *xform, points, triangles, {}, float(exterior), float(interior));
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   return grid;
 }
@@ -420,7 +420,7 @@ class LevelSetBackend final : public FlowBackend {
       original_h_ = h;
       stats_.counts["original_voxel_size"] = h;
       stats_.counts["boundary_faces"] = double(input_.faces.size());
-      phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, vdb);
+      phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, options_.band_half_width, vdb);
       check_interrupt(interrupter, "levelset grid build");
       if (!(phi_->getConstAccessor().getValue(Coord(0)) < 0.f)) {
         throw SolverError("levelset: the source (origin) is not inside the level set of the input");
@@ -438,7 +438,7 @@ class LevelSetBackend final : public FlowBackend {
       const double h = extent / options_.resolution;
       input_ = refine_inverted(boundary, 0.1 * h);
       stats_.counts["boundary_faces"] = double(input_.faces.size());
-      phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, vdb);
+      phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, options_.band_half_width, vdb);
       check_interrupt(interrupter, "levelset grid build");
       if (!(phi_->getConstAccessor().getValue(Coord(0)) < 0.f)) {
         throw SolverError("levelset: the source (origin) is not inside the level set of the inverted boundary");
@@ -581,24 +581,11 @@ class LevelSetBackend final : public FlowBackend {
   void write_state(StateWriter& w) const override {
     std::ostringstream grid;
     openvdb::io::Stream(grid).write(openvdb::GridCPtrVec{phi_});
-    w.put(grid.str());
-    w.put(sign_);
-    w.put(original_h_);
-    w.put(std::uint64_t(charges_.size()));
-    for (const Charge& c : charges_) {
-      w.put(c.y);
-      w.put(c.q);
-    }
-    w.put(contain_previous_);
-    w.put(input_);
-    w.put(surface_);
-    w.put(stats_);
-    w.put(step_);
-    w.put(std::array<int, 3>{previous_.origin.x(), previous_.origin.y(), previous_.origin.z()});
-    w.put(previous_.dims);
-    w.put(previous_.h);
-    w.put(previous_.g);
-    w.put(previous_.unknown);
+    w.put_all(grid.str(), sign_, original_h_, std::uint64_t(charges_.size()));
+    for (const Charge& c : charges_) w.put_all(c.y, c.q);
+    w.put_all(contain_previous_, input_, surface_, stats_, step_,
+              std::array<int, 3>{previous_.origin.x(), previous_.origin.y(), previous_.origin.z()}, previous_.dims,
+              previous_.h, previous_.g, previous_.unknown);
   }
 
   void read_state(StateReader& r, Interrupter&) override {
@@ -611,28 +598,18 @@ class LevelSetBackend final : public FlowBackend {
     }
     if (!grids || grids->size() != 1 || !openvdb::gridPtrCast<FloatGrid>(grids->front())) r.fail("it holds no float grid");
     phi_ = openvdb::gridPtrCast<FloatGrid>(grids->front());
-    r.get(sign_);
-    r.get(original_h_);
+    r.get_all(sign_, original_h_);
     charges_.clear();
     for (auto n = r.get<std::uint64_t>(); n > 0; --n) {
       Charge c;
-      r.get(c.y);
-      r.get(c.q);
+      r.get_all(c.y, c.q);
       charges_.push_back(c);
     }
-    r.get(contain_previous_);
-    r.get(input_);
-    r.get(surface_);
-    r.get(stats_);
-    r.get(step_);
     std::array<int, 3> origin{};
-    r.get(origin);
     previous_ = Previous{};
+    r.get_all(contain_previous_, input_, surface_, stats_, step_, origin, previous_.dims, previous_.h, previous_.g,
+              previous_.unknown);
     previous_.origin = Coord(origin[0], origin[1], origin[2]);
-    r.get(previous_.dims);
-    r.get(previous_.h);
-    r.get(previous_.g);
-    r.get(previous_.unknown);
     const std::size_t cells = std::size_t(previous_.dims[0]) * previous_.dims[1] * previous_.dims[2];
     if (previous_.g.size() != previous_.unknown.size() || (previous_.h > 0 && previous_.g.size() != cells)) {
       r.fail("its warm start does not fit its box");
@@ -1242,7 +1219,7 @@ class LevelSetBackend final : public FlowBackend {
     ScopedTimer timer(stats_, "grid_build");
     VdbInterrupter vdb(interrupter);
     input_ = refine_inverted(surface_, 0.1 * h);
-    phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, vdb);
+    phi_ = detail::mesh_to_sdf(input_, h, options_.band_half_width, options_.band_half_width, vdb);
     check_interrupt(interrupter, "levelset grid build");
     if (!(phi_->getConstAccessor().getValue(Coord(0)) < 0.f)) {
       throw SolverError("levelset: the source is not inside the inverted front at step " + std::to_string(step_));

@@ -26,9 +26,9 @@ class VdbInterrupter : public openvdb::util::NullInterrupter {
   Interrupter& interrupter_;
 };
 
-/// The closed `mesh` as a narrow-band signed distance grid (negative inside) with voxel size `voxel_size`
-/// and `half_width` voxels each side; voxel centres sit at integer index times voxel_size.
-openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, double half_width,
+/// The closed `mesh` as a narrow-band signed distance grid (negative inside) with voxel size `voxel_size`,
+/// `exterior` voxels wide outside and `interior` inside; voxel centres sit at integer index times voxel_size.
+openvdb::FloatGrid::Ptr mesh_to_sdf(const SurfaceMesh& mesh, double voxel_size, double exterior, double interior,
                                     VdbInterrupter& interrupter);
 
 /// `tools::volumeToMesh` of `grid` at `iso` with `adaptivity`, quads split in two, oriented outward (it orients
