@@ -4,9 +4,11 @@
 // of every run, from each run's report.json, plus the machine and the tool) and <results>/<name>.md. After the
 // runs of each case it computes the case's naive baseline in its own process: nested offsets of the input at
 // the flow's volume fractions (baseline/offset_foliation.hpp), whose time each run's time is set against.
+// With --part and --append a long manifest (benchmarks/sweep's) runs in parts, each merged into one results file.
 // docs/benchmarks.md describes the manifest, the presets and the output.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/utsname.h>
 #include <sys/wait.h>
@@ -54,6 +56,8 @@ struct Settings {
   std::vector<std::string> only;  ///< case-name substrings; empty runs every case
   std::vector<std::string> backends;  ///< backends to run; empty runs the manifest's
   std::string note;
+  int part = 1, parts = 1;  ///< --part K/N: only the cases whose index is K-1 modulo N
+  bool append = false;
   bool quick = false;
   bool check = false;
   bool keep = false;
@@ -252,7 +256,10 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
   json r = {{"case", job.case_name}, {"input", shown(job.input)}, {"backend", job.backend}, {"preset", job.preset},
             {"args", job.args}, {"timeout_s", job.timeout_s}, {"memory_limit_mb", job.memory_mb},
             {"loadavg_before", loadavg_1min()}};
+  // A fresh run: neither an older run's folder nor the resumable state a stopped one keeps beside it (which
+  // would make the tool refuse the folder, 73).
   fs::remove_all(out_dir);
+  fs::remove_all(out_dir.parent_path() / ("." + out_dir.filename().string() + ".state"));
   fs::create_directories(out_dir.parent_path());
   const fs::path log = out_dir.string() + ".stderr";
   std::vector<std::string> argv = {s.foliate.string(), "run", job.input, "--backend", job.backend,
@@ -283,6 +290,7 @@ json run_job(const Job& job, const Settings& s, const fs::path& out_dir) {
   const bool timed_out = end.timed_out;
   record_child(r, end, log);
   const std::string tail = last_line(log);
+  r["timed_out"] = timed_out;
   if (WIFEXITED(status)) r["exit_code"] = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r["signal"] = signal_name(WTERMSIG(status));
 
@@ -519,8 +527,10 @@ std::vector<Job> make_jobs(const json& manifest, const Settings& s) {
   const json quick = manifest.value("quick", json::object());
   std::vector<Job> jobs;
   // The quick section lists its own cases (small generated inputs), in the same form as the manifest's.
+  int index = -1;
   for (const json& c : s.quick ? quick.at("cases") : manifest.at("cases")) {
     const std::string name = c.at("name");
+    if (++index % s.parts != s.part - 1) continue;
     if (!s.only.empty() && std::none_of(s.only.begin(), s.only.end(), [&](const std::string& part) {
           return name.find(part) != std::string::npos;
         })) {
@@ -679,6 +689,46 @@ std::string baseline_section(const json& results) {
   return md.str();
 }
 
+/// A run's outcome: converged, not converged (with its stop reason), or how it failed. A run past its limit that
+/// exits on SIGTERM timed out; one that the harness had to kill did not answer the interrupt (a hang).
+std::string outcome(const json& r) {
+  if (r["status"] == "ok") {
+    const json& rep = r["report"];
+    return rep["converged"].get<bool>() ? "converged" : "not converged (" + rep["stop_reason"].get<std::string>() + ")";
+  }
+  if (r.value("timed_out", false)) {
+    return r.contains("signal") ? "killed: no exit within 10 s of SIGTERM" : "timeout: stopped by SIGTERM";
+  }
+  if (r.contains("signal")) return "crashed: " + r["signal"].get<std::string>();
+  if (r.contains("exit_code")) return "exit " + std::to_string(r["exit_code"].get<int>());
+  return "failed";
+}
+
+/// The outcomes counted per backend, one row each.
+std::string outcome_section(const json& results) {
+  std::vector<std::string> backends, outcomes;
+  std::map<std::pair<std::string, std::string>, int> count;
+  for (const json& r : results["runs"]) {
+    const std::string b = r["backend"], o = outcome(r);
+    if (std::find(backends.begin(), backends.end(), b) == backends.end()) backends.push_back(b);
+    if (std::find(outcomes.begin(), outcomes.end(), o) == outcomes.end()) outcomes.push_back(o);
+    ++count[{o, b}];
+  }
+  std::sort(outcomes.begin(), outcomes.end());
+  std::ostringstream md;
+  md << "| outcome |";
+  for (const std::string& b : backends) md << " " << b << " |";
+  md << "\n| --- |";
+  for (std::size_t i = 0; i < backends.size(); ++i) md << " ---: |";
+  md << "\n";
+  for (const std::string& o : outcomes) {
+    md << "| " << o << " |";
+    for (const std::string& b : backends) md << " " << count[{o, b}] << " |";
+    md << "\n";
+  }
+  return md.str() + "\n";
+}
+
 std::string markdown(const json& results) {
   std::ostringstream md;
   const json& m = results["machine"];
@@ -693,6 +743,18 @@ std::string markdown(const json& results) {
      << (t["source_dirty"].get<bool>() ? " with uncommitted changes" : "") << "\n";
   md << "- load average (1 min) before the runs: from " << fmt(results["loadavg_min"].get<double>(), 2) << " to "
      << fmt(results["loadavg_max"].get<double>(), 2) << " (above 0.5 means other jobs shared the machine)\n";
+  if (results.contains("parts")) {
+    const json& parts = results["parts"];
+    std::vector<std::string> commits;
+    for (const json& h : parts) {
+      const std::string c = h.value("tool", json::object()).value("git_commit", "?");
+      if (std::find(commits.begin(), commits.end(), c) == commits.end()) commits.push_back(c);
+    }
+    md << "- run in " << parts.size() << " parts (`--append`), the last at " << parts.back().value("created", "?")
+       << "; the total wall time is theirs summed; tool commits:";
+    for (const std::string& c : commits) md << " " << c;
+    md << "\n";
+  }
   if (!results["note"].get<std::string>().empty()) md << "- note: " << results["note"].get<std::string>() << "\n";
   md << "- command: `" << results["command"].get<std::string>() << "`\n\n";
   md << "Times in seconds, memory is the peak resident set of the run's process (MiB). Sphericity is "
@@ -701,6 +763,7 @@ std::string markdown(const json& results) {
         "`baseline` row is the naive foliation: offsets of the input at the volume fractions of the case's "
         "deepest run (the section below); its time is the offsets' own (grid, iso search, extraction), its "
         "sphericity the last offset's about its centroid, and `x baseline` is a run's time over it.\n\n";
+  md << outcome_section(results);
   md << "| case | backend | preset | status | time | peak MiB | steps | converged | sphericity | nesting viol. | "
         "moment drift | vol. error | genus | components | surgeries | top stage | x baseline |\n";
   md << "| --- | --- | --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | --- | --- | --- | --- | ---: |\n";
@@ -917,6 +980,57 @@ std::vector<std::string> check_results(const json& results, std::size_t expected
   return problems;
 }
 
+/// `fresh` (one part's results) merged into `old`: old's runs and baselines of other cases, backends or presets
+/// stay, every record in the manifest's order (`order`), and each part's header goes into `parts`.
+json merge_results(const json& old, json fresh, const std::vector<Job>& order) {
+  auto header = [](const json& r) {
+    json h = json::object();
+    for (const char* k : {"created", "command", "note", "tool", "machine", "total_wall_s", "loadavg_min",
+                          "loadavg_max", "loadavg_end"}) {
+      if (r.contains(k)) h[k] = r[k];
+    }
+    return h;
+  };
+  json parts = old.contains("parts") ? old["parts"] : json::array({header(old)});
+  parts.push_back(header(fresh));
+  auto rank = [&](const json& r) {
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      if (r.value("case", "") == order[i].case_name &&
+          (!r.contains("backend") || (r["backend"] == order[i].backend && r["preset"] == order[i].preset))) {
+        return i;
+      }
+    }
+    return order.size();
+  };
+  auto merged = [&](const char* list, auto same) {
+    json all = json::array();
+    for (const json& r : old.value(list, json::array())) {
+      const json& now = fresh[list];
+      if (std::none_of(now.begin(), now.end(), [&](const json& f) { return same(r, f); })) all.push_back(r);
+    }
+    for (const json& r : fresh[list]) all.push_back(r);
+    std::vector<json> v(all.begin(), all.end());
+    std::stable_sort(v.begin(), v.end(), [&](const json& a, const json& b) { return rank(a) < rank(b); });
+    return json(v);
+  };
+  fresh["runs"] = merged("runs", [](const json& a, const json& b) {
+    return a["case"] == b["case"] && a["backend"] == b["backend"] && a["preset"] == b["preset"];
+  });
+  fresh["baselines"] = merged("baselines", [](const json& a, const json& b) { return a["case"] == b["case"]; });
+  double wall = 0, load_min = 1e9, load_max = 0;
+  for (const json& h : parts) {
+    wall += h.value("total_wall_s", 0.0);
+    load_min = std::min(load_min, h.value("loadavg_min", 1e9));
+    load_max = std::max(load_max, h.value("loadavg_max", 0.0));
+  }
+  fresh["created"] = parts.front().value("created", fresh["created"].get<std::string>());
+  fresh["total_wall_s"] = wall;
+  fresh["loadavg_min"] = load_min;
+  fresh["loadavg_max"] = load_max;
+  fresh["parts"] = parts;
+  return fresh;
+}
+
 void write_text(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   {
@@ -947,8 +1061,21 @@ int main(int argc, char** argv) {
                "Exit 1 unless the results file is complete (and, with --quick, every run converged and every "
                "baseline succeeded)");
   app.add_flag("--keep", s.keep, "Keep the leaves of every run in the work folder");
+  std::string part;
+  app.add_option("--part", part, "K/N: run only the cases whose index in the manifest is K-1 modulo N");
+  app.add_flag("--append", s.append,
+               "Merge the runs into <name>.json as it is (replacing those of the same case, backend and preset) "
+               "instead of starting it anew; parts run at the same time take turns at the file");
   CLI11_PARSE(app, argc, argv);
   if (s.name.empty()) s.name = s.quick ? "quick" : "reference";
+  if (!part.empty()) {
+    char rest = 0;
+    if (std::sscanf(part.c_str(), "%d/%d%c", &s.part, &s.parts, &rest) != 2 || s.parts < 1 || s.part < 1 ||
+        s.part > s.parts) {
+      std::cerr << "foliate_bench: --part takes K/N with 1 <= K <= N, not " << part << "\n";
+      return 2;
+    }
+  }
   try {
     std::ifstream in(s.manifest);
     if (!in) throw std::runtime_error("cannot read the manifest " + s.manifest.string());
@@ -956,6 +1083,10 @@ int main(int argc, char** argv) {
     if (!fs::exists(s.foliate)) throw std::runtime_error("no foliate tool at " + s.foliate.string());
     const std::vector<Job> jobs = make_jobs(manifest, s);
     if (jobs.empty()) throw std::runtime_error("no case selected");
+    Settings all_parts = s;  // the manifest's whole order, which merged runs are sorted by
+    all_parts.part = all_parts.parts = 1;
+    all_parts.only.clear();
+    const bool with_baseline = manifest.value("defaults", json::object()).value("baseline", true);
     fs::create_directories(s.results);
     fs::create_directories(s.work);
 
@@ -980,7 +1111,7 @@ int main(int argc, char** argv) {
       if (r.contains("report")) std::cerr << (r["report"].value("converged", false) ? ", converged" : ", not converged");
       std::cerr << "\n";
       results["runs"].push_back(std::move(r));
-      if (i + 1 == jobs.size() || jobs[i + 1].case_name != job.case_name) {
+      if (with_baseline && (i + 1 == jobs.size() || jobs[i + 1].case_name != job.case_name)) {
         // The case's last run is done: its baseline, at the fractions its runs wrote, on the same machine now.
         std::cerr << "      " << job.case_name << " offset baseline ... " << std::flush;
         json b = run_baseline(job, results["runs"], s, s.work / s.name / (job.case_name + "-baseline"));
@@ -1012,8 +1143,18 @@ int main(int argc, char** argv) {
 
     const fs::path json_path = s.results / (s.name + ".json");
     const fs::path md_path = s.results / (s.name + ".md");
-    write_text(json_path, results.dump(1) + "\n");
-    write_text(md_path, markdown(results));
+    {
+      // Parts of one manifest may finish at the same time: one at a time reads, merges and writes the file.
+      const int lock = open((s.work / (s.name + ".lock")).c_str(), O_RDWR | O_CREAT, 0644);
+      if (lock < 0 || flock(lock, LOCK_EX) != 0) throw std::runtime_error("cannot lock " + json_path.string());
+      if (s.append && fs::exists(json_path)) {
+        std::ifstream old_in(json_path);
+        results = merge_results(json::parse(old_in), std::move(results), make_jobs(manifest, all_parts));
+      }
+      write_text(json_path, results.dump(1) + "\n");
+      write_text(md_path, markdown(results));
+      close(lock);
+    }
     std::cerr << "foliate_bench: " << json_path.string() << " and " << md_path.string() << " ("
               << fmt(results["total_wall_s"].get<double>(), 0) << " s)\n";
     if (s.check) {

@@ -854,7 +854,8 @@ TEST_CASE("exit 130: SIGTERM during the first tet meshing is answered within 2 s
 
 TEST_CASE("exit 130: SIGINT after the flow, during the leaves' post-processing, still writes every leaf", "[cli][exit][interrupt][resources]") {
   // The flow ends at its step cap (step 2); --leaf-faces then decimates the level set's leaves, which takes
-  // 10 s and more. The signal comes once the last step is on stderr: in the containment or the simplification.
+  // 10 s and more. The signal comes once the last step is on stderr: in the first front's distance to the input
+  // (the metrics), the containment or the simplification.
   const fs::path dir = scratch_dir("cli_exit_130_post");
   const fs::path out = dir / "out";
   ToolOptions o;
@@ -873,7 +874,7 @@ TEST_CASE("exit 130: SIGINT after the flow, during the leaves' post-processing, 
   REQUIRE(report.at("steps") == 2);
   REQUIRE(report.at("leaves").size() == 3);
   const std::string stage = report.at("stopped").at("stage");
-  REQUIRE((stage == "leaf_containment" || stage == "leaf_simplification"));
+  REQUIRE((stage == "metrics" || stage == "leaf_containment" || stage == "leaf_simplification"));
   const json skipped = report.at("stopped").at("skipped");
   REQUIRE(std::find(skipped.begin(), skipped.end(), "leaf_simplification") != skipped.end());
   REQUIRE(std::find(skipped.begin(), skipped.end(), "pictures") != skipped.end());
@@ -883,7 +884,9 @@ TEST_CASE("exit 130: SIGINT after the flow, during the leaves' post-processing, 
   bool warned = false;
   for (const json& w : report.at("warnings")) {
     warned |= w.get<std::string>().find("not simplified: they keep every face (the run was interrupted during the " +
-                                        std::string(stage == "leaf_containment" ? "leaf containment" : "leaf simplification") +
+                                        std::string(stage == "leaf_simplification" ? "leaf simplification"
+                                                    : stage == "leaf_containment"  ? "leaf containment"
+                                                                                   : "metrics") +
                                         ")") != std::string::npos;
   }
   CHECK(warned);

@@ -143,6 +143,36 @@ TEST_CASE("a refined inverted input (refine_input) converges with the flow invar
 }
 
 
+TEST_CASE("a cube of 12 faces is remeshed to the surface floor, its edges kept, and converges", "[fem]") {
+  // Its tets would be sized by its own edges (no interior vertex: SolverError): it is remeshed first.
+  SurfaceMesh cube;
+  // Half side 0.5, its centre 0.07 from the source: the normalized frame of a cube, source off its centre.
+  for (int i = 0; i < 8; ++i) {
+    cube.vertices.push_back(Vec3(i & 1 ? 0.56 : -0.44, i & 2 ? 0.54 : -0.46, i & 4 ? 0.5 : -0.5));
+  }
+  cube.faces = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  REQUIRE(enclosed_volume(cube) == Approx(1.0));
+  auto backend = make_fem_backend();
+  Interrupter none;
+  const FlowResult result = run_flow(*backend, invert_mesh(cube), FlowOptions{}, none);
+  INFO(result.steps.size() - 1 << " steps, stop: " << to_string(result.stop_reason) << " " << result.error);
+  REQUIRE(result.converged);
+  CHECK(result.stats.counts.at("initial_remeshed_faces") >= 2000);
+  // The remeshing kept the faces' planes and the 90-degree edges: the first front is the cube to round-off.
+  CHECK(surface_distance(invert_mesh(result.steps.front().surface), cube).hausdorff < 1e-9);
+  // Richardson's invariants over the whole run. The worst single step is step 1's (cube.off: 4.9 % of its
+  // injection at 2000 faces, 1.6 % at 10000): the remeshing after it makes the refined first front flat in
+  // normalized coordinates again, as in the refine_input test above.
+  CHECK(result.volume_error < 0.005);
+  const InvariantReport inv = check_invariants(result);
+  CHECK(inv.worst_first_drift < 1e-2);
+  CHECK(inv.worst_quadratic_drift < 1e-2);
+  const std::vector<SurfaceMesh> ls = leaves(result, Frame{}, 8);
+  CHECK(nesting_violations(ls) == 0);
+  for (const SurfaceMesh& l : ls) CHECK(genus(l) == 0);
+}
+
 TEST_CASE("translating and scaling the input moves the leaves by the same similarity", "[fem]") {
   const SurfaceMesh shape = make_harmonic_sphere(0.6, 3, 0.25, 3);
   const double a = 3.5;

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 
+#include "foliate/core/errors.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/nesting.hpp"
@@ -45,6 +46,15 @@ TEST_CASE("distances between spheres match the analytic values", "[metrics]") {
   REQUIRE(s.hausdorff == Approx(0.1).epsilon(0.03));
   REQUIRE(s.mean < 0.8 * s.hausdorff);
   REQUIRE(surface_distance(make_sphere(1.0, 3), make_sphere(1.0, 3)).hausdorff < 1e-12);
+}
+
+TEST_CASE("a distance asked to stop throws Interrupted", "[metrics]") {
+  FlagInterrupter flag;
+  DistanceOptions o;
+  o.interrupter = &flag;
+  CHECK(surface_distance(make_sphere(1.0, 3), make_sphere(0.8, 3), o).hausdorff == Approx(0.2).epsilon(0.05));
+  flag.request();
+  CHECK_THROWS_AS(surface_distance(make_sphere(1.0, 5), make_sphere(0.8, 5), o), Interrupted);
 }
 
 TEST_CASE("nesting defects: a spike of the outer surface through an inner face", "[metrics]") {

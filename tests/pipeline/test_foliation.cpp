@@ -136,7 +136,7 @@ TEST_CASE("the memory bound stops the flow mid-run: the steps so far are the lea
 
 TEST_CASE("an interrupt after the flow keeps the flow's leaves, neither contained nor simplified", "[pipeline][interrupt]") {
   // Raised by the last step's callback: the driver ends at its step cap before it polls again, so the flow is
-  // whole and the containment's first poll is the first to see it.
+  // whole and the first poll after it, in the first front's distance to the input (the metrics), sees it.
   FoliationOptions o = coarse_levelset_run(3, 3);
   o.simplify.target_faces = 100;
   FlagInterrupter flag;
@@ -145,8 +145,9 @@ TEST_CASE("an interrupt after the flow keeps the flow's leaves, neither containe
   });
   REQUIRE(f.flow.stop_reason == StopReason::MaxSteps);
   REQUIRE(f.stop.reason == StopReason::Interrupted);
-  REQUIRE(f.stop.stage == "leaf_containment");
+  REQUIRE(f.stop.stage == "metrics");
   REQUIRE(f.stop.skipped == std::vector<std::string>{"leaf_containment", "leaf_simplification", "metrics"});
+  REQUIRE(!f.metrics.surface_error_measured);
   REQUIRE(f.leaves.size() == 3);
   REQUIRE(f.containment.empty());
   REQUIRE(f.simplification.empty());
@@ -158,7 +159,7 @@ TEST_CASE("an interrupt after the flow keeps the flow's leaves, neither containe
   }
   int warnings = 0;
   for (const std::string& w : f.warnings) {
-    warnings += w.find("(the run was interrupted during the leaf containment)") != std::string::npos;
+    warnings += w.find("(the run was interrupted during the metrics)") != std::string::npos;
   }
   REQUIRE(warnings == 3);
 }

@@ -47,6 +47,17 @@ std::vector<Vec3> normals(const std::vector<Face>& faces, const std::vector<Vec3
 /// Normalized-space edge length of a surface in inverted coordinates (the inversion is its own inverse).
 double normalized_edge_length(const SurfaceMesh& inverted) { return mean_edge_length(invert_mesh(inverted)); }
 
+/// Mean normalized edge length above which an input is too coarse to size the tets by (CGAL's cube.off 1.25,
+/// beam.off 0.52, sphere.off 0.29; eight.off 0.13 and hand.off 0.068 run as given).
+constexpr double kCoarseEdge = 0.15;
+/// The mean normalized edge a coarse input is remeshed to, when --fem-surface-faces is 0: about 2300 faces on
+/// a cube (cube.off converges from 600, beam.off from 2000; docs/fem.md).
+constexpr double kCoarseTargetEdge = 0.06;
+/// ... and at least this many faces, for thin shapes (beam.off converges from 2000, not at 1000).
+constexpr int kCoarseMinFaces = 2000;
+/// Dihedral angle above which a coarse input's edges are kept by its first remeshing (a cube's are 90 degrees).
+constexpr double kInputFeatureAngle = 60.0;
+
 void check_options(const FemOptions& o) {
   check_option_table("fem", o);
   if (o.surgery.t2 <= o.surgery.t1) throw UsageError("fem: the surgery thresholds need t1 < t2");
@@ -72,6 +83,23 @@ class FemBackend final : public FlowBackend {
     stats_ = Stats{};
     interrupter_ = &interrupter;
     surface_ = inverted_boundary;
+    // The input's resolution, not the refinement's: remeshing and the tet sizing keep the input's face count.
+    target_faces_ = options_.surface_faces > 0 ? options_.surface_faces : int(inverted_boundary.faces.size());
+    edge_scale_ = normalized_edge_length(inverted_boundary);
+    if (edge_scale_ > kCoarseEdge) {
+      // The tets are sized by the surface's edges: a polyhedron of a few dozen faces gives a tet mesh without an
+      // interior vertex. It is remeshed in normalized coordinates with its sharp edges kept (vertices slide
+      // along them), so the flow starts from the input's shape at a resolution that can carry it; leaf 0 is
+      // still the input itself.
+      if (options_.surface_faces == 0) {
+        const double area = surface_area(invert_mesh(inverted_boundary));
+        const double edge = kCoarseTargetEdge;
+        target_faces_ = std::max({target_faces_, kCoarseMinFaces, int(std::ceil(4.0 * area / (std::sqrt(3.0) * edge * edge)))});
+      }
+      check_interrupt(interrupter, "fem initialize");
+      remesh_surface("fem initialize", kInputFeatureAngle);
+      stats_.add_count("initial_remeshed_faces", double(surface_.faces.size()));
+    }
     if (options_.refine_input > 0) {
       // Flat triangles near the source invert, vertex by vertex, to flat triangles that depart from the exact
       // image of the input by many times their own size (inversion.hpp): dino.off from a point inside its
@@ -84,9 +112,6 @@ class FemBackend final : public FlowBackend {
     warnings_.clear();
     rule_.reset();
     refused_over_t2_ = 0;
-    // The input's resolution, not the refinement's: remeshing and the tet sizing keep the input's face count.
-    target_faces_ = options_.surface_faces > 0 ? options_.surface_faces : int(inverted_boundary.faces.size());
-    edge_scale_ = normalized_edge_length(inverted_boundary);
     check_interrupt(interrupter, "fem initialize");
     regenerate("fem initialize");
     stats_.counts["regenerations"] = 0;  // the first mesh is not a regeneration
@@ -492,12 +517,13 @@ class FemBackend final : public FlowBackend {
 
   /// Isotropic remeshing in normalized coordinates (the surface inverted back), where a uniform edge length is
   /// a uniform resolution of the leaf; the target keeps the face count at target_faces_.
-  void remesh_surface(const std::string& stage) {
+  void remesh_surface(const std::string& stage, double feature_angle_deg = 0.0) {
     ScopedTimer t(stats_, "remeshing");
     const SurfaceMesh normalized = invert_mesh(surface_);
     RemeshOptions ro;
     ro.target_edge_length = std::sqrt(4.0 * surface_area(normalized) / (std::sqrt(3.0) * target_faces_));
     ro.iterations = options_.remesh_iterations;
+    ro.feature_angle_deg = feature_angle_deg;
     try {
       const SurfaceMesh remeshed = isotropic_remesh(normalized, ro);
       surface_ = invert_mesh(remeshed);

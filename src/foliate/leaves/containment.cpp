@@ -72,14 +72,21 @@ struct OffsetUnits {
   double strict = 0.0;
 };
 
-OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps) {
+/// kEveryVertex, polling `interrupter`.
+NestingOptions every_vertex(Interrupter& interrupter) {
+  NestingOptions o = kEveryVertex;
+  o.interrupter = &interrupter;
+  return o;
+}
+
+OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps, Interrupter& interrupter) {
   OffsetUnits u;
   std::vector<char> fold;
   u.direction = offset_directions(leaf, fold);
   for (int attempt = 0; attempt < 7 && u.strict == 0; ++attempt, gap /= 4) {
     if (PMP::does_self_intersect(to_cgal(inward_offset(leaf, u.direction, steps * gap)))) continue;
     if (u.loose == 0) u.loose = gap;
-    if (check_nesting(leaf, inward_offset(leaf, u.direction, gap), kEveryVertex).nested()) u.strict = gap;
+    if (check_nesting(leaf, inward_offset(leaf, u.direction, gap), every_vertex(interrupter)).nested()) u.strict = gap;
   }
   return u;
 }
@@ -193,6 +200,20 @@ bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
   return false;
 }
 
+/// CGAL's corefinement offers no way to stop but its progress callbacks: they throw foliate::Interrupted, and
+/// the half-built meshes are dropped. The visitor is copied by value, so it holds the interrupter by pointer.
+struct InterruptVisitor : PMP::Corefinement::Default_visitor<Mesh> {
+  Interrupter* interrupter = nullptr;
+  void poll() const {
+    if (interrupter->wasInterrupted()) throw Interrupted("leaf containment was interrupted");
+  }
+  void progress_filtering_intersections(double) const { poll(); }
+  void triangulating_faces_step() const { poll(); }
+  void intersection_of_coplanar_faces_step() const { poll(); }
+  void edge_face_intersections_step() const { poll(); }
+  void start_building_output() const { poll(); }
+};
+
 struct Clipped {
   SurfaceMesh mesh;
   int cuts = 0;
@@ -212,11 +233,15 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
       continue;
     }
     const SurfaceMesh offset = inward_offset(raw[j], units[j].direction, double(k - j) * unit);
-    if (check_nesting(offset, out.mesh, kEveryVertex).nested()) continue;
+    if (check_nesting(offset, out.mesh, every_vertex(interrupter)).nested()) continue;
     Mesh a = to_cgal(offset), b = to_cgal(out.mesh), result;
     bool ok = false;
+    InterruptVisitor visitor;
+    visitor.interrupter = &interrupter;
     try {
-      ok = PMP::corefine_and_compute_intersection(a, b, result);
+      ok = PMP::corefine_and_compute_intersection(a, b, result, CGAL::parameters::visitor(visitor));
+    } catch (const Interrupted&) {
+      throw;
     } catch (const std::exception&) {
       ok = false;
     }
@@ -258,7 +283,7 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     LeafContainment& r = result[k];
     // Before the nesting check too: on large leaves it alone takes a second.
     if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
-    if (check_nesting(leaves[k - 1], leaves[k], kEveryVertex).nested()) continue;
+    if (check_nesting(leaves[k - 1], leaves[k], every_vertex(interrupter)).nested()) continue;
     const int unfold_rounds = unfold(raw[k], options.unfold_rounds);
     if (unfold_rounds < 0) {
       raw[k] = original[k];
@@ -283,17 +308,17 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     r.unfolded = unfold_rounds > 0;
     leaves[k] = raw[k];
     for (int j = 0; j < k; ++j) {
-      if (!units_ready[j]) units[j] = offset_units(raw[j], options.gap * diag, n - 1 - j);
+      if (!units_ready[j]) units[j] = offset_units(raw[j], options.gap * diag, n - 1 - j, interrupter);
       units_ready[j] = 1;
     }
     // The loose offsets clip against every predecessor; where one of them crosses its own leaf (a fold) the
     // clipped leaves can inherit that crossing from each other (hand.off), and then the strict offsets,
     // which skip such a predecessor, are tried instead.
     Clipped c = clip(raw[k], k, raw, units, false, interrupter);
-    bool nested = check_nesting(leaves[k - 1], c.mesh, kEveryVertex).nested();
+    bool nested = check_nesting(leaves[k - 1], c.mesh, every_vertex(interrupter)).nested();
     if (!nested) {
       Clipped s = clip(raw[k], k, raw, units, true, interrupter);
-      nested = check_nesting(leaves[k - 1], s.mesh, kEveryVertex).nested();
+      nested = check_nesting(leaves[k - 1], s.mesh, every_vertex(interrupter)).nested();
       if (nested) c = std::move(s);
     }
     // The clipping is a safety net for round-off: a cut that splits the leaf or opens or closes a handle would
@@ -309,6 +334,7 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     if (r.changed()) {
       DistanceOptions d;
       d.samples = options.distance_samples;
+      d.interrupter = &interrupter;
       r.distance = surface_distance(leaves[k], original[k], d).hausdorff / diag;
     }
   }

@@ -33,12 +33,17 @@ struct Directed {
 
 // Samples `from` with a deterministic stratified pattern per face (count proportional to area, at least
 // the face's centroid) plus its vertices, and measures exact distances to the surface in `tree`.
-Directed directed_distance(const SurfaceMesh& from, const Tree& tree, int samples) {
+Directed directed_distance(const SurfaceMesh& from, const Tree& tree, int samples, Interrupter* interrupter) {
   const double area = surface_area(from);
   Directed d;
   if (area <= 0) return d;
   double weighted = 0.0, weight = 0.0;
+  std::size_t polled = 0;
+  auto poll = [&] {
+    if (interrupter && ++polled % 4096 == 0) check_interrupt(*interrupter, "surface distance");
+  };
   for (const Face& f : from.faces) {
+    poll();
     const Vec3 &a = from.vertices[f[0]], &b = from.vertices[f[1]], &c = from.vertices[f[2]];
     const double fa = 0.5 * (b - a).cross(c - a).norm();
     // k x k barycentric grid points in the triangle, k from the face's share of the samples.
@@ -55,7 +60,10 @@ Directed directed_distance(const SurfaceMesh& from, const Tree& tree, int sample
     }
     weight += fa;
   }
-  for (const Vec3& v : from.vertices) d.max = std::max(d.max, std::sqrt(tree.squared_distance(cg(v))));
+  for (const Vec3& v : from.vertices) {
+    poll();
+    d.max = std::max(d.max, std::sqrt(tree.squared_distance(cg(v))));
+  }
   d.mean = weighted / weight;
   return d;
 }
@@ -67,8 +75,8 @@ SurfaceDistance surface_distance(const SurfaceMesh& a, const SurfaceMesh& b, con
   Tree tree_a(ta.begin(), ta.end()), tree_b(tb.begin(), tb.end());
   tree_a.accelerate_distance_queries();
   tree_b.accelerate_distance_queries();
-  const Directed ab = directed_distance(a, tree_b, options.samples);
-  const Directed ba = directed_distance(b, tree_a, options.samples);
+  const Directed ab = directed_distance(a, tree_b, options.samples, options.interrupter);
+  const Directed ba = directed_distance(b, tree_a, options.samples, options.interrupter);
   return SurfaceDistance{std::max(ab.max, ba.max), 0.5 * (ab.mean + ba.mean)};
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 // Distances between two closed surfaces, for comparing leaves of the two backends.
+#include "foliate/core/progress.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate {
@@ -12,6 +13,9 @@ struct SurfaceDistance {
 struct DistanceOptions {
   /// Sample points per unit area are chosen so each surface gets about this many samples (plus its vertices).
   int samples = 20000;
+  /// Polled every few thousand distance queries (a dense level-set leaf takes seconds); a request to stop
+  /// throws foliate::Interrupted. Null: never polled.
+  Interrupter* interrupter = nullptr;
 };
 
 /// Sampled symmetric Hausdorff and mean distance between `a` and `b` (exact point-to-triangle distances

@@ -52,7 +52,7 @@ bool triangles_meet(const K::Triangle_3& a, const K::Triangle_3& b) {
 }
 
 // Faces of `inner` that meet a face of `outer` (box intersection, then the exact test).
-std::vector<int> meeting_faces(const SurfaceMesh& outer, const SurfaceMesh& inner) {
+std::vector<int> meeting_faces(const SurfaceMesh& outer, const SurfaceMesh& inner, Interrupter* interrupter) {
   using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int, CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
   const auto boxes = [](const SurfaceMesh& m) {
     std::vector<Box> b;
@@ -70,7 +70,9 @@ std::vector<int> meeting_faces(const SurfaceMesh& outer, const SurfaceMesh& inne
   };
   std::vector<const Box*> pa = pointers(a), pb = pointers(b);
   std::vector<char> meets(inner.faces.size(), 0);
+  std::size_t pairs = 0;
   CGAL::box_intersection_d(pa.begin(), pa.end(), pb.begin(), pb.end(), [&](const Box* x, const Box* y) {
+    if (interrupter && ++pairs % 4096 == 0) check_interrupt(*interrupter, "nesting check");
     if (!meets[y->info()] && triangles_meet(triangle(outer, x->info()), triangle(inner, y->info()))) {
       meets[y->info()] = 1;
     }
@@ -87,7 +89,7 @@ NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, c
   const Mesh a = to_cgal_mesh(outer, "nesting check");
   NestingCheck result;
   // Surfaces only: containment is tested below with the exact side-of-mesh predicate.
-  std::vector<int> crossing = meeting_faces(outer, inner);
+  std::vector<int> crossing = meeting_faces(outer, inner, options.interrupter);
   result.surfaces_intersect = !crossing.empty();
   if (options.list_defects) result.crossing_faces = std::move(crossing);
   const Tree tree(faces(a).first, faces(a).second, a);
@@ -95,7 +97,8 @@ NestingCheck check_nesting(const SurfaceMesh& outer, const SurfaceMesh& inner, c
   const std::size_t n = inner.vertices.size();
   const std::size_t stride =
       options.max_samples > 0 ? std::max<std::size_t>(1, n / std::size_t(options.max_samples)) : 1;
-  for (std::size_t i = 0; i < n; i += stride) {
+  for (std::size_t i = 0, polled = 0; i < n; i += stride) {
+    if (options.interrupter && ++polled % 4096 == 0) check_interrupt(*options.interrupter, "nesting check");
     const K::Point_3 p = point(inner.vertices[i]);
     if (side(p) != CGAL::ON_BOUNDED_SIDE) {
       result.inner_inside = false;

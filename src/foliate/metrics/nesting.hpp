@@ -3,6 +3,7 @@
 // their surfaces do not intersect (triangle-triangle tests) and the inner one lies inside the outer one.
 #include <vector>
 
+#include "foliate/core/progress.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate {
@@ -12,10 +13,13 @@ struct NestingOptions {
   int max_samples = 2000;
   /// Also list every outside vertex and every crossing face of `inner` (for repairs that act on them).
   bool list_defects = false;
+  /// Polled every few thousand face pairs and vertices (leaves of 10^5 faces take a second); a request to
+  /// stop throws foliate::Interrupted. Null: never polled.
+  Interrupter* interrupter = nullptr;
 };
 
 /// Every vertex, no lists: the exact test the leaf containment needs.
-inline constexpr NestingOptions kEveryVertex{0, false};
+inline constexpr NestingOptions kEveryVertex{0, false, nullptr};
 
 struct NestingCheck {
   bool surfaces_intersect = false;  ///< some triangle of one leaf meets a triangle of the other

@@ -140,9 +140,16 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     // source on a grid of the inverted domain) before the flow starts, and leaf 1 then sticks out of leaf 0
     // (the exact input) where gaps were filled.
     ScopedTimer t(out.stats, "metrics");
-    initial_error = surface_distance(from_inverted(out.flow.steps.front().surface, out.frame), out.input).hausdorff /
-                    bounding_box(out.input).diagonal();
-    if (*initial_error > kInitialErrorWarning) {
+    DistanceOptions d;
+    d.interrupter = &interrupter;
+    try {
+      initial_error =
+          surface_distance(from_inverted(out.flow.steps.front().surface, out.frame), out.input, d).hausdorff /
+          bounding_box(out.input).diagonal();
+    } catch (const Interrupted& e) {
+      record_stop("metrics", e.what());
+    }
+    if (initial_error && *initial_error > kInitialErrorWarning) {
       out.warnings.push_back("the backend's first free surface departs from the input by up to " +
                              std::to_string(*initial_error) +
                              " of the bounding-box diagonal (Hausdorff): input features smaller than the "
