@@ -109,6 +109,11 @@ TEST_CASE("the SDF criterion finds thin solids and not thick ones, and falls bac
   // 0.9: this test's own bound (every face of a solid thinner than mu is degenerate up to the SDF's ray noise);
   // measured: all 1536 (2473d2f).
   CHECK(all.faces.size() > 0.9 * thin.faces.size());
+  // The SDF polls an interrupter between blocks of faces (refined_elephant.off's 89k faces took 80 s).
+  FlagInterrupter flag;
+  CHECK(find_degenerate_faces(invert_mesh(thin), o, &flag).faces == all.faces);
+  flag.request();
+  CHECK_THROWS_AS(find_degenerate_faces(invert_mesh(thin), o, &flag), Interrupted);
 
   // A zero-area face (a vertex moved onto a neighbour) breaks the SDF's normals: area criterion, with a warning.
   SurfaceMesh broken = thick;

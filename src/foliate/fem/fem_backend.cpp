@@ -578,7 +578,7 @@ class FemBackend final : public FlowBackend {
 
   /// The degenerate faces by the surgery criterion; an SDF fallback is counted and its warning kept once.
   DegenerateFaces degenerate_faces(const SurfaceMesh& surface) {
-    DegenerateFaces found = find_degenerate_faces(surface, options_.surgery);
+    DegenerateFaces found = find_degenerate_faces(surface, options_.surgery, interrupter_);
     if (!found.warning.empty()) {
       stats_.add_count("sdf_fallbacks", 1);
       if (std::find(warnings_.begin(), warnings_.end(), found.warning) == warnings_.end()) {

@@ -6,7 +6,7 @@
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/repair.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
-#include <CGAL/mesh_segmentation.h>
+#include <CGAL/Surface_mesh_segmentation/internal/SDF_calculation.h>
 
 #include <algorithm>
 #include <cmath>
@@ -60,7 +60,8 @@ bool build(const SurfaceMesh& m, const std::vector<Face>& faces, Mesh& out) {
 }
 
 /// The SDF criterion, or a reason why it cannot be evaluated safely (then `faces` is untouched).
-std::string sdf_faces(const SurfaceMesh& surface, const SurgeryOptions& o, std::vector<int>& faces) {
+std::string sdf_faces(const SurfaceMesh& surface, const SurgeryOptions& o, std::vector<int>& faces,
+                      Interrupter* interrupter) {
   // The thin part before a singularity is the unflooded solid: the leaf's interior. In inverted coordinates
   // that is the unbounded complement of the domain, where rays can escape, so the SDF is taken on the leaf.
   SurfaceMesh leaf = invert_mesh(surface);
@@ -82,8 +83,21 @@ std::string sdf_faces(const SurfaceMesh& surface, const SurgeryOptions& o, std::
   std::vector<double> sdf(leaf.faces.size(), -1.0);
   try {
     auto map = mesh.add_property_map<Mesh::Face_index, double>("f:sdf", -1.0).first;
-    CGAL::sdf_values(mesh, map, o.sdf_cone_angle, o.sdf_rays, /*postprocess=*/false);
+    // CGAL::sdf_values(mesh, map, cone, rays, false) face block by face block, so that it can be interrupted:
+    // the same calculator (its fast mode, rays as segments of the tree's diagonal), each face's value on its own.
+    using Vpm = boost::property_map<Mesh, CGAL::vertex_point_t>::const_type;
+    const CGAL::internal::SDF_calculation<Mesh, Vpm, Kernel, true> calculator(mesh, get(CGAL::vertex_point, mesh),
+                                                                             false, true, Kernel());
+    const std::vector<Mesh::Face_index> all(mesh.faces().begin(), mesh.faces().end());
+    for (std::size_t begin = 0; begin < all.size(); begin += 256) {
+      if (interrupter) check_interrupt(*interrupter, "surgery (shape diameter)");
+      const std::size_t end = std::min(all.size(), begin + 256);
+      calculator.calculate_sdf_values(all.begin() + begin, all.begin() + end, o.sdf_cone_angle,
+                                      std::size_t(o.sdf_rays), map);
+    }
     for (const auto f : mesh.faces()) sdf[f.idx()] = map[f];
+  } catch (const Interrupted&) {
+    throw;
   } catch (const std::exception& e) {
     return std::string("CGAL's SDF failed: ") + e.what();
   }
@@ -190,11 +204,12 @@ bool SurgeryRule::remove(int d) {
   return d > t2_ || d == previous;
 }
 
-DegenerateFaces find_degenerate_faces(const SurfaceMesh& surface, const SurgeryOptions& options) {
+DegenerateFaces find_degenerate_faces(const SurfaceMesh& surface, const SurgeryOptions& options,
+                                      Interrupter* interrupter) {
   if (options.criterion == SurgeryCriterion::Off) throw UsageError("surgery: no criterion selected");
   DegenerateFaces out;
   if (options.criterion == SurgeryCriterion::Sdf) {
-    out.warning = sdf_faces(surface, options, out.faces);
+    out.warning = sdf_faces(surface, options, out.faces, interrupter);
     if (out.warning.empty()) {
       out.criterion = SurgeryCriterion::Sdf;
       return out;

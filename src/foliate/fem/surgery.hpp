@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "foliate/core/progress.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate {
@@ -87,8 +88,10 @@ struct DegenerateFaces {
 
 /// Counts the degenerate faces. The SDF input is validated first (closed, finite, no zero-area face, CGAL's
 /// preconditions, since upstream reports crashes on such meshes); on invalid input or a CGAL exception the area
-/// criterion is used instead and `warning` says why.
-DegenerateFaces find_degenerate_faces(const SurfaceMesh& surface, const SurgeryOptions& options);
+/// criterion is used instead and `warning` says why. The SDF (a second or more on 10^5 faces) polls
+/// `interrupter`, when given, every 256 faces; a request to stop throws foliate::Interrupted.
+DegenerateFaces find_degenerate_faces(const SurfaceMesh& surface, const SurgeryOptions& options,
+                                      Interrupter* interrupter = nullptr);
 
 /// Result of removing faces from a closed surface and filling the openings.
 struct SurgeryResult {
