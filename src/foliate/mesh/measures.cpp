@@ -4,7 +4,6 @@
 #include <cmath>
 #include <numeric>
 #include <unordered_map>
-#include <unordered_set>
 
 namespace foliate {
 namespace {
@@ -76,17 +75,19 @@ int connected_components(const SurfaceMesh& mesh) {
 }
 
 int edge_connected_components(const SurfaceMesh& mesh) {
+  // (edge, face) pairs sorted by edge: the faces of one edge are neighbours. Sorting beats a hash map on the
+  // level set's leaves of 10^6 faces, whose report takes each step's genus and components.
+  std::vector<std::pair<std::uint64_t, int>> edges;
+  edges.reserve(3 * mesh.faces.size());
+  for (int f = 0; f < int(mesh.faces.size()); ++f) {
+    for (int k = 0; k < 3; ++k) edges.emplace_back(edge_key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3]), f);
+  }
+  std::sort(edges.begin(), edges.end());
   std::vector<int> parent(mesh.faces.size());
   std::iota(parent.begin(), parent.end(), 0);
-  std::unordered_map<std::uint64_t, int> first_face;
-  first_face.reserve(mesh.faces.size() * 2);
-  for (int f = 0; f < int(mesh.faces.size()); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      int a = mesh.faces[f][k], b = mesh.faces[f][(k + 1) % 3];
-      if (a > b) std::swap(a, b);
-      const std::uint64_t key = (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
-      const auto [it, inserted] = first_face.emplace(key, f);
-      if (!inserted) parent[find_root(parent, f)] = find_root(parent, it->second);
+  for (std::size_t i = 1; i < edges.size(); ++i) {
+    if (edges[i].first == edges[i - 1].first) {
+      parent[find_root(parent, edges[i].second)] = find_root(parent, edges[i - 1].second);
     }
   }
   int count = 0;
@@ -95,17 +96,19 @@ int edge_connected_components(const SurfaceMesh& mesh) {
 }
 
 int euler_characteristic(const SurfaceMesh& mesh) {
-  std::unordered_set<std::uint64_t> edges;
-  edges.reserve(mesh.faces.size() * 2);
+  std::vector<std::uint64_t> edges;
+  edges.reserve(3 * mesh.faces.size());
   std::vector<char> used(mesh.vertices.size(), 0);
   for (const Face& f : mesh.faces) {
     for (int k = 0; k < 3; ++k) {
       used[f[k]] = 1;
-      edges.insert(edge_key(f[k], f[(k + 1) % 3]));
+      edges.push_back(edge_key(f[k], f[(k + 1) % 3]));
     }
   }
+  std::sort(edges.begin(), edges.end());
+  const long e = long(std::unique(edges.begin(), edges.end()) - edges.begin());
   const long v = std::count(used.begin(), used.end(), 1);
-  return int(v - long(edges.size()) + long(mesh.faces.size()));
+  return int(v - e + long(mesh.faces.size()));
 }
 
 int count_nonmanifold_edges(const SurfaceMesh& mesh) {
