@@ -4,7 +4,7 @@
 // of every run, from each run's report.json, plus the machine and the tool) and <results>/<name>.md. After the
 // runs of each case it computes the case's naive baseline in its own process: nested offsets of the input at
 // the flow's volume fractions (baseline/offset_foliation.hpp), whose time each run's time is set against.
-// With --part and --append a long manifest (benchmarks/sweep's) runs in parts, each merged into one results file.
+// With --part and --append a long manifest (benchmarks/sweep's) runs in parts merged into one results file.
 // docs/benchmarks.md describes the manifest, the presets and the output.
 #include <fcntl.h>
 #include <signal.h>
@@ -689,12 +689,13 @@ std::string baseline_section(const json& results) {
   return md.str();
 }
 
-/// A run's outcome: converged, not converged (with its stop reason), or how it failed. A run past its limit that
-/// exits on SIGTERM timed out; one that the harness had to kill did not answer the interrupt (a hang).
+/// A run's outcome: converged, not converged (with its stop reason), or how it failed. A run past its limit
+/// that exits on SIGTERM timed out; one that the harness had to kill did not answer the interrupt (a hang).
 std::string outcome(const json& r) {
   if (r["status"] == "ok") {
     const json& rep = r["report"];
-    return rep["converged"].get<bool>() ? "converged" : "not converged (" + rep["stop_reason"].get<std::string>() + ")";
+    if (rep["converged"].get<bool>()) return "converged";
+    return "not converged (" + rep["stop_reason"].get<std::string>() + ")";
   }
   if (r.value("timed_out", false)) {
     return r.contains("signal") ? "killed: no exit within 10 s of SIGTERM" : "timeout: stopped by SIGTERM";
@@ -750,8 +751,8 @@ std::string markdown(const json& results) {
       const std::string c = h.value("tool", json::object()).value("git_commit", "?");
       if (std::find(commits.begin(), commits.end(), c) == commits.end()) commits.push_back(c);
     }
-    md << "- run in " << parts.size() << " parts (`--append`), the last at " << parts.back().value("created", "?")
-       << "; the total wall time is theirs summed; tool commits:";
+    md << "- run in " << parts.size() << " parts (`--append`), the last at "
+       << parts.back().value("created", "?") << "; the total wall time is theirs summed; tool commits:";
     for (const std::string& c : commits) md << " " << c;
     md << "\n";
   }
@@ -980,8 +981,8 @@ std::vector<std::string> check_results(const json& results, std::size_t expected
   return problems;
 }
 
-/// `fresh` (one part's results) merged into `old`: old's runs and baselines of other cases, backends or presets
-/// stay, every record in the manifest's order (`order`), and each part's header goes into `parts`.
+/// `fresh` (one part's results) merged into `old`: old's runs and baselines of other cases, backends or
+/// presets stay, every record in the manifest's order (`order`), and each part's header goes into `parts`.
 json merge_results(const json& old, json fresh, const std::vector<Job>& order) {
   auto header = [](const json& r) {
     json h = json::object();
@@ -1016,7 +1017,8 @@ json merge_results(const json& old, json fresh, const std::vector<Job>& order) {
   fresh["runs"] = merged("runs", [](const json& a, const json& b) {
     return a["case"] == b["case"] && a["backend"] == b["backend"] && a["preset"] == b["preset"];
   });
-  fresh["baselines"] = merged("baselines", [](const json& a, const json& b) { return a["case"] == b["case"]; });
+  fresh["baselines"] =
+      merged("baselines", [](const json& a, const json& b) { return a["case"] == b["case"]; });
   double wall = 0, load_min = 1e9, load_max = 0;
   for (const json& h : parts) {
     wall += h.value("total_wall_s", 0.0);
@@ -1064,8 +1066,8 @@ int main(int argc, char** argv) {
   std::string part;
   app.add_option("--part", part, "K/N: run only the cases whose index in the manifest is K-1 modulo N");
   app.add_flag("--append", s.append,
-               "Merge the runs into <name>.json as it is (replacing those of the same case, backend and preset) "
-               "instead of starting it anew; parts run at the same time take turns at the file");
+               "Merge the runs into <name>.json as it is (replacing those of the same case, backend and "
+               "preset) instead of starting it anew; parts run at the same time take turns at the file");
   CLI11_PARSE(app, argc, argv);
   if (s.name.empty()) s.name = s.quick ? "quick" : "reference";
   if (!part.empty()) {
@@ -1146,7 +1148,9 @@ int main(int argc, char** argv) {
     {
       // Parts of one manifest may finish at the same time: one at a time reads, merges and writes the file.
       const int lock = open((s.work / (s.name + ".lock")).c_str(), O_RDWR | O_CREAT, 0644);
-      if (lock < 0 || flock(lock, LOCK_EX) != 0) throw std::runtime_error("cannot lock " + json_path.string());
+      if (lock < 0 || flock(lock, LOCK_EX) != 0) {
+        throw std::runtime_error("cannot lock " + json_path.string());
+      }
       if (s.append && fs::exists(json_path)) {
         std::ifstream old_in(json_path);
         results = merge_results(json::parse(old_in), std::move(results), make_jobs(manifest, all_parts));

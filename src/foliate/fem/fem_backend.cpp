@@ -55,7 +55,7 @@ constexpr double kCoarseEdge = 0.15;
 constexpr double kCoarseTargetEdge = 0.06;
 /// ... and at least this many faces, for thin shapes (beam.off converges from 2000, not at 1000).
 constexpr int kCoarseMinFaces = 2000;
-/// Dihedral angle above which a coarse input's edges are kept by its first remeshing (a cube's are 90 degrees).
+/// Dihedral angle above which a coarse input's edges are kept by its first remeshing (a cube's: 90 degrees).
 constexpr double kInputFeatureAngle = 60.0;
 
 void check_options(const FemOptions& o) {
@@ -87,14 +87,15 @@ class FemBackend final : public FlowBackend {
     target_faces_ = options_.surface_faces > 0 ? options_.surface_faces : int(inverted_boundary.faces.size());
     edge_scale_ = normalized_edge_length(inverted_boundary);
     if (edge_scale_ > kCoarseEdge) {
-      // The tets are sized by the surface's edges: a polyhedron of a few dozen faces gives a tet mesh without an
-      // interior vertex. It is remeshed in normalized coordinates with its sharp edges kept (vertices slide
-      // along them), so the flow starts from the input's shape at a resolution that can carry it; leaf 0 is
-      // still the input itself.
+      // The tets are sized by the surface's edges: a polyhedron of a few dozen faces gives a tet mesh
+      // without an interior vertex. It is remeshed in normalized coordinates with its sharp edges kept
+      // (vertices slide along them), so the flow starts from the input's shape at a resolution that can
+      // carry it; leaf 0 is still the input itself.
       if (options_.surface_faces == 0) {
         const double area = surface_area(invert_mesh(inverted_boundary));
         const double edge = kCoarseTargetEdge;
-        target_faces_ = std::max({target_faces_, kCoarseMinFaces, int(std::ceil(4.0 * area / (std::sqrt(3.0) * edge * edge)))});
+        const int faces = int(std::ceil(4.0 * area / (std::sqrt(3.0) * edge * edge)));
+        target_faces_ = std::max({target_faces_, kCoarseMinFaces, faces});
       }
       check_interrupt(interrupter, "fem initialize");
       remesh_surface("fem initialize", kInputFeatureAngle);

@@ -37,9 +37,9 @@ struct FemOptions {
   /// 0 never remeshes.
   int remesh_every = 1;
   /// Face count the remeshed free surface aims at; 0 keeps the input's face count, or for an input coarser
-  /// than a mean normalized edge of 0.15, which is remeshed before the first step (its sharp edges kept), the
-  /// count of a mean edge of 0.06 and at least 2000. The remesher works on the surface inverted back to normalized coordinates,
-  /// where its resolution is uniform (docs/fem.md).
+  /// than a mean normalized edge of 0.15, which is remeshed before the first step (its sharp edges kept),
+  /// the count of a mean edge of 0.06 and at least 2000. The remesher works on the surface inverted back to
+  /// normalized coordinates, where its resolution is uniform (docs/fem.md).
   int surface_faces = 0;
   /// Rounds of CGAL isotropic remeshing per remesh.
   int remesh_iterations = 3;
@@ -108,7 +108,8 @@ std::enable_if_t<std::is_same_v<std::remove_const_t<O>, FemOptions>> visit_optio
                R::at_least(0)},
     o.remesh_every);
   v(OptionSpec{"surface_faces", "--fem-surface-faces",
-               "Face count of the remeshed free surface (0: the input's; a coarse input's at least 2000)", R::at_least(0)},
+               "Face count of the remeshed free surface (0: the input's; a coarse input's at least 2000)",
+               R::at_least(0)},
     o.surface_faces);
   v(OptionSpec{"remesh_iterations", "--fem-remesh-iterations", "Isotropic remeshing rounds per remesh",
                R::at_least(1)},

@@ -83,11 +83,11 @@ std::string sdf_faces(const SurfaceMesh& surface, const SurgeryOptions& o, std::
   std::vector<double> sdf(leaf.faces.size(), -1.0);
   try {
     auto map = mesh.add_property_map<Mesh::Face_index, double>("f:sdf", -1.0).first;
-    // CGAL::sdf_values(mesh, map, cone, rays, false) face block by face block, so that it can be interrupted:
-    // the same calculator (its fast mode, rays as segments of the tree's diagonal), each face's value on its own.
+    // CGAL::sdf_values(mesh, map, cone, rays, false) block by block of faces, so that it can be interrupted:
+    // the same calculator (fast mode, rays as segments of the tree's diagonal), each face's value on its own.
     using Vpm = boost::property_map<Mesh, CGAL::vertex_point_t>::const_type;
-    const CGAL::internal::SDF_calculation<Mesh, Vpm, Kernel, true> calculator(mesh, get(CGAL::vertex_point, mesh),
-                                                                             false, true, Kernel());
+    const CGAL::internal::SDF_calculation<Mesh, Vpm, Kernel, true> calculator(
+        mesh, get(CGAL::vertex_point, mesh), false, true, Kernel());
     const std::vector<Mesh::Face_index> all(mesh.faces().begin(), mesh.faces().end());
     for (std::size_t begin = 0; begin < all.size(); begin += 256) {
       if (interrupter) check_interrupt(*interrupter, "surgery (shape diameter)");

@@ -2,9 +2,9 @@
 // slow to compile).
 #include "foliate/input/mesh_repair.hpp"
 
-// CGAL's checks stay on in this unit: the experimental autorefinement of CGAL 5.5 dereferences invalid handles
-// on some inputs where an assertion would have failed (CGAL issues 3183 and 3216; pig.stl of CGAL's data crashed
-// with SIGSEGV), and a failed check is an exception that the repair takes as "this method failed".
+// CGAL's checks stay on in this unit: the experimental autorefinement of CGAL 5.5 dereferences invalid
+// handles on some inputs where an assertion would have failed (CGAL issues 3183 and 3216; pig.stl of CGAL's
+// data crashed with SIGSEGV), and a failed check is an exception the repair takes as "this method failed".
 #define CGAL_DEBUG
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>

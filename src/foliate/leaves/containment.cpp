@@ -86,7 +86,9 @@ OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps, Interru
   for (int attempt = 0; attempt < 7 && u.strict == 0; ++attempt, gap /= 4) {
     if (PMP::does_self_intersect(to_cgal(inward_offset(leaf, u.direction, steps * gap)))) continue;
     if (u.loose == 0) u.loose = gap;
-    if (check_nesting(leaf, inward_offset(leaf, u.direction, gap), every_vertex(interrupter)).nested()) u.strict = gap;
+    if (check_nesting(leaf, inward_offset(leaf, u.direction, gap), every_vertex(interrupter)).nested()) {
+      u.strict = gap;
+    }
   }
   return u;
 }
