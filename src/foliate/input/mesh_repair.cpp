@@ -28,6 +28,7 @@
 #include "foliate/core/errors.hpp"
 #include "foliate/input/detail/validation.hpp"
 #include "foliate/mesh/cgal_bridge.hpp"
+#include "foliate/mesh/detail/corefinement_interrupt.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
 
@@ -73,20 +74,6 @@ double signed_volume(const Mesh& m) {
   return v;
 }
 
-/// Polls the interrupter inside the autorefinement (about every 256 intersection steps and retriangulated
-/// faces), which otherwise runs to its end.
-struct CorefinementPoll : PMP::Corefinement::Default_visitor<Mesh> {
-  Interrupter* interrupter = nullptr;
-  mutable int count = 0;
-  void poll() const {
-    if ((++count & 255) == 0) check_interrupt(*interrupter, "repair (autorefinement)");
-  }
-  void progress_filtering_intersections(double) const { poll(); }
-  void triangulating_faces_step() const { poll(); }
-  void edge_face_intersections_step() const { poll(); }
-  void intersection_of_coplanar_faces_step() const { poll(); }
-};
-
 /// Polls the interrupter inside the wrap's flood fill, every 4096 gates (well under a second).
 struct WrapPoll : CGAL::Alpha_wraps_3::internal::Wrapping_default_visitor {
   Interrupter* interrupter = nullptr;
@@ -110,8 +97,9 @@ std::vector<Mesh> autorefined(const Mesh& m, double max_volume_change, Interrupt
   for (const bool reversed : {false, true}) {
     Mesh r = m;
     if (reversed) PMP::reverse_face_orientations(r);
-    CorefinementPoll poll;
+    detail::InterruptingVisitor<Mesh> poll;
     poll.interrupter = &interrupter;
+    poll.where = "repair (autorefinement)";
     try {
       if (!PMP::experimental::autorefine_and_remove_self_intersections(r, PMP::parameters::visitor(poll))) continue;
     } catch (const Interrupted&) {

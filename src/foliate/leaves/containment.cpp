@@ -13,6 +13,7 @@
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/cgal_bridge.hpp"
+#include "foliate/mesh/detail/corefinement_interrupt.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/nesting.hpp"
@@ -189,7 +190,7 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
 /// Which side of the faces CGAL 5.5's autorefinement keeps is not fixed (measured: given outward, dino.off's
 /// leaves keep only their inside-out pockets, eight.off's leaves 5 to 7 their body), so the leaf is tried
 /// reversed, then as given. A result is accepted only as a closed 2-manifold without self-intersections, of the
-///X
+/// leaf's genus and number of components (a cut that opens or closes a handle would hide the flow), whose
 /// enclosed volume differs from the leaf's by at most `volume_tolerance` (relative); otherwise `leaf` is left
 /// as it was and false returned.
 bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
@@ -201,20 +202,6 @@ bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
   }
   return false;
 }
-
-/// CGAL's corefinement offers no way to stop but its progress callbacks: they throw foliate::Interrupted, and
-/// the half-built meshes are dropped. The visitor is copied by value, so it holds the interrupter by pointer.
-struct InterruptVisitor : PMP::Corefinement::Default_visitor<Mesh> {
-  Interrupter* interrupter = nullptr;
-  void poll() const {
-    if (interrupter->wasInterrupted()) throw Interrupted("leaf containment was interrupted");
-  }
-  void progress_filtering_intersections(double) const { poll(); }
-  void triangulating_faces_step() const { poll(); }
-  void intersection_of_coplanar_faces_step() const { poll(); }
-  void edge_face_intersections_step() const { poll(); }
-  void start_building_output() const { poll(); }
-};
 
 struct Clipped {
   SurfaceMesh mesh;
@@ -238,8 +225,9 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
     if (check_nesting(offset, out.mesh, every_vertex(interrupter)).nested()) continue;
     Mesh a = to_cgal(offset), b = to_cgal(out.mesh), result;
     bool ok = false;
-    InterruptVisitor visitor;
+    detail::InterruptingVisitor<Mesh> visitor;
     visitor.interrupter = &interrupter;
+    visitor.where = "leaf containment (clip)";
     try {
       ok = PMP::corefine_and_compute_intersection(a, b, result, CGAL::parameters::visitor(visitor));
     } catch (const Interrupted&) {
