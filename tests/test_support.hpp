@@ -1,12 +1,16 @@
 #pragma once
-// Helpers shared by the tests: a cube built in code, where the real meshes are, and a scratch folder.
+// Helpers shared by the tests: a cube built in code, where the real meshes are, a scratch folder, and a check
+// that a stage answers an interrupt at any moment.
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "foliate/core/errors.hpp"
+#include "foliate/core/progress.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate::test {
@@ -65,6 +69,36 @@ inline std::string read_file(const std::filesystem::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// An interrupter that counts its polls and asks to stop from the `stop_at`-th on (never when -1), so that the
+/// moment of the request is the same on every machine.
+struct CountingInterrupter : Interrupter {
+  explicit CountingInterrupter(long stop_at = -1) : stop_at(stop_at) {}
+  long polls = 0, stop_at;
+  std::chrono::steady_clock::time_point asked;
+  bool wasInterrupted(int) override {
+    if (++polls == stop_at) asked = std::chrono::steady_clock::now();
+    return stop_at > 0 && polls >= stop_at;
+  }
+};
+
+/// `work(interrupter)` polls at least `min_polls` times when left to finish, and an interrupt asked at 5, 30,
+/// 60 and 90 % of those polls makes it throw Interrupted within a second.
+template <class Work>
+void check_answers_interrupts(Work work, long min_polls) {
+  CountingInterrupter all;
+  work(all);
+  INFO(all.polls << " polls in all");
+  REQUIRE(all.polls >= min_polls);
+  for (double at : {0.05, 0.3, 0.6, 0.9}) {
+    CountingInterrupter c;
+    c.stop_at = long(at * double(all.polls));
+    CHECK_THROWS_AS(work(c), Interrupted);
+    const double late = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.asked).count();
+    INFO("asked at poll " << c.stop_at << ", answered " << late << " s later");
+    CHECK(late < 1.0);
+  }
 }
 
 }  // namespace foliate::test

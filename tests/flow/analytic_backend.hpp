@@ -66,14 +66,4 @@ class AnalyticBackend : public FlowBackend {
   Stats stats_;
 };
 
-/// Asks to stop at its `polls`-th poll and after, as a Ctrl-C in the middle of a step would.
-class CountdownInterrupter : public Interrupter {
- public:
-  explicit CountdownInterrupter(int polls) : polls_(polls) {}
-  bool wasInterrupted(int) override { return --polls_ < 0; }
-
- private:
-  int polls_;
-};
-
 }  // namespace foliate::test

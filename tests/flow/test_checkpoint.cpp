@@ -11,10 +11,11 @@
 #include "foliate/flow/driver.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "analytic_backend.hpp"
+#include "test_support.hpp"
 
 using namespace foliate;
 using foliate::test::AnalyticBackend;
-using foliate::test::CountdownInterrupter;
+using foliate::test::CountingInterrupter;
 namespace fs = std::filesystem;
 
 namespace {
@@ -87,11 +88,11 @@ TEST_CASE("a flow resumed from a stored step ends with the steps of an uninterru
   SECTION("interrupted in the middle of a step, then resumed twice") {
     const fs::path dir = fresh_folder("interrupt");
     AnalyticBackend a(e);
-    CountdownInterrupter stop(4);
+    CountingInterrupter stop(5);  // as a Ctrl-C in the middle of a step would
     const FlowResult part = run_flow(a, start, o, stop, {}, {dir, false});
     REQUIRE(part.stop_reason == StopReason::Interrupted);
     AnalyticBackend b(e);
-    CountdownInterrupter again(int(part.steps.size()) + 4);  // reading polls once per stored step
+    CountingInterrupter again(long(part.steps.size()) + 5);  // reading polls once per stored step
     const FlowResult more = run_flow(b, start, o, again, {}, {dir, true});
     REQUIRE(more.stop_reason == StopReason::Interrupted);
     REQUIRE(more.steps.size() > part.steps.size());

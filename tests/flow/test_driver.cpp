@@ -12,10 +12,11 @@
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "analytic_backend.hpp"
+#include "test_support.hpp"
 
 using namespace foliate;
 using foliate::test::AnalyticBackend;
-using foliate::test::CountdownInterrupter;
+using foliate::test::CountingInterrupter;
 
 namespace {
 
@@ -79,7 +80,7 @@ TEST_CASE("interruptions and solver errors keep the steps computed so far", "[fl
   }
   {
     AnalyticBackend backend(Vec3(0.3, 0, 0));
-    CountdownInterrupter stop_soon(5);
+    CountingInterrupter stop_soon(6);
     const FlowResult r = run_flow(backend, make_sphere(1.0, 2), o, stop_soon);
     REQUIRE(r.stop_reason == StopReason::Interrupted);
     REQUIRE_FALSE(r.converged);

@@ -268,10 +268,7 @@ TEST_CASE("broken data are not repaired, and an interrupt stops the repair", "[i
 
   // Inside the wrap: a hole too large to fill sends the sphere to the wrap after one poll (the local repair's
   // first), and the next poll is the wrap's own.
-  struct AfterPolls : Interrupter {
-    int polls = 0;
-    bool wasInterrupted(int) override { return ++polls > 1; }
-  } second;
+  test::CountingInterrupter second(2);
   RepairOptions wrap_it = repair_on();
   wrap_it.max_hole_edges = 3;
   std::string where;

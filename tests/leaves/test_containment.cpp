@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-#include <chrono>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/leaves/containment.hpp"
@@ -171,29 +170,12 @@ TEST_CASE("containment replaces a leaf whose thin part crossed itself by the reg
 TEST_CASE("containment answers an interrupt within a second in its nesting checks and its clip",
           "[leaves][interrupt][resources]") {
   // Two crossing spheres of 82k faces each: the nesting checks and the clip's corefinement take seconds, and
-  // CGAL's corefinement polls nothing but the visitor's progress callbacks. The interrupter counts its polls
-  // and asks to stop from the n-th on, so the moment is the same on every machine.
-  struct Counting : Interrupter {
-    long polls = 0, stop_at = -1;
-    std::chrono::steady_clock::time_point asked;
-    bool wasInterrupted(int) override {
-      if (++polls == stop_at) asked = std::chrono::steady_clock::now();
-      return stop_at > 0 && polls >= stop_at;
-    }
-  };
+  // CGAL's corefinement polls nothing but the visitor's progress callbacks.
   const std::vector<SurfaceMesh> input = {make_sphere(1.0, 6), make_sphere(1.0, 6, Vec3(0.05, 0, 0))};
-  std::vector<SurfaceMesh> leaves = input;
-  Counting all;
-  contain_leaves(leaves, {}, all);
-  INFO(all.polls << " polls in all");
-  REQUIRE(all.polls > 100);
-  for (double at : {0.05, 0.3, 0.6, 0.9}) {
-    leaves = input;
-    Counting c;
-    c.stop_at = long(at * all.polls);
-    CHECK_THROWS_AS(contain_leaves(leaves, {}, c), Interrupted);
-    const double late = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.asked).count();
-    INFO("asked at poll " << c.stop_at << ", answered " << late << " s later");
-    CHECK(late < 1.0);
-  }
+  test::check_answers_interrupts(
+      [&](Interrupter& interrupter) {
+        std::vector<SurfaceMesh> leaves = input;
+        contain_leaves(leaves, {}, interrupter);
+      },
+      100);
 }

@@ -5,6 +5,7 @@
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/remesh/remesh.hpp"
+#include "test_support.hpp"
 
 using namespace foliate;
 
@@ -37,4 +38,17 @@ TEST_CASE("remeshing refuses bad input and bad options", "[remesh]") {
   SurfaceMesh nan = sphere;
   nan.vertices[0].x() = std::nan("");
   CHECK_THROWS_AS(isotropic_remesh(nan, o), InvalidInput);
+}
+
+TEST_CASE("remeshing answers an interrupt within a second", "[remesh][interrupt][resources]") {
+  // CGAL's isotropic remeshing takes no visitor; it polls through the vertex point map every 4096 point reads.
+  const SurfaceMesh sphere = make_sphere(1.0, 5);
+  RemeshOptions o;
+  o.target_edge_length = 0.02;
+  test::check_answers_interrupts(
+      [&](Interrupter& i) {
+        o.interrupter = &i;
+        isotropic_remesh(sphere, o);
+      },
+      100);
 }

@@ -275,7 +275,7 @@ class FemBackend final : public FlowBackend {
     std::optional<ScopedTimer> t(std::in_place, stats_, "surgery");
     std::vector<int> contact;
     try {
-      contact = detail::self_intersecting_faces(invert_mesh(surface_), 100000);
+      contact = detail::self_intersecting_faces(invert_mesh(surface_), 100000, interrupter_);
     } catch (const InvalidInput&) {
       return false;  // not a manifold: the fold test and the tet move answer for it
     }
@@ -314,7 +314,7 @@ class FemBackend final : public FlowBackend {
       const double edge_scale = edge_scale_;
       surface_ = std::move(r.surface);
       remesh_surface(stage + " (after surgery)");
-      if (detail::find_self_intersections(invert_mesh(surface_)).pairs > 0) {
+      if (detail::find_self_intersections(invert_mesh(surface_), interrupter_).pairs > 0) {
         surface_ = std::move(updated);
         edge_scale_ = edge_scale;
         continue;
@@ -525,6 +525,7 @@ class FemBackend final : public FlowBackend {
     ro.target_edge_length = std::sqrt(4.0 * surface_area(normalized) / (std::sqrt(3.0) * target_faces_));
     ro.iterations = options_.remesh_iterations;
     ro.feature_angle_deg = feature_angle_deg;
+    ro.interrupter = interrupter_;
     try {
       const SurfaceMesh remeshed = isotropic_remesh(normalized, ro);
       surface_ = invert_mesh(remeshed);
@@ -626,7 +627,7 @@ class FemBackend final : public FlowBackend {
   int target_faces_ = 0;
   int step_ = 0;
   int tet_age_ = 0;
-  Interrupter* interrupter_ = nullptr;  ///< the caller's, for the long Mesh_3 calls of the current step
+  Interrupter* interrupter_ = nullptr;  ///< the caller's, for the long CGAL calls of the current step
   SurgeryRule rule_;
   int refused_over_t2_ = 0;  ///< consecutive refused removals with d > t2
   std::vector<SurgeryEvent> surgeries_;

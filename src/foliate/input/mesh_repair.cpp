@@ -29,6 +29,7 @@
 #include "foliate/input/detail/validation.hpp"
 #include "foliate/mesh/cgal_bridge.hpp"
 #include "foliate/mesh/detail/corefinement_interrupt.hpp"
+#include "foliate/mesh/detail/polling_point_map.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
 
@@ -225,7 +226,9 @@ Candidate local_repair(const SurfaceMesh& input, const ValidationOptions& valida
     return c;
   }
   std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
-  PMP::self_intersections(m, std::back_inserter(pairs));
+  detail::PointReadPoll poll{&interrupter, "repair (self-intersection test)"};
+  PMP::self_intersections(m, std::back_inserter(pairs),
+                          PMP::parameters::vertex_point_map(detail::PollingPointMap(m, poll)));
   s.intersecting_pairs_before = long(pairs.size());
   if (pairs.empty()) return keep_largest_and_judge(std::move(m), validation, s);
   std::vector<Mesh> refined = autorefined(m, options.max_autorefine_volume_change, interrupter);
@@ -297,8 +300,10 @@ ValidationReport validate_or_repair(SurfaceMesh& mesh, const ValidationOptions& 
                                     const RepairOptions& options, Interrupter& interrupter) {
   const SurfaceMesh input = mesh;  // validation repairs in place before it rejects
   std::string defect;
+  ValidationOptions polled = validation;
+  polled.interrupter = &interrupter;
   try {
-    return validate(mesh, validation);
+    return validate(mesh, polled);
   } catch (const InvalidInput& e) {
     if (unrepairable(input)) throw;
     if (!options.enabled) {
@@ -314,10 +319,10 @@ ValidationReport validate_or_repair(SurfaceMesh& mesh, const ValidationOptions& 
   s.volume_before = std::abs(enclosed_volume(input));
 
   std::optional<SurfaceMesh> filled;
-  Candidate c = local_repair(input, validation, options, interrupter, s, filled);
+  Candidate c = local_repair(input, polled, options, interrupter, s, filled);
   if (!c.mesh) {
     s.local_failure = c.failure;
-    c = wrap(input, filled ? *filled : input, bool(filled), validation, options, interrupter, s);
+    c = wrap(input, filled ? *filled : input, bool(filled), polled, options, interrupter, s);
     if (!c.mesh) {
       throw InvalidInput(defect + "; --repair did not make it valid: local repairs: " + s.local_failure +
                          "; alpha wrap: " + c.failure);

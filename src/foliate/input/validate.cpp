@@ -230,7 +230,7 @@ ValidationReport validate(SurfaceMesh& mesh, const ValidationOptions& options, T
 
   if (options.check_self_intersections) {
     ScopedTimer timer(report.stats, "validate.self_intersections");
-    const detail::SelfIntersections s = detail::find_self_intersections(mesh);
+    const detail::SelfIntersections s = detail::find_self_intersections(mesh, options.interrupter);
     report.self_intersections_checked = true;
     if (s.pairs > 0) {
       const Face& a = mesh.faces[s.example_first];

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "foliate/core/progress.hpp"
 #include "foliate/core/stats.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
@@ -28,6 +29,9 @@ struct ValidationOptions {
   double flatten_folds_volume_change = 1e-3;
   /// A face with area below degenerate_area_ratio * bbox_diagonal^2 counts as degenerate.
   double degenerate_area_ratio = 1e-12;
+  /// Polled in the self-intersection test, the one check that takes seconds on inputs of millions of faces
+  /// (nullptr: never); Interrupted when it asks to stop.
+  Interrupter* interrupter = nullptr;
 };
 
 /// What validate_or_repair (input/mesh_repair.hpp) changed; `method` is empty when the mesh was not repaired.

@@ -14,6 +14,7 @@
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/cgal_bridge.hpp"
 #include "foliate/mesh/detail/corefinement_interrupt.hpp"
+#include "foliate/mesh/detail/polling_point_map.hpp"
 #include "foliate/mesh/measures.hpp"
 #include "foliate/metrics/distance.hpp"
 #include "foliate/metrics/nesting.hpp"
@@ -73,6 +74,12 @@ struct OffsetUnits {
   double strict = 0.0;
 };
 
+/// CGAL's does_self_intersect, polling `interrupter` (it takes seconds on leaves of a million faces).
+bool self_intersects(const Mesh& m, Interrupter& interrupter) {
+  detail::PointReadPoll poll{&interrupter, "leaf containment (self-intersection test)"};
+  return PMP::does_self_intersect(m, CGAL::parameters::vertex_point_map(detail::PollingPointMap(m, poll)));
+}
+
 /// kEveryVertex, polling `interrupter`.
 NestingOptions every_vertex(Interrupter& interrupter) {
   NestingOptions o = kEveryVertex;
@@ -85,7 +92,7 @@ OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps, Interru
   std::vector<char> fold;
   u.direction = offset_directions(leaf, fold);
   for (int attempt = 0; attempt < 7 && u.strict == 0; ++attempt, gap /= 4) {
-    if (PMP::does_self_intersect(to_cgal(inward_offset(leaf, u.direction, steps * gap)))) continue;
+    if (self_intersects(to_cgal(inward_offset(leaf, u.direction, steps * gap)), interrupter)) continue;
     if (u.loose == 0) u.loose = gap;
     if (check_nesting(leaf, inward_offset(leaf, u.direction, gap), every_vertex(interrupter)).nested()) {
       u.strict = gap;
@@ -100,11 +107,14 @@ OffsetUnits offset_units(const SurfaceMesh& leaf, double gap, int steps, Interru
 /// to their neighbours' centroid, until the leaf no longer intersects itself (at most `rounds` rounds).
 /// Returns the rounds it took (0: the leaf did not intersect itself), or -1 when it did not succeed; `leaf`
 /// keeps the last state either way.
-int unfold(SurfaceMesh& leaf, int rounds) {
+int unfold(SurfaceMesh& leaf, int rounds, Interrupter& interrupter) {
   const std::vector<std::vector<int>> ring = vertex_neighbours(leaf);
   for (int round = 0; round <= rounds; ++round) {
     std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
-    PMP::self_intersections(to_cgal(leaf), std::back_inserter(pairs));
+    const Mesh m = to_cgal(leaf);
+    detail::PointReadPoll poll{&interrupter, "leaf containment (self-intersection test)"};
+    PMP::self_intersections(m, std::back_inserter(pairs),
+                            CGAL::parameters::vertex_point_map(detail::PollingPointMap(m, poll)));
     if (pairs.empty()) return round;
     if (round == rounds) break;
     std::vector<char> moves(leaf.vertices.size(), 0);
@@ -129,12 +139,20 @@ int unfold(SurfaceMesh& leaf, int rounds) {
 /// The boundary of the region `leaf` encloses once, by CGAL's autorefinement
 /// (Polygon_mesh_processing::experimental::autorefine_and_remove_self_intersections) of the leaf, reversed if
 /// `reversed`; empty when it fails or is not acceptable (untangle).
-std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, double volume_tolerance) {
+std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, double volume_tolerance,
+                                       Interrupter& interrupter) {
   SurfaceMesh oriented = leaf;
   if (reversed) flip_orientation(oriented);
   Mesh m = to_cgal(oriented);
+  detail::InterruptingVisitor<Mesh> visitor;
+  visitor.interrupter = &interrupter;
+  visitor.where = "leaf containment (autorefinement)";
   try {
-    if (!PMP::experimental::autorefine_and_remove_self_intersections(m)) return std::nullopt;
+    if (!PMP::experimental::autorefine_and_remove_self_intersections(m, CGAL::parameters::visitor(visitor))) {
+      return std::nullopt;
+    }
+  } catch (const Interrupted&) {
+    throw;
   } catch (const std::exception&) {
     return std::nullopt;
   }
@@ -174,7 +192,7 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
       if (ring > 0) m.point(v) = m.point(v) + 0.1 * (CGAL::ORIGIN + sum / ring - m.point(v));
     }
   }
-  if (PMP::does_self_intersect(m)) return std::nullopt;
+  if (self_intersects(m, interrupter)) return std::nullopt;
   SurfaceMesh result = from_cgal(m);
   if (reversed) flip_orientation(result);
   if (genus(result) != genus(leaf) || connected_components(result) != connected_components(leaf) ||
@@ -193,9 +211,9 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
 /// leaf's genus and number of components (a cut that opens or closes a handle would hide the flow), whose
 /// enclosed volume differs from the leaf's by at most `volume_tolerance` (relative); otherwise `leaf` is left
 /// as it was and false returned.
-bool untangle(SurfaceMesh& leaf, double volume_tolerance) {
+bool untangle(SurfaceMesh& leaf, double volume_tolerance, Interrupter& interrupter) {
   for (const bool reversed : {true, false}) {
-    if (std::optional<SurfaceMesh> r = autorefined(leaf, reversed, volume_tolerance)) {
+    if (std::optional<SurfaceMesh> r = autorefined(leaf, reversed, volume_tolerance, interrupter)) {
       leaf = std::move(*r);
       return true;
     }
@@ -274,10 +292,10 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
     // Before the nesting check too: on large leaves it alone takes a second.
     if (interrupter.wasInterrupted()) throw Interrupted("leaf containment was interrupted");
     if (check_nesting(leaves[k - 1], leaves[k], every_vertex(interrupter)).nested()) continue;
-    const int unfold_rounds = unfold(raw[k], options.unfold_rounds);
+    const int unfold_rounds = unfold(raw[k], options.unfold_rounds, interrupter);
     if (unfold_rounds < 0) {
       raw[k] = original[k];
-      r.untangled = untangle(raw[k], options.untangle_volume_tolerance);
+      r.untangled = untangle(raw[k], options.untangle_volume_tolerance, interrupter);
       if (!r.untangled) {
         r.failure = "the leaf intersects itself beyond local folds, and its autorefinement changes its genus, "
                     "its components or its volume";
@@ -290,7 +308,7 @@ std::vector<LeafContainment> contain_leaves(std::vector<SurfaceMesh>& leaves, co
       if (options.flatten_untangled) {
         SurfaceMesh flattened = raw[k];
         flatten_folds(flattened);
-        if (flattened.vertices != raw[k].vertices && !PMP::does_self_intersect(to_cgal(flattened))) {
+        if (flattened.vertices != raw[k].vertices && !self_intersects(to_cgal(flattened), interrupter)) {
           raw[k] = std::move(flattened);
         }
       }

@@ -188,11 +188,14 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
         if (out.stop.stopped()) {
           ++not_remeshed;
         } else {
-          // One leaf's remeshing (CGAL's, which does not poll) is the unit of work between two polls.
           RemeshOptions r;
           r.target_edge_length = edge;
+          r.interrupter = &interrupter;
           try {
             leaf.mesh = isotropic_remesh(leaf.mesh, r);
+          } catch (const Interrupted&) {
+            record_stop("leaf_extraction", "interrupted during the leaf remeshing");
+            ++not_remeshed;  // the flow's leaf, as it is
           } catch (const std::bad_alloc&) {
             record_out_of_memory("leaf_extraction");
           }

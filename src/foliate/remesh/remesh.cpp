@@ -8,6 +8,7 @@
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/cgal_bridge.hpp"
+#include "foliate/mesh/detail/polling_point_map.hpp"
 #include "foliate/mesh/measures.hpp"
 
 namespace foliate {
@@ -62,10 +63,12 @@ SurfaceMesh isotropic_remesh(const SurfaceMesh& mesh, const RemeshOptions& optio
 
   auto constrained = sm.add_property_map<Mesh::Edge_index, bool>("e:foliate_feature", false).first;
   if (options.feature_angle_deg > 0) PMP::detect_sharp_edges(sm, options.feature_angle_deg, constrained);
+  detail::PointReadPoll poll{options.interrupter, "remeshing"};
   PMP::isotropic_remeshing(faces(sm), options.target_edge_length, sm,
                            CGAL::parameters::number_of_iterations(options.iterations)
                                .protect_constraints(options.protect_constraints)
-                               .edge_is_constrained_map(constrained));
+                               .edge_is_constrained_map(constrained)
+                               .vertex_point_map(detail::PollingPointMap(sm, poll)));
   sm.collect_garbage();
 
   if (sm.number_of_faces() == 0 || !CGAL::is_closed(sm)) {

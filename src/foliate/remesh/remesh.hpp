@@ -3,6 +3,7 @@
 // (paper, Section 2.7: the evolved surface is remeshed once in a few iterations) and by leaf extraction.
 #include <cstddef>
 
+#include "foliate/core/progress.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
 namespace foliate {
@@ -20,12 +21,15 @@ struct RemeshOptions {
   /// Refuse target lengths that would make more faces than this (the remesher's cost is linear in it, and
   /// a target orders of magnitude below the mesh's scale is almost always a unit mistake).
   std::size_t max_faces = 5'000'000;
+  /// Polled every few thousand point reads of the remesher (nullptr: never), so that a remeshing of seconds
+  /// answers a signal within one.
+  Interrupter* interrupter = nullptr;
 };
 
 /// Remeshes a closed, manifold, finite triangle mesh to near-equilateral triangles of the target edge length.
 /// The result is closed and keeps the orientation. Throws UsageError for bad options (including a target that
 /// would exceed max_faces), InvalidInput for a mesh that is open, non-manifold or non-finite, and SolverError
-/// when the remesher returns an open or non-finite mesh.
+/// when the remesher returns an open or non-finite mesh; Interrupted when the interrupter asks to stop.
 SurfaceMesh isotropic_remesh(const SurfaceMesh& mesh, const RemeshOptions& options);
 
 }  // namespace foliate

@@ -7,10 +7,11 @@
 #include <algorithm>
 
 #include "foliate/mesh/cgal_bridge.hpp"
+#include "foliate/mesh/detail/polling_point_map.hpp"
 
 namespace foliate::detail {
 
-SelfIntersections find_self_intersections(const SurfaceMesh& mesh) {
+SelfIntersections find_self_intersections(const SurfaceMesh& mesh, Interrupter* interrupter) {
   using Mesh = CgalMesh;
   const Mesh sm = to_cgal_mesh(mesh, "self-intersection test");
   SelfIntersections result;
@@ -24,11 +25,14 @@ SelfIntersections find_self_intersections(const SurfaceMesh& mesh) {
       result.example_second = int(pair.second);
     }
   };
-  CGAL::Polygon_mesh_processing::self_intersections(sm, boost::make_function_output_iterator(count));
+  PointReadPoll poll{interrupter, "self-intersection test"};
+  CGAL::Polygon_mesh_processing::self_intersections(
+      sm, boost::make_function_output_iterator(count),
+      CGAL::parameters::vertex_point_map(PollingPointMap(sm, poll)));
   return result;
 }
 
-std::vector<int> self_intersecting_faces(const SurfaceMesh& mesh, long max_pairs) {
+std::vector<int> self_intersecting_faces(const SurfaceMesh& mesh, long max_pairs, Interrupter* interrupter) {
   using Mesh = CgalMesh;
   const Mesh sm = to_cgal_mesh(mesh, "self-intersection test");
   std::vector<int> faces;
@@ -39,7 +43,10 @@ std::vector<int> self_intersecting_faces(const SurfaceMesh& mesh, long max_pairs
     faces.push_back(int(pair.first));
     faces.push_back(int(pair.second));
   };
-  CGAL::Polygon_mesh_processing::self_intersections(sm, boost::make_function_output_iterator(collect));
+  PointReadPoll poll{interrupter, "self-intersection test"};
+  CGAL::Polygon_mesh_processing::self_intersections(
+      sm, boost::make_function_output_iterator(collect),
+      CGAL::parameters::vertex_point_map(PollingPointMap(sm, poll)));
   std::sort(faces.begin(), faces.end());
   faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
   return faces;
