@@ -893,11 +893,13 @@ TEST_CASE("exit 130: SIGINT after the flow, during the leaves' post-processing, 
 }
 
 TEST_CASE("exit 70: --max-memory below the run's needs stops it cleanly, naming the bound, with a report", "[cli][exit][memory]") {
-  // Any process holds more than 1 MiB: the watcher's first sample is over the bound, and the run stops at the
-  // first poll of the level set's first grid. The leaves so far (leaf 0, the input) and the report are written.
+  // Any process holds more than 1 MiB: the watcher's first sample is over the bound. Without the input's
+  // self-intersection test (validation's one poll) the run stops at the first poll of the level set's first
+  // grid, and the leaves so far (leaf 0, the input) and the report are written.
   const fs::path dir = scratch_dir("cli_exit_70_memory");
   const fs::path out = dir / "out";
-  const ToolResult r = run_tool(cat({"run", small_sphere(dir).string(), "--out", out.string(), "--max-memory", "1"},
+  const ToolResult r = run_tool(cat({"run", small_sphere(dir).string(), "--out", out.string(), "--max-memory", "1",
+                                     "--no-self-intersection-check"},
                                     kQuickLevelSet),
                                 dir / "io", within(20.0));
   INFO(r.describe());
@@ -911,6 +913,14 @@ TEST_CASE("exit 70: --max-memory below the run's needs stops it cleanly, naming 
   REQUIRE(report.at("options").at("max_memory_mb") == 1.0);
   REQUIRE(report.at("leaves").size() == 1);
   REQUIRE(report.at("peak_rss_mb").get<double>() > 1.0);
+  // With it, the run stops in the validation, before there is a leaf to write.
+  const ToolResult early = run_tool(
+      cat({"run", small_sphere(dir).string(), "--out", (dir / "early").string(), "--max-memory", "1"}, kQuickLevelSet),
+      dir / "io", within(20.0));
+  INFO(early.describe());
+  CHECK(early.exit_code == 70);
+  CHECK(early.err.find("the memory bound of 1 MiB was exceeded during the validation") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "early"));
   const ToolResult bad = run_tool({"run", "builtin:sphere", "--out", (dir / "bad").string(), "--max-memory", "-5"},
                                   dir / "io", within(20.0));
   CHECK(bad.exit_code == 64);

@@ -69,11 +69,12 @@ def test_schema_and_report_md_name_the_same_top_level_fields():
 
 
 def test_a_stopped_report_validates_and_leaves_out_what_it_did_not_measure(validator):
-    """max_memory=1 (MiB) is below any process: the run stops before step 0 and raises with leaf 0 and its report."""
+    """max_memory=1 (MiB) is below any process: without the input's self-intersection test (validation's poll) the
+    run stops before step 0 and raises with leaf 0 and its report."""
     vertices, faces = uv_sphere()
     with pytest.raises(foliate.ResourceError) as e:
         foliate.foliate(vertices, faces, backend="levelset", leaves=3, injection=(0.3, 0.1, 0.0), max_steps=2,
-                        ls_resolution=24, ls_original_resolution=24, max_memory=1)
+                        ls_resolution=24, ls_original_resolution=24, max_memory=1, self_intersection_check=False)
     assert e.value.exit_code == 70 and isinstance(e.value, foliate.SolverError)
     assert "memory bound of 1 MiB" in str(e.value)
     report = e.value.result.report

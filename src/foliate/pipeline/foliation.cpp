@@ -94,7 +94,15 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
   auto skip = [&](const char* stage, const std::string& what) { record_skipped(out, stage, what); };
   {
     ScopedTimer t(out.stats, "validation");
-    out.validation = validate_or_repair(input, options.validation, options.repair, interrupter);
+    try {
+      out.validation = validate_or_repair(input, options.validation, options.repair, interrupter);
+    } catch (const Interrupted&) {
+      // Before the flow nothing is written, so the memory bound ends the run as the error it is (exit 70).
+      if (!interrupter.exceeded()) throw;
+      throw ResourceError("the memory bound of " + std::to_string(int(options.max_memory_mb)) +
+                          " MiB was exceeded during the validation of the input: the resident memory reached " +
+                          std::to_string(int(interrupter.peak_mb())) + " MiB");
+    }
   }
   out.input = std::move(input);
   {
