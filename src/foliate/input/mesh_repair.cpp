@@ -98,9 +98,7 @@ std::vector<Mesh> autorefined(const Mesh& m, double max_volume_change, Interrupt
   for (const bool reversed : {false, true}) {
     Mesh r = m;
     if (reversed) PMP::reverse_face_orientations(r);
-    detail::InterruptingVisitor<Mesh> poll;
-    poll.interrupter = &interrupter;
-    poll.where = "repair (autorefinement)";
+    const detail::InterruptingVisitor<Mesh> poll(interrupter, "repair (autorefinement)");
     try {
       if (!PMP::experimental::autorefine_and_remove_self_intersections(r, PMP::parameters::visitor(poll))) continue;
     } catch (const Interrupted&) {

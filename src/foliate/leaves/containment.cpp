@@ -144,9 +144,7 @@ std::optional<SurfaceMesh> autorefined(const SurfaceMesh& leaf, bool reversed, d
   SurfaceMesh oriented = leaf;
   if (reversed) flip_orientation(oriented);
   Mesh m = to_cgal(oriented);
-  detail::InterruptingVisitor<Mesh> visitor;
-  visitor.interrupter = &interrupter;
-  visitor.where = "leaf containment (autorefinement)";
+  const detail::InterruptingVisitor<Mesh> visitor(interrupter, "leaf containment (autorefinement)");
   try {
     if (!PMP::experimental::autorefine_and_remove_self_intersections(m, CGAL::parameters::visitor(visitor))) {
       return std::nullopt;
@@ -243,9 +241,7 @@ Clipped clip(const SurfaceMesh& leaf, int k, const std::vector<SurfaceMesh>& raw
     if (check_nesting(offset, out.mesh, every_vertex(interrupter)).nested()) continue;
     Mesh a = to_cgal(offset), b = to_cgal(out.mesh), result;
     bool ok = false;
-    detail::InterruptingVisitor<Mesh> visitor;
-    visitor.interrupter = &interrupter;
-    visitor.where = "leaf containment (clip)";
+    const detail::InterruptingVisitor<Mesh> visitor(interrupter, "leaf containment (clip)");
     try {
       ok = PMP::corefine_and_compute_intersection(a, b, result, CGAL::parameters::visitor(visitor));
     } catch (const Interrupted&) {

@@ -74,14 +74,16 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     throw UsageError("max_memory_mb must be a number of MiB >= 0 (0: no bound)");
   }
   MemoryBoundInterrupter interrupter(caller, options.max_memory_mb);
+  auto memory_exceeded = [&](const std::string& stage) {
+    return "the memory bound of " + std::to_string(int(options.max_memory_mb)) + " MiB was exceeded during the " +
+           stage + ": the resident memory reached " + std::to_string(int(interrupter.peak_mb())) + " MiB";
+  };
   // What stopped the run in `stage`: the memory bound when its watcher raised the flag, else the caller.
   auto record_stop = [&](const char* stage, const std::string& error) {
     out.stop.stage = stage;
     if (interrupter.exceeded()) {
       out.stop.reason = StopReason::MaxMemory;
-      out.stop.error = "the memory bound of " + std::to_string(int(options.max_memory_mb)) +
-                       " MiB was exceeded during the " + in_words(stage) + ": the resident memory reached " +
-                       std::to_string(int(interrupter.peak_mb())) + " MiB";
+      out.stop.error = memory_exceeded(in_words(stage));
     } else {
       out.stop.reason = StopReason::Interrupted;
       out.stop.error = error;
@@ -99,9 +101,7 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
     } catch (const Interrupted&) {
       // Before the flow nothing is written, so the memory bound ends the run as the error it is (exit 70).
       if (!interrupter.exceeded()) throw;
-      throw ResourceError("the memory bound of " + std::to_string(int(options.max_memory_mb)) +
-                          " MiB was exceeded during the validation of the input: the resident memory reached " +
-                          std::to_string(int(interrupter.peak_mb())) + " MiB");
+      throw ResourceError(memory_exceeded("validation of the input"));
     }
   }
   out.input = std::move(input);
@@ -190,26 +190,22 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
         leaf.genus = genus(leaf.mesh);
       }
       if (edge > 0 && i != 0) {
-        if (!out.stop.stopped() && interrupter.wasInterrupted()) {
-          record_stop("leaf_extraction", "interrupted during the leaf remeshing");
-        }
-        if (out.stop.stopped()) {
-          ++not_remeshed;
-        } else {
+        if (!out.stop.stopped()) {
           RemeshOptions r;
           r.target_edge_length = edge;
           r.interrupter = &interrupter;
           try {
+            check_interrupt(interrupter, "the leaf remeshing");  // a small leaf ends before the remesher polls
             leaf.mesh = isotropic_remesh(leaf.mesh, r);
+            leaf.volume = enclosed_volume(leaf.mesh);
+            leaf.genus = genus(leaf.mesh);
           } catch (const Interrupted&) {
             record_stop("leaf_extraction", "interrupted during the leaf remeshing");
-            ++not_remeshed;  // the flow's leaf, as it is
           } catch (const std::bad_alloc&) {
             record_out_of_memory("leaf_extraction");
           }
-          leaf.volume = enclosed_volume(leaf.mesh);
-          leaf.genus = genus(leaf.mesh);
         }
+        if (out.stop.stopped()) ++not_remeshed;  // the flow's leaf, as it is
       }
       leaf.index = int(out.leaves.size());
       out.leaves.push_back(std::move(leaf));

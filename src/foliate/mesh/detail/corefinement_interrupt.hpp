@@ -12,8 +12,9 @@ namespace foliate::detail {
 /// CGAL copies the visitor by value, so it holds the interrupter and the stage's name by pointer.
 template <class Mesh>
 struct InterruptingVisitor : CGAL::Polygon_mesh_processing::Corefinement::Default_visitor<Mesh> {
-  Interrupter* interrupter = nullptr;
-  const char* where = "";
+  InterruptingVisitor(Interrupter& interrupter, const char* where) : interrupter(&interrupter), where(where) {}
+  Interrupter* interrupter;
+  const char* where;
   void poll() const { check_interrupt(*interrupter, where); }
   void progress_filtering_intersections(double) const { poll(); }
   void triangulating_faces_step() const { poll(); }
