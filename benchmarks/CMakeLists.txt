@@ -2,6 +2,7 @@
 #   foliate_bench  the harness: runs benchmarks/manifest.json through the foliate tool, one process per run
 #   foliate_micro  Google Benchmark micro-benchmarks of the hot kernels (every benchmarks/micro_*.cpp)
 #   foliate_solver_comparison  the level-set potential solve against OpenVDB's tools::poisson
+#   foliate_tet_meshers  Mesh_3 criteria and (with Debian's libgmsh-dev) Gmsh HXT on the FEM's first surfaces
 #   ctest entry bench_quick (label bench_quick): `foliate_bench --quick --check`
 if(NOT TARGET foliate OR NOT TARGET foliate::pipeline)
   message(STATUS "foliate: benchmarks not built yet (the foliate tool is missing)")
@@ -27,6 +28,18 @@ target_link_libraries(foliate_micro PRIVATE benchmark::benchmark_main foliate::p
 add_executable(foliate_solver_comparison solver_comparison.cpp)
 target_link_libraries(foliate_solver_comparison PRIVATE foliate::levelset foliate::inversion foliate::mesh
                       OpenVDB::openvdb CLI11::CLI11 foliate_warnings)
+
+# Tet generation side by side (docs/fem.md). Gmsh is optional: the comparison only, never the backend.
+add_executable(foliate_tet_meshers tet_meshers.cpp)
+target_link_libraries(foliate_tet_meshers PRIVATE foliate::fem foliate::input foliate::inversion foliate::mesh
+                      CLI11::CLI11 foliate_warnings)
+find_library(FOLIATE_GMSH_LIBRARY gmsh)
+find_path(FOLIATE_GMSH_INCLUDE gmsh.h)
+if(FOLIATE_GMSH_LIBRARY AND FOLIATE_GMSH_INCLUDE)
+  target_compile_definitions(foliate_tet_meshers PRIVATE FOLIATE_HAVE_GMSH)
+  target_include_directories(foliate_tet_meshers SYSTEM PRIVATE "${FOLIATE_GMSH_INCLUDE}")
+  target_link_libraries(foliate_tet_meshers PRIVATE "${FOLIATE_GMSH_LIBRARY}")
+endif()
 
 if(FOLIATE_BUILD_TESTS)
   # Two small cases per backend; checks that the results file is complete and that every run converged.

@@ -145,18 +145,25 @@ TEST_CASE("a refined inverted input (refine_input) converges with the flow invar
 
 TEST_CASE("a cube of 12 faces is remeshed to the surface floor, its edges kept, and converges", "[fem]") {
   // Its tets would be sized by its own edges (no interior vertex: SolverError): it is remeshed first.
-  SurfaceMesh cube;
-  // Half side 0.5, its centre 0.07 from the source: the normalized frame of a cube, source off its centre.
-  for (int i = 0; i < 8; ++i) {
-    cube.vertices.push_back(Vec3(i & 1 ? 0.56 : -0.44, i & 2 ? 0.54 : -0.46, i & 4 ? 0.5 : -0.5));
-  }
-  cube.faces = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
-                {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
-  REQUIRE(enclosed_volume(cube) == Approx(1.0));
+  // A cube of side 100 in the pipeline's normalized frame, the source 7 from its centre, or where the default
+  // injection point puts it in the 12 faces (these) CGAL's open_cube.off is repaired to, 5e-5 from the
+  // centre. From there one update sent a vertex of step 21 within 1e-8 of the source (the inverted domain
+  // Mesh_3 then meshed had no interior vertex, a SolverError) until such updates were rejected and retried.
+  const Vec3 source = GENERATE(Vec3(56.0, 54.0, 50.0), Vec3::Constant(49.9999471301329));
+  SurfaceMesh unit;
+  unit.vertices = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0},
+                   {100, 0, 100}, {100, 100, 100}, {0, 100, 100}, {0, 0, 100}};
+  unit.faces = {{2, 1, 0}, {3, 2, 0}, {2, 4, 1}, {5, 4, 2}, {6, 5, 2}, {3, 6, 2},
+                {7, 4, 5}, {6, 7, 5}, {3, 7, 6}, {0, 7, 3}, {1, 4, 7}, {7, 0, 1}};
+  const Frame frame = make_frame(unit, source);
+  SurfaceMesh cube = unit;
+  for (Vec3& v : cube.vertices) v = frame.normalize(v);
+  REQUIRE(enclosed_volume(unit) == Approx(1e6));
   auto backend = make_fem_backend();
   Interrupter none;
   const FlowResult result = run_flow(*backend, invert_mesh(cube), FlowOptions{}, none);
-  INFO(result.steps.size() - 1 << " steps, stop: " << to_string(result.stop_reason) << " " << result.error);
+  INFO("source at " << source.transpose() << ", " << result.steps.size() - 1
+                   << " steps, stop: " << to_string(result.stop_reason) << " " << result.error);
   REQUIRE(result.converged);
   CHECK(result.stats.counts.at("initial_remeshed_faces") >= 2000);
   // The remeshing kept the faces' planes and the 90-degree edges: the first front is the cube to round-off.

@@ -257,6 +257,15 @@ class FemBackend final : public FlowBackend {
       x1 = surface_.vertices;
     }
     if (contact_surgery(x0, stage)) return false;
+    // The inversion is centred on the source, so 1 / |x| is a vertex's distance from it in normalized
+    // coordinates. The exact front moves a fraction of that per step (Section 3.1); a vertex that more than
+    // halves it in one update ran ahead of the surface's resolution towards the source (repaired
+    // open_cube.off: a vertex 6e-9 from it, whose inverted domain Mesh_3 meshed without an interior vertex).
+    for (std::size_t i = 0; i < x0.size(); ++i) {
+      if (surface_.vertices[i].norm() > 2.0 * x0[i].norm()) {
+        throw StepRejected(stage + ": a free-surface vertex moved more than half way to the source");
+      }
+    }
     if (!(enclosed_volume(surface_) > volume_before)) {
       throw StepRejected(stage + ": the free surface folded (its enclosed volume did not grow)");
     }
