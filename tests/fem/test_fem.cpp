@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 #include <thread>
@@ -317,6 +318,27 @@ TEST_CASE("the lumped transfer (Eq. 15) gives convex combinations of the samples
   // Not vacuous: both sides of the jump survive the smoothing.
   CHECK(lumped.col(0).minCoeff() < 0.1);
   CHECK(lumped.col(0).maxCoeff() > 4.9);
+  // Its iterative solve against a factorization of the system the header states, diag(B^T 1) + eps1^2 C+.
+  const int n = int(sphere.vertices.size());
+  detail::SpMat b(int(samples.size()), n);
+  std::vector<Eigen::Triplet<double>> t;
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    for (int j = 0; j < 3; ++j) t.emplace_back(int(k), sphere.faces[samples[k].face][j], samples[k].bary[j]);
+  b.setFromTriplets(t.begin(), t.end());
+  // Off the diagonal the non-negative cotangent weights w_ij = max(-C_ij, 0), times -eps1^2.
+  const Eigen::VectorXd row_weight = b.transpose() * Eigen::VectorXd::Ones(b.rows());
+  std::vector<Eigen::Triplet<double>> m;
+  for (int k = 0; k < c.outerSize(); ++k)
+    for (detail::SpMat::InnerIterator it(c, k); it; ++it)
+      if (it.row() != it.col() && it.value() < 0) {
+        m.emplace_back(int(it.row()), int(it.col()), 0.09 * 0.09 * it.value());
+        m.emplace_back(int(it.row()), int(it.row()), -0.09 * 0.09 * it.value());
+      }
+  for (int i = 0; i < n; ++i) m.emplace_back(i, i, row_weight[i]);
+  detail::SpMat system(n, n);
+  system.setFromTriplets(m.begin(), m.end());
+  const Eigen::MatrixXd direct = Eigen::SimplicialLDLT<detail::SpMat>(system).solve(b.transpose() * values);
+  CHECK((lumped - direct).cwiseAbs().maxCoeff() < 1e-8 * direct.cwiseAbs().maxCoeff());
 }
 
 TEST_CASE("Eq. 16's cheap bound holds its move, and skipping below it costs under 1e-12", "[fem]") {

@@ -1,5 +1,6 @@
 #include "foliate/fem/detail/surface_ops.hpp"
 
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Spectra/MatOp/SparseSymShiftSolve.h>
 #include <Spectra/SymEigsShiftSolver.h>
@@ -15,6 +16,10 @@ namespace foliate::detail {
 namespace {
 
 using Triplet = Eigen::Triplet<double>;
+
+/// Relative residual of the lumped transfer's CG: far below the FEM gradients' own error.
+constexpr double kTransferTolerance = 1e-10;
+constexpr int kTransferMaxIterations = 200;
 
 void check_finite(const SpMat& m, const std::string& stage) {
   for (int k = 0; k < m.outerSize(); ++k) {
@@ -77,10 +82,11 @@ Eigen::MatrixXd transfer_to_vertices(const SurfaceMesh& mesh, const SpMat& lapla
   SpMat b(samples.size(), n);
   b.setFromTriplets(t.begin(), t.end());
   const SpMat bt = b.transpose();
+  const Eigen::VectorXd weight = bt * Eigen::VectorXd::Ones(b.rows());
   SpMat normal;
   if (lumped) {
     // diag(B^T 1) + eps1^2 C+, C+ the Laplacian of the non-negative cotangent weights: an M-matrix (see header).
-    Eigen::VectorXd diagonal = bt * Eigen::VectorXd::Ones(b.rows());
+    Eigen::VectorXd diagonal = weight;
     std::vector<Triplet> m;
     m.reserve(laplacian.nonZeros() + n);
     for (int k = 0; k < laplacian.outerSize(); ++k) {
@@ -99,9 +105,24 @@ Eigen::MatrixXd transfer_to_vertices(const SurfaceMesh& mesh, const SpMat& lapla
   }
   check_finite(normal, stage);
   if (!values.allFinite()) throw SolverError(stage + ": non-finite values to transfer");
+  const Eigen::MatrixXd rhs = bt * values;
+  if (lumped) {
+    // Where samples fall the diagonal diag(B^T 1) is of order 1 against eps1^2 cotangent weights, so
+    // Jacobi-preconditioned CG converges in a few iterations, far cheaper than a sparse factorization per
+    // call. A large region without samples (tets much coarser than M) converges slowly: factorize then.
+    // The guess is each vertex's own sample mean (the samples' mean where none falls), exact for constants.
+    const Eigen::RowVectorXd mean = values.colwise().mean();
+    Eigen::MatrixXd guess(n, values.cols());
+    for (int i = 0; i < n; ++i) guess.row(i) = weight[i] > 0 ? Eigen::RowVectorXd(rhs.row(i) / weight[i]) : mean;
+    Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper> cg(normal);
+    cg.setTolerance(kTransferTolerance);
+    cg.setMaxIterations(kTransferMaxIterations);
+    Eigen::MatrixXd x = cg.solveWithGuess(rhs, guess);
+    if (cg.info() == Eigen::Success && x.allFinite()) return x;
+  }
   Eigen::SimplicialLDLT<SpMat> solver(normal);
   if (solver.info() != Eigen::Success) throw SolverError(stage + ": the transfer system (Eq. 15) is singular");
-  Eigen::MatrixXd x = solver.solve(bt * values);
+  Eigen::MatrixXd x = solver.solve(rhs);
   if (solver.info() != Eigen::Success || !x.allFinite()) {
     throw SolverError(stage + ": the transfer solve (Eq. 15) failed");
   }
