@@ -143,7 +143,11 @@ class FemBackend final : public FlowBackend {
       std::vector<SurfacePoint> samples;
       const std::vector<Vec3> grad_g0 = surface_grad_g(q, samples, stage);
       double h = remaining;
-      const double h_max = std::max(stable_step(grad_g0, q), dtau / options_.max_substeps);
+      const double h_stable = stable_step(grad_g0, q);
+      // What limits the sub-steps: the fastest vertex's max_move (Section 2.7's explicit update), unless the
+      // max_substeps cap overrides it and that vertex moves farther.
+      stats_.add_count("substeps_at_cap", h_stable < dtau / options_.max_substeps ? 1 : 0);
+      const double h_max = std::max(h_stable, dtau / options_.max_substeps);
       if (h_max < remaining) {
         // Equal sub-steps over what is left, so that the last one is not a sliver of time.
         h = remaining / std::ceil(remaining / h_max);
