@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -123,16 +122,26 @@ Timing hxt(const SurfaceMesh& surface, bool refine) {
 }
 #endif
 
-/// The FEM backend's surface after initialize: the input inverted about its default injection point, remeshed
-/// if coarse and refined towards its exact image (docs/fem.md, "One step").
-SurfaceMesh first_surface(const std::string& input) {
+/// The FEM backend's surface after initialize (the input inverted about its default injection point and refined
+/// towards its exact image, docs/fem.md "One step") and the edge scale its tets are sized by: the normalized
+/// edge of the input itself, as initialize takes it.
+struct FirstSurface {
+  SurfaceMesh surface;
+  double edge_scale = 0.0;
+};
+
+FirstSurface first_surface(const std::string& input) {
   SurfaceMesh mesh = input == "builtin" ? make_default_shape() : read_mesh(input);
   validate(mesh);
-  const Frame frame = make_frame(mesh, default_injection_point(mesh));
+  const SurfaceMesh inverted = to_inverted(mesh, make_frame(mesh, default_injection_point(mesh)));
   const std::unique_ptr<FlowBackend> fem = make_fem_backend();
   Interrupter never;
-  fem->initialize(to_inverted(mesh, frame), never);
-  return fem->free_surface();
+  fem->initialize(inverted, never);
+  // A coarse input is remeshed first and sized by that remesh's edges, which the backend keeps to itself.
+  if (fem->stats().counts.count("initial_remeshed_faces")) {
+    throw UsageError(input + ": the FEM remeshes this coarse input at the start; give a finer one");
+  }
+  return {fem->free_surface(), mean_edge_length(invert_mesh(inverted))};
 }
 
 int run(int argc, char** argv) {
@@ -147,26 +156,24 @@ int run(int argc, char** argv) {
               "|\n");
   std::printf("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: |\n");
   for (const std::string& input : inputs) {
-    const SurfaceMesh surface = first_surface(input);
+    const FirstSurface first = first_surface(input);
+    const SurfaceMesh& surface = first.surface;
     const std::string name = std::filesystem::path(input).stem().string();
     if (!surfaces.empty()) write_mesh(std::filesystem::path(surfaces) / (name + ".off"), surface);
-    // The backend's own parameters (fem_backend.cpp, regenerate), then coarser facet and cell criteria.
-    detail::TetMeshingParams base;
-    base.edge_scale = mean_edge_length(invert_mesh(surface));
-    base.min_radius = std::numeric_limits<double>::infinity();
-    for (const Vec3& p : surface.vertices) base.min_radius = std::min(base.min_radius, p.norm());
     std::vector<Timing> rows;
+    // The backend's own parameters (FemOptions' defaults), then coarser facet and cell criteria.
     const auto variant = [&](double facet_size, double facet_distance, double cell_size) {
-      detail::TetMeshingParams p = base;
-      p.facet_size = facet_size;
-      p.facet_distance = facet_distance;
-      p.cell_size = cell_size;
+      FemOptions o;
+      o.tet_facet_size = facet_size;
+      o.tet_facet_distance = facet_distance;
+      o.tet_cell_size = cell_size;
       char label[96];
       std::snprintf(label, sizeof label, "Mesh_3, facet size %g, distance %g, cell size %g", facet_size,
                     facet_distance, cell_size);
-      rows.push_back(mesh3(surface, p, label));
+      rows.push_back(mesh3(surface, detail::tet_meshing_params(o, surface, first.edge_scale), label));
     };
-    variant(1.0, 0.1, 0.0);  // the defaults
+    const FemOptions defaults;
+    variant(defaults.tet_facet_size, defaults.tet_facet_distance, defaults.tet_cell_size);
     variant(1.5, 0.15, 0.0);
     variant(1.5, 0.2, 0.0);
     variant(2.0, 0.2, 0.0);

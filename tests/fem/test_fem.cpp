@@ -151,15 +151,15 @@ TEST_CASE("a cube of 12 faces is remeshed to the surface floor, its edges kept, 
   // centre. From there one update sent a vertex of step 21 within 1e-8 of the source (the inverted domain
   // Mesh_3 then meshed had no interior vertex, a SolverError) until such updates were rejected and retried.
   const Vec3 source = GENERATE(Vec3(56.0, 54.0, 50.0), Vec3::Constant(49.9999471301329));
-  SurfaceMesh unit;
-  unit.vertices = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0},
-                   {100, 0, 100}, {100, 100, 100}, {0, 100, 100}, {0, 0, 100}};
-  unit.faces = {{2, 1, 0}, {3, 2, 0}, {2, 4, 1}, {5, 4, 2}, {6, 5, 2}, {3, 6, 2},
-                {7, 4, 5}, {6, 7, 5}, {3, 7, 6}, {0, 7, 3}, {1, 4, 7}, {7, 0, 1}};
-  const Frame frame = make_frame(unit, source);
-  SurfaceMesh cube = unit;
+  SurfaceMesh input;
+  input.vertices = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}, {0, 100, 0},
+                    {100, 0, 100}, {100, 100, 100}, {0, 100, 100}, {0, 0, 100}};
+  input.faces = {{2, 1, 0}, {3, 2, 0}, {2, 4, 1}, {5, 4, 2}, {6, 5, 2}, {3, 6, 2},
+                 {7, 4, 5}, {6, 7, 5}, {3, 7, 6}, {0, 7, 3}, {1, 4, 7}, {7, 0, 1}};
+  const Frame frame = make_frame(input, source);
+  SurfaceMesh cube = input;
   for (Vec3& v : cube.vertices) v = frame.normalize(v);
-  REQUIRE(enclosed_volume(unit) == Approx(1e6));
+  REQUIRE(enclosed_volume(input) == Approx(1e6));
   auto backend = make_fem_backend();
   Interrupter none;
   const FlowResult result = run_flow(*backend, invert_mesh(cube), FlowOptions{}, none);

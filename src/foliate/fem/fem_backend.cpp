@@ -143,11 +143,11 @@ class FemBackend final : public FlowBackend {
       std::vector<SurfacePoint> samples;
       const std::vector<Vec3> grad_g0 = surface_grad_g(q, samples, stage);
       double h = remaining;
-      const double h_stable = stable_step(grad_g0, q);
+      const double h_stable = stable_step(grad_g0, q), h_cap = dtau / options_.max_substeps;
       // What limits the sub-steps: the fastest vertex's max_move (Section 2.7's explicit update), unless the
       // max_substeps cap overrides it and that vertex moves farther.
-      stats_.add_count("substeps_at_cap", h_stable < dtau / options_.max_substeps ? 1 : 0);
-      const double h_max = std::max(h_stable, dtau / options_.max_substeps);
+      stats_.add_count("substeps_at_cap", h_stable < h_cap ? 1 : 0);
+      const double h_max = std::max(h_stable, h_cap);
       if (h_max < remaining) {
         // Equal sub-steps over what is left, so that the last one is not a sliver of time.
         h = remaining / std::ceil(remaining / h_max);
@@ -384,19 +384,8 @@ class FemBackend final : public FlowBackend {
     detail::TetMesh tets;
     {
       ScopedTimer t(stats_, "tet_meshing");
-      detail::TetMeshingParams params;
-      params.edge_scale = edge_scale_;
-      params.facet_size = options_.tet_facet_size;
-      params.facet_distance = options_.tet_facet_distance;
-      params.facet_angle = options_.tet_facet_angle;
-      params.cell_radius_edge_ratio = options_.tet_cell_radius_edge_ratio;
-      params.cell_size = options_.tet_cell_size;
-      // Inside, sizes stop shrinking at the closest surface point: the source side needs no finer cells.
-      params.min_radius = std::numeric_limits<double>::infinity();
-      for (const Vec3& p : surface_.vertices) params.min_radius = std::min(params.min_radius, p.norm());
-      params.seed = options_.mesh_seed;
-      params.max_vertices = options_.tet_max_vertices;
-      tets = detail::generate_tet_mesh(surface_, params, *interrupter_);
+      tets = detail::generate_tet_mesh(surface_, detail::tet_meshing_params(options_, surface_, edge_scale_),
+                                       *interrupter_);
     }
     {
       ScopedTimer t(stats_, "fem_solve");
@@ -657,6 +646,23 @@ class FemBackend final : public FlowBackend {
 };
 
 }  // namespace
+
+detail::TetMeshingParams detail::tet_meshing_params(const FemOptions& options, const SurfaceMesh& surface,
+                                                    double edge_scale) {
+  TetMeshingParams params;
+  params.edge_scale = edge_scale;
+  params.facet_size = options.tet_facet_size;
+  params.facet_distance = options.tet_facet_distance;
+  params.facet_angle = options.tet_facet_angle;
+  params.cell_radius_edge_ratio = options.tet_cell_radius_edge_ratio;
+  params.cell_size = options.tet_cell_size;
+  // Inside, sizes stop shrinking at the closest surface point: the source side needs no finer cells.
+  params.min_radius = std::numeric_limits<double>::infinity();
+  for (const Vec3& p : surface.vertices) params.min_radius = std::min(params.min_radius, p.norm());
+  params.seed = options.mesh_seed;
+  params.max_vertices = options.tet_max_vertices;
+  return params;
+}
 
 std::unique_ptr<FlowBackend> make_fem_backend(const FemOptions& options) {
   return std::make_unique<FemBackend>(options);

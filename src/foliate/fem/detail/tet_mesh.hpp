@@ -7,6 +7,10 @@
 #include "foliate/core/progress.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
+namespace foliate {
+struct FemOptions;
+}
+
 namespace foliate::detail {
 
 struct TetMesh {
@@ -29,6 +33,10 @@ struct TetMeshingParams {
   unsigned seed = 0;            ///< Mesh_3's random generator
   std::size_t max_vertices = 0; ///< Mesh_3 stops at this many vertices (SolverError); 0: no cap
 };
+
+/// The parameters the FEM backend meshes its free surface `surface` with: the options' Mesh_3 criteria in units
+/// of `edge_scale` (the surface's normalized edge length), sizes inside stopping at the closest surface point.
+TetMeshingParams tet_meshing_params(const FemOptions& options, const SurfaceMesh& surface, double edge_scale);
 
 /// Tetrahedralizes the domain bounded by `boundary` (closed, outward-oriented, manifold) with CGAL Mesh_3
 /// (no perturbation, no exudation). Only the cells inside the domain are kept; unused vertices are dropped.
