@@ -233,6 +233,15 @@ TEST_CASE("levelset: options out of range are usage errors", "[levelset]") {
   lo = LevelSetOptions{};
   lo.max_front_move = 0;
   CHECK_THROWS_AS(make_levelset_backend(lo), UsageError);
+  lo = LevelSetOptions{};
+  lo.potential_coarsening = 4;
+  CHECK_THROWS_AS(make_levelset_backend(lo), UsageError);
+  lo.potential_coarsening = 3;
+  lo.band_half_width = 3;
+  CHECK_NOTHROW(make_levelset_backend(lo));
+  lo.band_half_width = 4;
+  lo.potential_coarsening = 0;
+  CHECK_THROWS_AS(make_levelset_backend(lo), UsageError);
 }
 
 TEST_CASE("levelset: an interrupted run stops with Interrupted", "[levelset]") {
@@ -268,6 +277,7 @@ TEST_CASE("levelset, original coordinates: a sphere about the source follows the
   // u = r / |x| outside a centred sphere is the monopole for which the far-field Robin faces are exact.
   LevelSetOptions lo;
   lo.original_resolution = 40;
+  lo.potential_coarsening = 1;  // the potential on the front's lattice (the coarser one: a test below)
   lo.resolution = 16;  // the coarsest inverted grid: the flow stays on the original one for these steps
   FlowOptions fo;
   fo.sphericity_tolerance = 1e-9;
@@ -408,4 +418,45 @@ TEST_CASE("levelset, original coordinates: a thin fin keeps genus 0 as it retrac
   }
   // Without the test the fin opens: the shape checks what it is meant to.
   CHECK(opened > 0);
+}
+
+TEST_CASE("levelset, original coordinates: the potential on a lattice half as fine as the front's",
+          "[levelset]") {
+  // The front keeps its own lattice; the potential is solved on every second lattice point (method notes,
+  // section 8: it is smooth at the scale of the front's voxel), so its cost is that of the coarse lattice.
+  SECTION("a sphere about the source follows the sphere law") {
+    LevelSetOptions lo;
+    lo.original_resolution = 80;
+    lo.potential_coarsening = 2;
+    lo.resolution = 16;
+    FlowOptions fo;
+    fo.sphericity_tolerance = 1e-9;
+    fo.max_steps = 3;
+    const FlowResult r = run(make_sphere(0.8, 4), lo, fo);
+    REQUIRE(r.stop_reason == StopReason::MaxSteps);
+    INFO("sphere law error " << sphere_law_error(r));
+    // Spec: docs/levelset.md Tests, 1 % over 3 steps with the potential at 40 voxels across.
+    CHECK(sphere_law_error(r) < 0.01);
+  }
+  SECTION("a fin the front's lattice resolves stays inside the input and keeps genus 0") {
+    // The fin of the test above at twice the front's resolution: 2.2 voxels thick, but the potential's
+    // lattice is the same as there.
+    const SurfaceMesh shape = make_fin_shape(0.02, 6);
+    LevelSetOptions lo;
+    lo.original_resolution = 128;
+    lo.potential_coarsening = 2;
+    FlowOptions fo;
+    fo.max_steps = 3;
+    const FlowResult r = run(shape, lo, fo);
+    REQUIRE(r.steps.size() == 4);
+    for (const FlowStep& s : r.steps) {
+      CHECK(genus(s.surface) == 0);
+      CHECK(connected_components(s.surface) == 1);
+    }
+    INFO("held " << r.stats.counts.at("genus_held_voxels") << ", input pieces lost "
+                 << r.stats.counts.at("input_samples_lost"));
+    const std::vector<SurfaceMesh> fronts = leaves(shape, r);
+    CHECK(nesting_violations(fronts) == 0);
+    CHECK(r.stats.counts.at("input_samples_lost") == 0);
+  }
 }

@@ -63,12 +63,19 @@ SurfaceMesh volume_to_mesh(const openvdb::FloatGrid& grid, double iso, double ad
   return m;
 }
 
-void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin, DenseDomain& d) {
-  d.h = phi.voxelSize()[0];
+void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin, DenseDomain& d,
+                       int lattice) {
+  d.h = lattice * phi.voxelSize()[0];
   d.sign = sign;
   // At least two cells of margin beyond the active band: the unknowns never touch the box's outer layer,
   // and the ghost layer (one cell outside the interface) stays inside the box.
-  const openvdb::CoordBBox bbox = phi.evalActiveVoxelBoundingBox();
+  const openvdb::CoordBBox fine = phi.evalActiveVoxelBoundingBox();
+  const auto down = [&](const openvdb::Coord& c, bool up) {
+    openvdb::Coord r;
+    for (int k = 0; k < 3; ++k) r[k] = int(up ? std::ceil(double(c[k]) / lattice) : std::floor(double(c[k]) / lattice));
+    return r;
+  };
+  const openvdb::CoordBBox bbox(down(fine.min(), false), down(fine.max(), true));
   d.origin = bbox.min() - openvdb::Coord(margin);
   const openvdb::Coord extent = bbox.dim() + openvdb::Coord(2 * margin);
   d.problem.reset({extent.x(), extent.y(), extent.z()});
@@ -80,7 +87,9 @@ void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign
     for (int z = r.begin(); z != r.end(); ++z)
       for (int y = 0; y < dims[1]; ++y)
         for (int x = 0; x < dims[0]; ++x)
-          d.phi[d.problem.cell(x, y, z)] = float(sign) * acc.getValue(d.origin + openvdb::Coord(x, y, z));
+          d.phi[d.problem.cell(x, y, z)] =
+              float(sign) * acc.getValue(openvdb::Coord((d.origin.x() + x) * lattice, (d.origin.y() + y) * lattice,
+                                                        (d.origin.z() + z) * lattice));
   });
   const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
   const auto outer = [&](int x, int y, int z) {
@@ -688,7 +697,8 @@ class LevelSetBackend final : public FlowBackend {
     {
       ScopedTimer timer(stats_, "potential_solve");
       detail::make_dense_domain(phi, options_.theta_min, sign_,
-                                sign_ > 0 ? 2 : kFarFieldMargin + int(std::ceil(options_.band_half_width)), d);
+                                sign_ > 0 ? 2 : kFarFieldMargin + int(std::ceil(options_.band_half_width)), d,
+                                sign_ > 0 ? 1 : options_.potential_coarsening);
       initial_guess(d, g);
       PotentialSolverOptions so;
       so.relative_tolerance = options_.solver_tolerance;
@@ -739,11 +749,14 @@ class LevelSetBackend final : public FlowBackend {
     }
     Velocity v;
     v.dt = time;
+    // Sub-steps are counted in the potential's voxels, the scale of the stiffness bound (front features
+    // finer than that do not feed back into the potential); the band widening in the front's.
     if (split) {
       const double move = max_speed * time / d.h;
       v.dt = time / std::max(1.0, std::ceil(move / options_.max_front_move - 1e-9));
     }
-    v.shift_voxels = max_speed * v.dt / d.h;
+    const double h = phi.voxelSize()[0], stride = d.h / h;
+    v.shift_voxels = max_speed * v.dt / h;
     // The front moves outward by up to shift_voxels, and the advection and the outward clamp read the velocity
     // on the moved front's band: band_half_width voxels beyond it.
     const int dilation = int(std::ceil(v.shift_voxels));
@@ -756,7 +769,7 @@ class LevelSetBackend final : public FlowBackend {
     v.field = Vec3SGrid::create(
         std::make_shared<openvdb::Vec3STree>(v.wide->tree(), openvdb::Vec3s(0.f), openvdb::TopologyCopy()));
     v.field->setTransform(phi.transform().copy());
-    const float inv_h = float(1.0 / d.h);
+    const float inv_h = float(1.0 / h);
     openvdb::tree::LeafManager<openvdb::Vec3STree> leaves(v.field->tree());
     leaves.foreach([&](openvdb::Vec3STree::LeafNodeType& leaf, std::size_t) {
       const FloatGrid::ConstAccessor pa = v.wide->getConstAccessor();
@@ -776,21 +789,21 @@ class LevelSetBackend final : public FlowBackend {
         // A signed distance has the same gradient all along a normal line, so the voxel's own normal is
         // the interface normal at its closest point: reusing it saves the six interpolations of phi that
         // operator() spends on the normal, most of the extension's work.
-        double un = speed.along(Vec3(p[0], p[1], p[2]), Vec3(n[0], n[1], n[2]));
+        double un = speed.along(Vec3(p[0], p[1], p[2]) / stride, Vec3(n[0], n[1], n[2]));
         if (sign_ < 0 && un > 0) {
           // In original coordinates the speed grows like |x|^4 as the front closes in on the source (the
           // sphere law, dr/dt = -k r^4), so the speed frozen at the sub-step's start overshoots: on a sphere
           // of 20 voxels at half a voxel per sub-step the inverted volume gained 1.45 % too much per step
           // (0.44 % with this). The front moves by the exact sphere-law distance instead, for the radial
           // part of its motion.
-          const Vec3 x = d.h * Vec3(p[0], p[1], p[2]);
+          const Vec3 x = h * Vec3(p[0], p[1], p[2]);
           const double eps = -x.dot(Vec3(n[0], n[1], n[2])) / x.squaredNorm() * un * v.dt;
           if (eps > 1e-9) un *= (1.0 - std::pow(1.0 + 3.0 * eps, -1.0 / 3.0)) / eps;
         } else if (sign_ > 0 && un > 0) {
           // In the inverted domain the front slows as it grows (dR/dt = |Q| / (4 pi R^2), R^3 linear in t), so
           // the frozen speed overshoots there: hand.off's inverted-grid steps gained 0.5 to 0.9 % more than
           // they injected. The same exact sphere-law distance for the radial part.
-          const Vec3 x = d.h * Vec3(p[0], p[1], p[2]);
+          const Vec3 x = h * Vec3(p[0], p[1], p[2]);
           const double eps = x.dot(Vec3(n[0], n[1], n[2])) / x.squaredNorm() * un * v.dt;
           if (eps > 1e-9) un *= (std::cbrt(1.0 + 3.0 * eps) - 1.0) / eps;
         }
@@ -1264,6 +1277,10 @@ void check_options(const LevelSetOptions& o) {
   check_option_table("levelset", o);
   if (o.original_resolution > 0 && o.original_resolution < 16) {
     throw UsageError("levelset: --ls-original-resolution must be 0 (off) or at least 16");
+  }
+  if (o.potential_coarsening > o.band_half_width) {
+    // A coarse lattice edge that crosses the front must have both ends in the band, or theta is wrong.
+    throw UsageError("levelset: --ls-potential-coarsening may not exceed --ls-band");
   }
   spatial_scheme(o.scheme);
 }

@@ -39,6 +39,11 @@ struct LevelSetOptions {
   /// the inverted grid once that resolves the front as finely. 0 starts on the inverted grid (which loses
   /// features of size s at distance rho from the source below rho^2 times its voxel).
   int original_resolution = 128;
+  /// On the original-coordinates grid the potential is solved on a lattice this many voxels coarser than the
+  /// front's (every potential_coarsening-th lattice point of the level set), in [1, 3] and at most
+  /// band_half_width: the potential is smooth at the scale of the front's voxel, while the front's own
+  /// features need the fine lattice. The sub-steps then move the front by max_front_move coarse voxels.
+  int potential_coarsening = 2;
   /// Voxels across the largest bounding-box extent of the inverted domain. Sets the voxel size at
   /// initialize(); when the growing domain exceeds it, the grid is coarsened (see coarsen_to). Cost grows
   /// like resolution^3 (the potential solve) and resolution^2 (the band).
@@ -101,6 +106,10 @@ std::enable_if_t<std::is_same_v<std::remove_const_t<O>, LevelSetOptions>> visit_
                "start on the inverted grid)",
                R::at_least(0)},
     o.original_resolution);
+  v(OptionSpec{"potential_coarsening", "--ls-potential-coarsening",
+               "On the original-coordinates grid, the potential's lattice is this many front voxels apart",
+               R::closed(1, 3)},
+    o.potential_coarsening);
   v(OptionSpec{"resolution", "--ls-resolution", "Voxels across the inverted domain's largest extent", R::at_least(16)},
     o.resolution);
   v(OptionSpec{"coarsen_to", "--ls-coarsen-to", "Fraction of the resolution the domain spans after a coarsening",

@@ -82,8 +82,10 @@ inline double boundary_value(int sign, const Vec3& x) { return sign > 0 ? unit_b
 constexpr int kAxisOffsets[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
 
 /// Builds the dense domain of `phi` into `d`, reusing its memory: cells with sign * phi < 0 are the unknowns;
-/// the box is the active bounding box plus `margin` cells.
-void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin, DenseDomain& d);
+/// the box is the active bounding box plus `margin` cells. With `lattice` > 1 the box's cells are every
+/// lattice-th lattice point of phi (voxel size lattice times phi's).
+void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign, int margin, DenseDomain& d,
+                       int lattice = 1);
 
 inline DenseDomain make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign = 1, int margin = 2) {
   DenseDomain d;
