@@ -72,7 +72,10 @@ void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign
   const openvdb::CoordBBox fine = phi.evalActiveVoxelBoundingBox();
   const auto down = [&](const openvdb::Coord& c, bool up) {
     openvdb::Coord r;
-    for (int k = 0; k < 3; ++k) r[k] = int(up ? std::ceil(double(c[k]) / lattice) : std::floor(double(c[k]) / lattice));
+    for (int k = 0; k < 3; ++k) {
+      const double q = double(c[k]) / lattice;
+      r[k] = int(up ? std::ceil(q) : std::floor(q));
+    }
     return r;
   };
   const openvdb::CoordBBox bbox(down(fine.min(), false), down(fine.max(), true));
@@ -87,9 +90,9 @@ void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign
     for (int z = r.begin(); z != r.end(); ++z)
       for (int y = 0; y < dims[1]; ++y)
         for (int x = 0; x < dims[0]; ++x)
-          d.phi[d.problem.cell(x, y, z)] =
-              float(sign) * acc.getValue(openvdb::Coord((d.origin.x() + x) * lattice, (d.origin.y() + y) * lattice,
-                                                        (d.origin.z() + z) * lattice));
+          d.phi[d.problem.cell(x, y, z)] = float(sign) * acc.getValue(openvdb::Coord(
+                                               (d.origin.x() + x) * lattice, (d.origin.y() + y) * lattice,
+                                               (d.origin.z() + z) * lattice));
   });
   const std::size_t stride[3] = {1, std::size_t(dims[0]), std::size_t(dims[0]) * dims[1]};
   const auto outer = [&](int x, int y, int z) {
@@ -1163,6 +1166,10 @@ class LevelSetBackend final : public FlowBackend {
     advection.setTemporalScheme(openvdb::math::TVD_RK2);
     advection.setTrackerSpatialScheme(openvdb::math::HJWENO5_BIAS);
     advection.setTrackerTemporalScheme(openvdb::math::TVD_RK1);
+    // One renormalization pass per CFL step instead of OpenVDB's three: a sub-step moves the front by about
+    // a voxel and the step's rebuild makes phi an exact distance again. Three took 36 s of hand.off's 99 s
+    // flow, one 23 s, with the same leaves (docs/levelset.md, Measurements).
+    advection.setNormCount(1);
     const std::size_t substeps = advection.advect(0.f, float(dtau));
     check_interrupt(interrupter, "levelset advection");
     stats_.add_count("advection_substeps", double(substeps));
