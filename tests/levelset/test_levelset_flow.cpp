@@ -439,8 +439,8 @@ TEST_CASE("levelset, original coordinates: the potential on a lattice half as fi
     CHECK(sphere_law_error(r) < 0.01);
   }
   SECTION("a fin the front's lattice resolves stays inside the input and keeps genus 0") {
-    // The fin of the test above at twice the front's resolution: 2.2 voxels thick, but the potential's
-    // lattice is the same as there.
+    // The fin of the test above at twice the front's resolution, 2.2 voxels thick, with the potential's
+    // lattice 64 across: the front's lattice there.
     const SurfaceMesh shape = make_fin_shape(0.02, 6);
     LevelSetOptions lo;
     lo.original_resolution = 128;
