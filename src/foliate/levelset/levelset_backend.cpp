@@ -697,11 +697,13 @@ class LevelSetBackend final : public FlowBackend {
     // The box and the solution live in members, so their memory is reused from solve to solve.
     DenseDomain& d = domain_;
     std::vector<double>& g = solution_.g;
+    // The potential's lattice, in the front's voxels (potential_coarsening on the original grid).
+    const int lattice = sign_ > 0 ? 1 : options_.potential_coarsening;
     {
       ScopedTimer timer(stats_, "potential_solve");
       detail::make_dense_domain(phi, options_.theta_min, sign_,
                                 sign_ > 0 ? 2 : kFarFieldMargin + int(std::ceil(options_.band_half_width)), d,
-                                sign_ > 0 ? 1 : options_.potential_coarsening);
+                                lattice);
       initial_guess(d, g);
       PotentialSolverOptions so;
       so.relative_tolerance = options_.solver_tolerance;
@@ -758,7 +760,7 @@ class LevelSetBackend final : public FlowBackend {
       const double move = max_speed * time / d.h;
       v.dt = time / std::max(1.0, std::ceil(move / options_.max_front_move - 1e-9));
     }
-    const double h = phi.voxelSize()[0], stride = d.h / h;
+    const double h = phi.voxelSize()[0];
     v.shift_voxels = max_speed * v.dt / h;
     // The front moves outward by up to shift_voxels, and the advection and the outward clamp read the velocity
     // on the moved front's band: band_half_width voxels beyond it.
@@ -792,7 +794,7 @@ class LevelSetBackend final : public FlowBackend {
         // A signed distance has the same gradient all along a normal line, so the voxel's own normal is
         // the interface normal at its closest point: reusing it saves the six interpolations of phi that
         // operator() spends on the normal, most of the extension's work.
-        double un = speed.along(Vec3(p[0], p[1], p[2]) / stride, Vec3(n[0], n[1], n[2]));
+        double un = speed.along(Vec3(p[0], p[1], p[2]) / lattice, Vec3(n[0], n[1], n[2]));
         if (sign_ < 0 && un > 0) {
           // In original coordinates the speed grows like |x|^4 as the front closes in on the source (the
           // sphere law, dr/dt = -k r^4), so the speed frozen at the sub-step's start overshoots: on a sphere
@@ -1168,7 +1170,7 @@ class LevelSetBackend final : public FlowBackend {
     advection.setTrackerTemporalScheme(openvdb::math::TVD_RK1);
     // One renormalization pass per CFL step instead of OpenVDB's three: a sub-step moves the front by about
     // a voxel and the step's rebuild makes phi an exact distance again. Three took 36 s of hand.off's 99 s
-    // flow, one 23 s, with the same leaves (docs/levelset.md, Measurements).
+    // flow, one 23 s, with the same leaves (docs/levelset.md, Decisions).
     advection.setNormCount(1);
     const std::size_t substeps = advection.advect(0.f, float(dtau));
     check_interrupt(interrupter, "levelset advection");
