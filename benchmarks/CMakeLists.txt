@@ -2,6 +2,7 @@
 #   foliate_bench  the harness: runs benchmarks/manifest.json through the foliate tool, one process per run
 #   foliate_micro  Google Benchmark micro-benchmarks of the hot kernels (every benchmarks/micro_*.cpp)
 #   foliate_solver_comparison  the level-set potential solve against OpenVDB's tools::poisson
+#   foliate_same_triangulation  the same-triangulation transports side by side on one foliation
 #   foliate_tet_meshers  Mesh_3 criteria and (with Debian's libgmsh-dev) Gmsh HXT on the FEM's first surfaces
 #   ctest entry bench_quick (label bench_quick): `foliate_bench --quick --check`
 if(NOT TARGET foliate OR NOT TARGET foliate::pipeline)
@@ -28,6 +29,11 @@ target_link_libraries(foliate_micro PRIVATE benchmark::benchmark_main foliate::p
 add_executable(foliate_solver_comparison solver_comparison.cpp)
 target_link_libraries(foliate_solver_comparison PRIVATE foliate::levelset foliate::inversion foliate::mesh
                       OpenVDB::openvdb CLI11::CLI11 foliate_warnings)
+
+# Same-triangulation transports side by side (docs/mapping.md).
+add_executable(foliate_same_triangulation same_triangulation.cpp)
+target_link_libraries(foliate_same_triangulation PRIVATE foliate::pipeline foliate::mapping foliate::input
+                      foliate::mesh CLI11::CLI11 foliate_warnings)
 
 # Tet generation side by side (docs/fem.md). Gmsh is optional: the comparison only, never the backend.
 add_executable(foliate_tet_meshers tet_meshers.cpp)

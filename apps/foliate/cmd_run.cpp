@@ -169,9 +169,32 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
   if (a.same_triangulation &&
       !skip_after_stop(result, a.options, "same_triangulation", "same triangulation",
                        "the leaves do not have the input's triangulation (--same-triangulation)")) {
+    // The vertices are carried through every flow step, in the small increments the flow made, and come
+    // out at the written leaves (as those are, after the containment).
     std::vector<SurfaceMesh> leaves;
-    for (const Leaf& leaf : result.leaves) leaves.push_back(leaf.mesh);
-    const SameTriangulation st = project_same_triangulation(result.input, leaves, result.injection_point);
+    std::vector<int> kept;
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < result.flow.steps.size() && w < result.leaves.size(); ++i) {
+      if (result.leaves[w].step == result.flow.steps[i].step) {
+        kept.push_back(int(leaves.size()));
+        leaves.push_back(result.leaves[w++].mesh);
+      } else if (w > 0) {
+        leaves.push_back(extract_leaf(result.flow.steps[i], result.frame).mesh);
+      }
+    }
+    if (kept.size() != result.leaves.size()) {  // stopped before step 0: the leaves are not the steps'
+      leaves.clear();
+      kept.clear();
+      for (const Leaf& leaf : result.leaves) leaves.push_back(leaf.mesh);
+    }
+    const SameTriangulation st =
+        project_same_triangulation(result.input, leaves, result.injection_point, {}, kept);
+    for (std::size_t k = 1; k < st.fit.size(); ++k) {
+      if (st.fit[k].flipped > 0 && !a.verbosity.quiet) {
+        std::cerr << "foliate: warning: same triangulation: leaf " << k << " has " << st.fit[k].flipped
+                  << " flipped triangles that the untangling did not remove\n";
+      }
+    }
     nlohmann::ordered_json fit = nlohmann::ordered_json::array();
     for (std::size_t k = 0; k < st.leaves.size(); ++k) {
       result.leaves[k].mesh = st.leaves[k];
@@ -181,6 +204,9 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
                      {"mean_distance", st.fit[k].mean_distance},
                      {"flipped", st.fit[k].flipped},
                      {"degenerate", st.fit[k].degenerate},
+                     {"relaxed_vertices", st.fit[k].relaxed_vertices},
+                     {"relax_move", st.fit[k].relax_move},
+                     {"untangled_vertices", st.fit[k].untangled_vertices},
                      {"contained_vertices", st.fit[k].contained_vertices},
                      {"containment_move", st.fit[k].containment_move}});
     }

@@ -183,6 +183,24 @@ SurfaceMesh make_double_torus(double major, double minor, double h) {
   return make_implicit_surface(f, -half, half, h);
 }
 
+SurfaceMesh make_limbs_shape(double body, double limb, double reach, double h) {
+  std::vector<Vec3> tips;
+  for (int i = 0; i < 3; ++i) {
+    const double a = 2.0 * M_PI * i / 3, tilt = (i == 1 ? 20.0 : -20.0) * M_PI / 180;
+    tips.push_back(reach * Vec3(std::cos(a) * std::cos(tilt), std::sin(a) * std::cos(tilt), std::sin(tilt)));
+  }
+  auto f = [&](const Vec3& p) {
+    double v = p.norm() - body;
+    for (const Vec3& tip : tips) {
+      const double s = std::clamp(p.dot(tip) / tip.squaredNorm(), 0.0, 1.0);
+      v = -smooth_max(-v, -((p - s * tip).norm() - limb), limb);
+    }
+    return v;
+  };
+  const Vec3 half = Vec3::Constant(reach + 2 * limb);
+  return make_implicit_surface(f, -half, half, h);
+}
+
 SurfaceMesh make_dumbbell(double bulb, double separation, double neck, int rings, int segments) {
   const double pole = separation + bulb;
   auto profile = [&](double z) {
@@ -245,6 +263,8 @@ std::optional<SurfaceMesh> builtin_shape(const std::string& name) {
   if (name == "sphere") return make_sphere(0.5, 5, Vec3(0.1, 0.05, 0.0));
   if (name == "bumpy") return make_harmonic_sphere(0.5, 3, 0.25, 5);
   if (name == "torus") return make_torus(0.5, 0.2, 128, 48);
+  // Limbs 0.1 thick reaching 0.95 from a body of radius 0.3: 9 edges around a limb.
+  if (name == "limbs") return make_limbs_shape(0.3, 0.05, 0.95, 0.035);
   // Edges of 3.5 % to 4.5 % of the size: 7.5k to 9k faces, and 7 or more edges around the smallest hole.
   if (name == "double-torus") return make_double_torus(0.25, 0.1, 0.045);
   if (name == "plate3") {
@@ -265,7 +285,7 @@ std::optional<SurfaceMesh> builtin_shape(const std::string& name) {
 }
 
 std::vector<std::string> builtin_shape_names() {
-  return {"default", "sphere", "bumpy", "torus", "double-torus", "plate3", "plate4", "plate5"};
+  return {"default", "sphere", "bumpy", "torus", "limbs", "double-torus", "plate3", "plate4", "plate5"};
 }
 
 }  // namespace foliate

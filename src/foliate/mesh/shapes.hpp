@@ -49,12 +49,18 @@ SurfaceMesh make_holed_plate(const Vec3& half, const std::vector<PlateHole>& hol
 /// meet: a solid of genus 2. Edges of about `h`.
 SurfaceMesh make_double_torus(double major, double minor, double h);
 
+/// A ball of radius `body` about the origin with three limbs, capsules of radius `limb` from the origin out to
+/// `reach` along three directions 120 degrees apart in azimuth and tilted by 20 degrees out of the xy plane,
+/// blended into the ball over `limb`: a genus-0 solid whose thin parts lie far from its deep interior. Edges of
+/// about `h`.
+SurfaceMesh make_limbs_shape(double body, double limb, double reach, double h);
+
 /// The embedded default input: a unit-size genus-0 solid, star-shaped about the origin but clearly
 /// non-convex (a sphere with three large smooth bumps and two dents). `subdivisions` sets the density.
 SurfaceMesh make_default_shape(int subdivisions = 4);
 
 /// The shapes `foliate run builtin:NAME` takes, unit-sized like the default shape: "default", "sphere",
-/// "bumpy", "torus", and for the surgery (docs/fem.md, "High genus") "double-torus" (genus 2), "plate3",
+/// "bumpy", "torus", "limbs" (make_limbs_shape: thin parts far from the source), and for the surgery (docs/fem.md, "High genus") "double-torus" (genus 2), "plate3",
 /// "plate4" and "plate5" (genus 3 to 5, holes of different sizes, so that their handles pinch at different steps).
 /// std::nullopt for another name.
 std::optional<SurfaceMesh> builtin_shape(const std::string& name);
