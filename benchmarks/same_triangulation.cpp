@@ -1,6 +1,6 @@
 // Same-triangulation leaves (docs/mapping.md): one foliation, then the input's vertices carried to the written
-// leaves by each transport, with and without the tangential relaxation, through every flow step or through
-// the written leaves alone. Prints one markdown row per variant; docs/mapping.md quotes the table.
+// leaves by each projection, through every flow step or through the written leaves alone. Prints one
+// markdown row per variant; docs/mapping.md quotes the table.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -21,21 +21,19 @@ namespace {
 struct Variant {
   const char* name;
   Projection projection;
-  bool relax;
   bool every_step;
 };
 
 int run(int argc, char** argv) {
   CLI::App app{"Same-triangulation transports side by side on one foliation (docs/mapping.md)"};
   std::string input = "builtin:limbs", backend = "fem";
-  int leaves = 10, relax_rounds = SameTriangulationOptions{}.relax_rounds;
+  int leaves = 10;
   std::string only, dump;
   app.add_option("input", input, "Mesh file or builtin:NAME")->capture_default_str();
   app.add_option("--backend", backend, "fem or levelset")->capture_default_str();
   app.add_option("--leaves", leaves, "Written leaves")->capture_default_str();
-  app.add_option("--relax-rounds", relax_rounds, "Relaxation rounds of the relaxed variants")->capture_default_str();
   app.add_option("--only", only, "Run the variants whose name contains this");
-  app.add_option("--dump", dump, "Write each variant's leaves and the flow's into this folder");
+  app.add_option("--dump", dump, "Write each variant's leaves (VARIANT_LEAF.obj) and the flow's (flow_LEAF.obj) here");
   CLI11_PARSE(app, argc, argv);
 
   SurfaceMesh mesh;
@@ -71,12 +69,10 @@ int run(int argc, char** argv) {
     }
   }
   const Variant variants[] = {
-      {"closest point, written leaves", Projection::closest_point, false, false},
-      {"closest point", Projection::closest_point, false, true},
-      {"closest point, relaxed", Projection::closest_point, true, true},
-      {"normal ray, relaxed", Projection::normal_ray, true, true},
-      {"flow line", Projection::flow_line, false, true},
-      {"flow line, relaxed", Projection::flow_line, true, true},
+      {"closest point, written leaves", Projection::closest_point, false},
+      {"closest point, every step", Projection::closest_point, true},
+      {"normal ray, every step", Projection::normal_ray, true},
+      {"radial, every step", Projection::radial, true},
   };
   std::printf("| transport | fit max | fit mean | flipped (worst leaf) | degenerate (worst leaf) | pairs not nested | "
               "seconds |\n|---|---|---|---|---|---|---|\n");
@@ -84,7 +80,6 @@ int run(int argc, char** argv) {
     if (std::string(v.name).find(only) == std::string::npos) continue;
     SameTriangulationOptions o;
     o.projection = v.projection;
-    o.relax_rounds = v.relax ? relax_rounds : 0;
     const auto t = std::chrono::steady_clock::now();
     const SameTriangulation st = v.every_step ? project_same_triangulation(f.input, steps, f.injection_point, o, kept)
                                               : project_same_triangulation(f.input, written, f.injection_point, o);

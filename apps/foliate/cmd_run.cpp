@@ -204,8 +204,6 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
                      {"mean_distance", st.fit[k].mean_distance},
                      {"flipped", st.fit[k].flipped},
                      {"degenerate", st.fit[k].degenerate},
-                     {"relaxed_vertices", st.fit[k].relaxed_vertices},
-                     {"relax_move", st.fit[k].relax_move},
                      {"untangled_vertices", st.fit[k].untangled_vertices},
                      {"contained_vertices", st.fit[k].contained_vertices},
                      {"containment_move", st.fit[k].containment_move}});
@@ -373,7 +371,8 @@ void add_run_options(CLI::App& cmd, RunArgs& a) {
                  "Gap of the leaf containment between consecutive leaves, relative to the input's bounding-box diagonal")
       ->capture_default_str();
   cmd.add_flag("--same-triangulation", a.same_triangulation,
-               "Give every leaf the input's connectivity by projecting its vertices leaf by leaf (Section 2.7); with an "
+               "Give every leaf the input's connectivity by projecting its vertices through every flow step, keeping "
+               "the written leaves (Section 2.7); with an "
                "OBJ input that has texture coordinates and --format obj, every leaf carries the input's UVs and material");
   cmd.add_option("--field", a.field_voxel,
                  "Also write field.vdb: the leaf parameter (k on leaf k, between leaves in between) and the front's arrival "

@@ -37,6 +37,30 @@ TEST_CASE("same-triangulation leaves keep the input's faces, fit their leaves an
   for (const Vec3& v : st.leaves.back().vertices) REQUIRE(v.norm() == Approx(0.15).epsilon(2e-3));
 }
 
+TEST_CASE("same-triangulation leaves kept from a longer sequence are the carried leaves at those indices",
+          "[mapping]") {
+  // `foliate run --same-triangulation` carries the vertices through every flow step and keeps the written
+  // leaves: the kept leaves must be those of the full carry, measured against their own leaves.
+  const SurfaceMesh input = make_default_shape(3);
+  const std::vector<SurfaceMesh> leaves = test::star_leaves(input, 8, 0.15, 5);
+  const SameTriangulation all = project_same_triangulation(input, leaves, Vec3::Zero());
+  const std::vector<int> kept{0, 2, 3, 7};
+  const SameTriangulation some = project_same_triangulation(input, leaves, Vec3::Zero(), {}, kept);
+  REQUIRE(some.leaves.size() == kept.size());
+  REQUIRE(some.fit.size() == kept.size());
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    REQUIRE(some.leaves[i].vertices == all.leaves[kept[i]].vertices);
+    REQUIRE(some.fit[i].flipped == all.fit[kept[i]].flipped);
+    // Each kept leaf is measured against its own leaf (the chord error, as above), not its index's.
+    REQUIRE(some.fit[i].max_distance < 5e-3);
+  }
+  REQUIRE(some.nesting_violations == 0);
+  for (const std::vector<int>& bad : {std::vector<int>{1, 2}, std::vector<int>{0, 3, 3}, std::vector<int>{0, 9},
+                                      std::vector<int>{0, 4, 2}}) {
+    REQUIRE_THROWS_AS(project_same_triangulation(input, leaves, Vec3::Zero(), {}, bad), UsageError);
+  }
+}
+
 TEST_CASE("close leaves: the coarse projected meshes cross unless contained, and contained they nest", "[mapping]") {
   // Many leaves close together and a coarse input: the projected triangles are chords of fine leaves, and
   // where two leaves are closer than a chord's sag the raw projections cross although the leaves nest.

@@ -134,3 +134,19 @@ TEST_CASE("holed plates and the double torus have the genus of their holes", "[m
   CHECK(genus(two) == 2);
   CHECK(connected_components(two) == 1);
 }
+
+TEST_CASE("builtin limbs: a genus-0 solid whose three thin limbs reach far from its body", "[mesh]") {
+  const SurfaceMesh m = *builtin_shape("limbs");
+  REQUIRE(count_nonmanifold_edges(m) == 0);
+  CHECK(genus(m) == 0);
+  CHECK(connected_components(m) == 1);
+  // Analytic: the ball of radius 0.3 and three capsules of radius 0.05 and length 0.95 (the blends add a
+  // little near the body): the volume lies between the union's parts and their sum plus the blends' share.
+  const double ball = 4.0 / 3.0 * M_PI * 0.027, limb = M_PI * 0.0025 * (0.95 - 0.3) + 2.0 / 3.0 * M_PI * 1.25e-4;
+  CHECK(enclosed_volume(m) > 0.97 * (ball + 3 * limb));
+  CHECK(enclosed_volume(m) < 1.1 * (ball + 3 * limb));
+  // The limbs end 0.95 + 0.05 from the centre, within the surface's chord error.
+  double reach = 0;
+  for (const Vec3& v : m.vertices) reach = std::max(reach, v.norm());
+  CHECK(reach == Approx(1.0).epsilon(0.01));
+}

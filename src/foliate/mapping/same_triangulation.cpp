@@ -57,47 +57,10 @@ std::vector<double> crossings(const TriangleBvh& leaf, const Vec3& source, const
   return distinct;
 }
 
-// The gradient line of d_k / (d_k + d_{k+1}) in the shell between the previous leaf k and the next leaf
-// k+1, from v on leaf k to leaf k+1. Its direction is d_{k+1} a + d_k b with a the unit vector away from leaf
-// k (its inward normal at the start) and b the unit vector towards leaf k+1 (its normal at the end). A step
-// is at most half the distance to leaf k+1 and half the distance to leaf k (at least a tenth of the distance
-// to leaf k+1), so it neither reaches leaf k+1 nor cuts through a thin part of leaf k; where a flips (the
-// line crosses leaf k's medial axis, as along a retracting finger) its two sides cancel and b leads. The last
-// step is a ray along the line to leaf k+1: closest points would merge the vertices that face a convex
-// corner of leaf k+1 into one.
-Vec3 flow_line(const Vec3& v, const TriangleBvh& previous, const TriangleBvh& leaf, double eps) {
-  const TriangleBvh::Closest first = leaf.closest(v);
-  TriangleBvh::Closest next = first;
-  const double start = next.distance;
-  // Where the leaves touch or cross, the shell is empty and the closest point is all there is.
-  if (start <= eps || leaf.inside(v)) return next.point;
-  Vec3 x = v, a_last = Vec3::Zero(), g = Vec3::Zero();
-  for (int i = 0; i < 200 && next.distance > 0.05 * start; ++i) {
-    const TriangleBvh::Closest prev = previous.closest(x);
-    Vec3 a = prev.distance > eps ? Vec3((x - prev.point) / prev.distance) : Vec3(-previous.face_normal(prev.face));
-    if (a.dot(a_last) < 0) a = 0.5 * (a + a_last);
-    a_last = a;
-    const Vec3 b = (next.point - x) / next.distance;
-    if (i == 0 && a.dot(b) < -0.5) return first.point;  // leaf k+1 lies outside leaf k here
-    g = next.distance * a + prev.distance * b;
-    if (!(g.squaredNorm() > 0)) break;
-    g.normalize();
-    x += 0.5 * std::min(next.distance, std::max(prev.distance, 0.1 * next.distance)) * g;
-    next = leaf.closest(x);
-    // Moving away from leaf k+1: the leaves are locally the wrong way round (leaf k+1 a little outside leaf
-    // k, within the backend's round-off), and the closest point is the only sensible target.
-    if (next.distance > 1.5 * start) return first.point;
-  }
-  const TriangleBvh::Hit hit = leaf.first_hit(x, g);
-  if (hit.face >= 0 && hit.t <= 2 * next.distance + eps) return x + hit.t * g;
-  return next.point;
-}
-
-Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& previous, const TriangleBvh& leaf,
-                    const Vec3& source, const SameTriangulationOptions& o, double eps, bool* fallback) {
-  *fallback = false;
-  if (o.projection == Projection::flow_line) return flow_line(v, previous, leaf, eps);
+Vec3 project_vertex(const Vec3& v, const Vec3& normal, const TriangleBvh& leaf, const Vec3& source,
+                    const SameTriangulationOptions& o, double eps, bool* fallback) {
   const TriangleBvh::Closest closest = leaf.closest(v);
+  *fallback = false;
   if (o.projection == Projection::closest_point) return closest.point;
   const Vec3 radial = v - source;
   if (o.projection == Projection::radial && radial.squaredNorm() > 0) {
@@ -170,56 +133,6 @@ std::optional<Vec3> kernel_centre(const SurfaceMesh& m, int v, const std::vector
   return best;
 }
 
-// Twice the smallest signed area, seen along `n`, of the triangles of v (`faces_of_v`) with v at `p`.
-double smallest_signed_area(const SurfaceMesh& m, int v, const Vec3& p, const std::vector<int>& faces_of_v,
-                            const Vec3& n) {
-  double smallest = std::numeric_limits<double>::infinity();
-  for (int f : faces_of_v) {
-    const Face& t = m.faces[f];
-    const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
-    const Vec3 &a = m.vertices[t[(k + 1) % 3]], &b = m.vertices[t[(k + 2) % 3]];
-    smallest = std::min(smallest, (a - p).cross(b - p).dot(n));
-  }
-  return smallest;
-}
-
-// Tangential relaxation, Gauss-Seidel: each vertex moves `relax_step` of the way towards the area-weighted
-// centroid of its triangles' centroids (which evens out the triangle areas), in the leaf's tangent plane,
-// snapped back onto the leaf. A move is kept only if the smallest signed area of the vertex's triangles
-// stays above a tenth of the mean, or does not decrease, so that no triangle folds or collapses.
-void relax(SurfaceMesh& m, const TriangleBvh& leaf, const std::vector<std::vector<int>>& vf,
-           const SameTriangulationOptions& o, double diag, LeafFit& fit) {
-  std::vector<Vec3> start = m.vertices;
-  const double floor = 0.2 * surface_area(m) / double(m.faces.size());  // twice a tenth of the mean area
-  for (int round = 0; round < o.relax_rounds; ++round) {
-    for (size_t v = 0; v < m.vertices.size(); ++v) {
-      if (vf[v].empty()) continue;
-      Vec3 target = Vec3::Zero();
-      double weight = 0;
-      for (int f : vf[v]) {
-        const Face& t = m.faces[f];
-        const double area = face_normal(m, t).norm();
-        target += area * (m.vertices[t[0]] + m.vertices[t[1]] + m.vertices[t[2]]) / 3.0;
-        weight += area;
-      }
-      if (!(weight > 0)) continue;
-      const Vec3& x = m.vertices[v];
-      const Vec3 n = leaf.face_normal(leaf.closest(x).face);
-      Vec3 d = target / weight - x;
-      d -= d.dot(n) * n;
-      const Vec3 y = leaf.closest(x + o.relax_step * d).point;
-      const double before = smallest_signed_area(m, int(v), x, vf[v], n);
-      const double after = smallest_signed_area(m, int(v), y, vf[v], n);
-      if (after >= std::min(before, floor)) m.vertices[v] = y;
-    }
-  }
-  for (size_t v = 0; v < m.vertices.size(); ++v) {
-    const double move = (m.vertices[v] - start[v]).norm();
-    fit.relaxed_vertices += move > 0;
-    fit.relax_move = std::max(fit.relax_move, move / diag);
-  }
-}
-
 // Local untangling, vertex after vertex on a region that grows by one ring per round around the flipped or
 // degenerate triangles: a vertex whose one-ring has a kernel (seen along the leaf's normal) moves towards its
 // centre, which unfolds all of its triangles at once; otherwise towards its neighbours' centroid in the leaf's
@@ -284,9 +197,8 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
                                              const std::vector<int>& kept_in) {
   if (input.empty()) throw InvalidInput("same triangulation: the input mesh has no faces");
   if (leaves_outer_to_inner.empty()) throw InvalidInput("same triangulation: no leaves");
-  if (o.max_ray_factor <= 0 || o.relax_rounds < 0 || !(o.relax_step > 0 && o.relax_step <= 1) ||
-      o.untangle_rounds < 0 || o.untangle_step <= 0 || o.untangle_step > 1 || o.degenerate_area < 0 ||
-      o.fit_samples < 0 || o.containment_rounds < 0 || !(o.containment_depth > 0)) {
+  if (o.max_ray_factor <= 0 || o.untangle_rounds < 0 || o.untangle_step <= 0 || o.untangle_step > 1 ||
+      o.degenerate_area < 0 || o.fit_samples < 0 || o.containment_rounds < 0 || !(o.containment_depth > 0)) {
     throw UsageError("same triangulation: invalid options");
   }
   std::vector<int> kept = kept_in;
@@ -310,15 +222,13 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
   out.leaves.push_back(input);
   out.fit.emplace_back();
   SurfaceMesh prev = input;
-  std::optional<TriangleBvh> prev_leaf;
-  if (o.projection == Projection::flow_line) prev_leaf.emplace(input);
   std::size_t next_kept = 1;
   for (int k = 1; k <= kept.back(); ++k) {
     if (leaves_outer_to_inner[k].empty()) {
       throw InvalidInput("same triangulation: leaf " + std::to_string(k) + " has no faces");
     }
     ScopedTimer timer(out.stats, "same_triangulation_projection");
-    TriangleBvh leaf(leaves_outer_to_inner[k]);
+    const TriangleBvh leaf(leaves_outer_to_inner[k]);
     const std::vector<Vec3> normals = vertex_normals(prev);
     SurfaceMesh next;
     next.faces = input.faces;
@@ -326,11 +236,9 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
     LeafFit fit;
     for (size_t v = 0; v < prev.vertices.size(); ++v) {
       bool fallback = false;
-      next.vertices[v] = project_vertex(prev.vertices[v], normals[v], prev_leaf ? *prev_leaf : leaf, leaf,
-                                        injection_point, o, eps, &fallback);
+      next.vertices[v] = project_vertex(prev.vertices[v], normals[v], leaf, injection_point, o, eps, &fallback);
       fit.ray_fallbacks += fallback;
     }
-    if (o.relax_rounds > 0) relax(next, leaf, vf, o, diag, fit);
     FaceCheck check = check_faces(next, leaf, min_area);
     if (o.untangle_rounds > 0) fit.untangled_vertices = untangle(next, leaf, nb, vf, o, min_area, check);
     if (o.containment_rounds > 0) {
@@ -340,7 +248,6 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
     fit.flipped = check.flipped;
     fit.degenerate = check.degenerate;
     prev = std::move(next);
-    if (prev_leaf) prev_leaf.emplace(std::move(leaf));
     if (next_kept < kept.size() && kept[next_kept] == k) {
       out.leaves.push_back(prev);
       out.fit.push_back(fit);

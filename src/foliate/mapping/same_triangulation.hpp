@@ -1,8 +1,7 @@
 #pragma once
-// Same-triangulation leaves (paper, Section 2.7, end): every leaf gets the input's connectivity by carrying
-// the vertex set leaf by leaf, outermost to innermost, each leaf receiving the set carried onto the previous
-// one, then sliding the vertices on the leaf to keep the triangles well shaped. Works on the leaves of either
-// backend (they are plain meshes in original coordinates).
+// Same-triangulation leaves (paper, Section 2.7, end): every leaf gets the input's connectivity by projecting
+// the vertex set leaf by leaf, outermost to innermost, each leaf receiving the set projected on the previous
+// one. Works on the leaves of either backend (they are plain meshes in original coordinates).
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -13,19 +12,13 @@
 namespace foliate {
 
 enum class Projection {
-  /// Along the orthogonal trajectory of the shell between the two leaves: the gradient line of the shell's
-  /// parameter d_k / (d_k + d_{k+1}) (d the distance to each leaf), which leaves leaf k along its inward
-  /// normal and reaches leaf k+1 along its normal, as the flow's own paths do (the front moves along its
-  /// normal, Section 2.7; the inversion is conformal). The default: a retracting finger's vertices follow the
-  /// finger back instead of jumping across to whatever part of the next leaf is closest.
-  flow_line,
   /// Along the inward vertex normal of the previous projected leaf (first hit), falling back to the closest
   /// point when the ray misses or lands much farther than the closest point. The flow moves a leaf along its
   /// normal (u_n, Section 2.7; the inversion is conformal), so this follows the flow's own trajectories.
   normal_ray,
-  /// The closest point on the next leaf: consecutive leaves are close, so the vertex barely moves; it folds
-  /// where a leaf shrinks a lot (retracting fingers), whose vertices land on one point of the tip or on the
-  /// trunk.
+  /// The closest point on the next leaf. The default: consecutive leaves are close, so the vertex barely moves;
+  /// it folds only where a leaf shrinks a lot (retracting fingers, whose vertices crowd into the tip). On
+  /// hand.off's level-set leaves it gives the fewest flipped triangles (docs/mapping.md, "Transports").
   closest_point,
   /// Along the ray from the injection point through the vertex: a bijection between star-shaped leaves, but
   /// where the ray grazes a leaf a small step of the leaf is a long move along it.
@@ -33,17 +26,9 @@ enum class Projection {
 };
 
 struct SameTriangulationOptions {
-  Projection projection = Projection::flow_line;
+  Projection projection = Projection::closest_point;
   /// normal_ray: a hit farther than this multiple of the closest-point distance falls back to the closest point.
   double max_ray_factor = 4.0;
-  /// Rounds of tangential relaxation after each projection: every vertex moves `relax_step` of the way towards
-  /// the area-weighted centroid of its triangles, in the leaf's tangent plane, and is snapped back onto the
-  /// leaf; a move is refused when it would shrink the smallest of its triangles below a tenth of the mean
-  /// triangle (or shrink it further when it is already smaller, or flipped). Carried vertices crowd where
-  /// the flow compresses the leaf (a finger retracting into its tip) and this spreads them over the leaf;
-  /// the leaf's shape stays the flow's. 0 keeps the carried positions.
-  int relax_rounds = 10;
-  double relax_step = 0.5;
   /// Rounds of local untangling after each projection: vertices of flipped or degenerate triangles and their
   /// neighbours (one more ring per round) move towards their neighbours' centroid, in the leaf's tangent
   /// plane, and are snapped back onto the leaf. 0 keeps the raw projection.
@@ -73,8 +58,6 @@ struct LeafFit {
   int flipped = 0;      ///< projected triangles whose normal opposes the leaf's normal where they lie
   int degenerate = 0;   ///< projected triangles with (near) zero area
   int ray_fallbacks = 0;  ///< normal_ray/radial: vertices that fell back to the closest point
-  int relaxed_vertices = 0;    ///< vertices moved by the relaxation rounds
-  double relax_move = 0.0;     ///< the largest relaxation move of a vertex, relative to the diagonal
   int untangled_vertices = 0;  ///< vertices moved by the untangling rounds
   int contained_vertices = 0;  ///< vertices pulled back towards the previous projected leaf
   double containment_move = 0.0;  ///< the largest of those moves, relative to the diagonal
