@@ -82,9 +82,9 @@ void write_command(const fs::path& state, const std::vector<std::string>& args, 
   write_file_atomically(state / "command.json", [&](std::ostream& o) { o << j.dump(2) << "\n"; });
 }
 
-// Run's own stages after foliate_mesh (none polls: each is bounded by the leaves' size) start only while
-// nothing stopped the run: an interruption or the memory bound skips them, and the leaves are written as
-// they are. True when `stage` is skipped.
+// Run's own stages after foliate_mesh (only the same triangulation polls: the others are bounded by the
+// leaves' size) start only while nothing stopped the run: an interruption or the memory bound skips them,
+// and the leaves are written as they are. True when `stage` is skipped.
 bool skip_after_stop(Foliation& r, const FoliationOptions& o, const char* stage, const std::string& words,
                      const std::string& what) {
   if (!r.stop.stopped()) {
@@ -187,8 +187,16 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
       kept.clear();
       for (const Leaf& leaf : result.leaves) leaves.push_back(leaf.mesh);
     }
-    const SameTriangulation st =
-        project_same_triangulation(result.input, leaves, result.injection_point, {}, kept);
+    SameTriangulationOptions st_options;
+    st_options.interrupter = &interrupter();
+    SameTriangulation st;
+    try {
+      st = project_same_triangulation(result.input, leaves, result.injection_point, st_options, kept);
+    } catch (const Interrupted& e) {
+      result.stop = {StopReason::Interrupted, "same_triangulation", e.what(), {}};
+      record_skipped(result, "same_triangulation",
+                     "the leaves do not have the input's triangulation (--same-triangulation)");
+    }
     for (std::size_t k = 1; k < st.fit.size(); ++k) {
       if (st.fit[k].flipped > 0 && !a.verbosity.quiet) {
         std::cerr << "foliate: warning: same triangulation: leaf " << k << " has " << st.fit[k].flipped
@@ -196,7 +204,7 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
       }
     }
     nlohmann::ordered_json fit = nlohmann::ordered_json::array();
-    for (std::size_t k = 0; k < st.leaves.size(); ++k) {
+    for (std::size_t k = 0; k < st.leaves.size() && !result.stop.stopped(); ++k) {
       result.leaves[k].mesh = st.leaves[k];
       result.leaves[k].volume = enclosed_volume(st.leaves[k]);
       fit.push_back({{"index", k},
@@ -208,12 +216,14 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
                      {"contained_vertices", st.fit[k].contained_vertices},
                      {"containment_move", st.fit[k].containment_move}});
     }
-    nlohmann::ordered_json extra;
-    extra["same_triangulation"] = {{"nesting_violations", st.nesting_violations},
-                                   {"non_nested", st.non_nested},
-                                   {"fit", fit}};
-    out.extra_report_json = extra.dump();
-    if (!in.uv.face.empty()) {
+    if (!result.stop.stopped()) {
+      nlohmann::ordered_json extra;
+      extra["same_triangulation"] = {{"nesting_violations", st.nesting_violations},
+                                     {"non_nested", st.non_nested},
+                                     {"fit", fit}};
+      out.extra_report_json = extra.dump();
+    }
+    if (!in.uv.face.empty() && !result.stop.stopped()) {
       leaf_uv = texture_for_folder(in.uv, std::filesystem::path(in.name).parent_path(), a.out);
       out.uv = &leaf_uv;
     }

@@ -37,7 +37,7 @@ TEST_CASE("same-triangulation leaves keep the input's faces, fit their leaves an
   for (const Vec3& v : st.leaves.back().vertices) REQUIRE(v.norm() == Approx(0.15).epsilon(2e-3));
 }
 
-TEST_CASE("same-triangulation leaves kept from a longer sequence are the carried leaves at those indices",
+TEST_CASE("same-triangulation leaves kept from a longer sequence are the carried leaves at those indices, and the interrupter stops the carry",
           "[mapping]") {
   // `foliate run --same-triangulation` carries the vertices through every flow step and keeps the written
   // leaves: the kept leaves must be those of the full carry, measured against their own leaves.
@@ -55,6 +55,13 @@ TEST_CASE("same-triangulation leaves kept from a longer sequence are the carried
     REQUIRE(some.fit[i].max_distance < 5e-3);
   }
   REQUIRE(some.nesting_violations == 0);
+  // The interrupter is polled before the first leaf's projection.
+  struct Always : Interrupter {
+    bool wasInterrupted(int) override { return true; }
+  } always;
+  SameTriangulationOptions stop;
+  stop.interrupter = &always;
+  REQUIRE_THROWS_AS(project_same_triangulation(input, leaves, Vec3::Zero(), stop, kept), Interrupted);
   for (const std::vector<int>& bad : {std::vector<int>{1, 2}, std::vector<int>{0, 3, 3}, std::vector<int>{0, 9},
                                       std::vector<int>{0, 4, 2}}) {
     REQUIRE_THROWS_AS(project_same_triangulation(input, leaves, Vec3::Zero(), {}, bad), UsageError);

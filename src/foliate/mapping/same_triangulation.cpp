@@ -227,6 +227,7 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
     if (leaves_outer_to_inner[k].empty()) {
       throw InvalidInput("same triangulation: leaf " + std::to_string(k) + " has no faces");
     }
+    if (o.interrupter) check_interrupt(*o.interrupter, "the same triangulation", 100 * k / (kept.back() + 1));
     ScopedTimer timer(out.stats, "same_triangulation_projection");
     const TriangleBvh leaf(leaves_outer_to_inner[k]);
     const std::vector<Vec3> normals = vertex_normals(prev);
@@ -258,6 +259,7 @@ SameTriangulation project_same_triangulation(const SurfaceMesh& input,
     ScopedTimer timer(out.stats, "same_triangulation_fit");
     DistanceOptions d;
     d.samples = o.fit_samples;
+    d.interrupter = o.interrupter;
     for (size_t i = 1; i < out.leaves.size(); ++i) {
       const SurfaceDistance s = surface_distance(out.leaves[i], leaves_outer_to_inner[kept[i]], d);
       out.fit[i].max_distance = s.hausdorff / diag;

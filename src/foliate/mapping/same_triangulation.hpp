@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "foliate/core/progress.hpp"
 #include "foliate/core/stats.hpp"
 #include "foliate/mesh/surface_mesh.hpp"
 
@@ -48,6 +49,8 @@ struct SameTriangulationOptions {
   double containment_depth = 1e-4;
   /// Check geometric nesting of consecutive projected leaves (metrics/nesting.hpp).
   bool check_nesting = true;
+  /// Polled before every leaf's projection and fit measure (throws Interrupted); none when null.
+  Interrupter* interrupter = nullptr;
 };
 
 /// How well one projected leaf fits the leaf it was projected on. Distances are relative to the input's
