@@ -1,6 +1,8 @@
-// Same-triangulation leaves (docs/mapping.md): one foliation, then the input's vertices carried to the written
-// leaves by each projection, through every flow step or through the written leaves alone. Prints one
+// Same-triangulation leaves (docs/mapping.md): one foliation, then the input's vertices carried to the
+// written leaves by each projection, through every flow step or through the written leaves alone. Prints one
 // markdown row per variant; docs/mapping.md quotes the table.
+#include "foliate/mapping/same_triangulation.hpp"
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -11,7 +13,6 @@
 #include "foliate/core/errors.hpp"
 #include "foliate/core/progress.hpp"
 #include "foliate/input/io.hpp"
-#include "foliate/mapping/same_triangulation.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "foliate/pipeline/foliation.hpp"
 
@@ -33,7 +34,8 @@ int run(int argc, char** argv) {
   app.add_option("--backend", backend, "fem or levelset")->capture_default_str();
   app.add_option("--leaves", leaves, "Written leaves")->capture_default_str();
   app.add_option("--only", only, "Run the variants whose name contains this");
-  app.add_option("--dump", dump, "Write each variant's leaves (VARIANT_LEAF.obj) and the flow's (flow_LEAF.obj) here");
+  app.add_option("--dump", dump,
+                 "Write each variant's leaves (VARIANT_LEAF.obj) and the flow's (flow_LEAF.obj) here");
   CLI11_PARSE(app, argc, argv);
 
   SurfaceMesh mesh;
@@ -74,15 +76,18 @@ int run(int argc, char** argv) {
       {"normal ray, every step", Projection::normal_ray, true},
       {"radial, every step", Projection::radial, true},
   };
-  std::printf("| transport | fit max | fit mean | flipped (worst leaf) | degenerate (worst leaf) | pairs not nested | "
-              "seconds |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| transport | fit max | fit mean | flipped (worst leaf) | degenerate (worst leaf) | pairs not nested "
+      "| "
+      "seconds |\n|---|---|---|---|---|---|---|\n");
   for (const Variant& v : variants) {
     if (std::string(v.name).find(only) == std::string::npos) continue;
     SameTriangulationOptions o;
     o.projection = v.projection;
     const auto t = std::chrono::steady_clock::now();
-    const SameTriangulation st = v.every_step ? project_same_triangulation(f.input, steps, f.injection_point, o, kept)
-                                              : project_same_triangulation(f.input, written, f.injection_point, o);
+    const SameTriangulation st = v.every_step
+                                     ? project_same_triangulation(f.input, steps, f.injection_point, o, kept)
+                                     : project_same_triangulation(f.input, written, f.injection_point, o);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     if (!dump.empty()) {
       std::filesystem::create_directories(dump);
@@ -100,8 +105,8 @@ int run(int argc, char** argv) {
       flipped = std::max(flipped, l.flipped);
       degenerate = std::max(degenerate, l.degenerate);
     }
-    std::printf("| %s | %.4f | %.5f | %d | %d (%.2f %%) | %d of %zu | %.1f |\n", v.name, fit_max, fit_mean, flipped,
-                degenerate, 100.0 * degenerate / double(f.input.faces.size()), st.nesting_violations,
+    std::printf("| %s | %.4f | %.5f | %d | %d (%.2f %%) | %d of %zu | %.1f |\n", v.name, fit_max, fit_mean,
+                flipped, degenerate, 100.0 * degenerate / double(f.input.faces.size()), st.nesting_violations,
                 st.leaves.size() - 1, seconds);
     std::fflush(stdout);
   }
