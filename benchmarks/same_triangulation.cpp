@@ -58,17 +58,14 @@ int run(int argc, char** argv) {
               f.flow.stop_reason == StopReason::Sphericity ? "yes" : "no");
 
   // The written leaves, and every flow step with the written leaves at their steps (as `foliate run` does).
-  std::vector<SurfaceMesh> written, steps;
-  std::vector<int> kept;
+  std::vector<SurfaceMesh> written;
   for (const Leaf& l : f.leaves) written.push_back(l.mesh);
-  std::size_t w = 0;
-  for (const FlowStep& s : f.flow.steps) {
-    if (w < f.leaves.size() && f.leaves[w].step == s.step) {
-      kept.push_back(int(steps.size()));
-      steps.push_back(f.leaves[w++].mesh);
-    } else if (w > 0) {
-      steps.push_back(extract_leaf(s, f.frame).mesh);
-    }
+  std::vector<int> kept;
+  const std::vector<SurfaceMesh> steps = step_leaves(f, kept);
+  if (!dump.empty()) {
+    std::filesystem::create_directories(dump);
+    for (std::size_t k = 0; k < written.size(); ++k)
+      write_mesh(dump + "/flow_" + std::to_string(k) + ".obj", written[k]);
   }
   const Variant variants[] = {
       {"closest point, written leaves", Projection::closest_point, false},
@@ -77,9 +74,8 @@ int run(int argc, char** argv) {
       {"radial, every step", Projection::radial, true},
   };
   std::printf(
-      "| transport | fit max | fit mean | flipped (worst leaf) | degenerate (worst leaf) | pairs not nested "
-      "| "
-      "seconds |\n|---|---|---|---|---|---|---|\n");
+      "| transport | fit max | fit mean | flipped (worst leaf) | degenerate (worst leaf) | "
+      "pairs not nested | seconds |\n|---|---|---|---|---|---|---|\n");
   for (const Variant& v : variants) {
     if (std::string(v.name).find(only) == std::string::npos) continue;
     SameTriangulationOptions o;
@@ -89,13 +85,8 @@ int run(int argc, char** argv) {
                                      ? project_same_triangulation(f.input, steps, f.injection_point, o, kept)
                                      : project_same_triangulation(f.input, written, f.injection_point, o);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-    if (!dump.empty()) {
-      std::filesystem::create_directories(dump);
-      for (std::size_t k = 0; k < st.leaves.size(); ++k) {
-        const std::string n = std::to_string(k);
-        write_mesh(dump + "/" + std::to_string(&v - variants) + "_" + n + ".obj", st.leaves[k]);
-        write_mesh(dump + "/flow_" + n + ".obj", written[k]);
-      }
+    for (std::size_t k = 0; k < st.leaves.size() && !dump.empty(); ++k) {
+      write_mesh(dump + "/" + std::to_string(&v - variants) + "_" + std::to_string(k) + ".obj", st.leaves[k]);
     }
     double fit_max = 0, fit_mean = 0;
     int flipped = 0, degenerate = 0;

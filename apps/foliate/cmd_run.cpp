@@ -171,22 +171,8 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
                        "the leaves do not have the input's triangulation (--same-triangulation)")) {
     // The vertices are carried through every flow step, in the small increments the flow made, and come
     // out at the written leaves (as those are, after the containment).
-    std::vector<SurfaceMesh> leaves;
     std::vector<int> kept;
-    std::size_t w = 0;
-    for (std::size_t i = 0; i < result.flow.steps.size() && w < result.leaves.size(); ++i) {
-      if (result.leaves[w].step == result.flow.steps[i].step) {
-        kept.push_back(int(leaves.size()));
-        leaves.push_back(result.leaves[w++].mesh);
-      } else if (w > 0) {
-        leaves.push_back(extract_leaf(result.flow.steps[i], result.frame).mesh);
-      }
-    }
-    if (kept.size() != result.leaves.size()) {  // stopped before step 0: the leaves are not the steps'
-      leaves.clear();
-      kept.clear();
-      for (const Leaf& leaf : result.leaves) leaves.push_back(leaf.mesh);
-    }
+    const std::vector<SurfaceMesh> leaves = step_leaves(result, kept);
     SameTriangulationOptions st_options;
     st_options.interrupter = &interrupter();
     SameTriangulation st;
@@ -197,14 +183,12 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
       record_skipped(result, "same_triangulation",
                      "the leaves do not have the input's triangulation (--same-triangulation)");
     }
-    for (std::size_t k = 1; k < st.fit.size(); ++k) {
+    nlohmann::ordered_json fit = nlohmann::ordered_json::array();
+    for (std::size_t k = 0; k < st.leaves.size(); ++k) {
       if (st.fit[k].flipped > 0 && !a.verbosity.quiet) {
         std::cerr << "foliate: warning: same triangulation: leaf " << k << " has " << st.fit[k].flipped
                   << " flipped triangles that the untangling did not remove\n";
       }
-    }
-    nlohmann::ordered_json fit = nlohmann::ordered_json::array();
-    for (std::size_t k = 0; k < st.leaves.size() && !result.stop.stopped(); ++k) {
       result.leaves[k].mesh = st.leaves[k];
       result.leaves[k].volume = enclosed_volume(st.leaves[k]);
       fit.push_back({{"index", k},
@@ -216,14 +200,14 @@ int run(RunArgs& a, const std::vector<std::string>& stored, bool resume = false,
                      {"contained_vertices", st.fit[k].contained_vertices},
                      {"containment_move", st.fit[k].containment_move}});
     }
-    if (!result.stop.stopped()) {
+    if (!st.leaves.empty()) {
       nlohmann::ordered_json extra;
       extra["same_triangulation"] = {{"nesting_violations", st.nesting_violations},
                                      {"non_nested", st.non_nested},
                                      {"fit", fit}};
       out.extra_report_json = extra.dump();
     }
-    if (!in.uv.face.empty() && !result.stop.stopped()) {
+    if (!in.uv.face.empty() && !st.leaves.empty()) {
       leaf_uv = texture_for_folder(in.uv, std::filesystem::path(in.name).parent_path(), a.out);
       out.uv = &leaf_uv;
     }

@@ -163,3 +163,24 @@ TEST_CASE("an interrupt after the flow keeps the flow's leaves, neither containe
   }
   REQUIRE(warnings == 3);
 }
+
+TEST_CASE("step_leaves gives every flow step's leaf, the written leaves at their steps", "[pipeline]") {
+  FoliationOptions o = coarse_levelset_run(6, 3);
+  Interrupter none;
+  const Foliation f = foliate_mesh(make_sphere(0.5, 3), o, none);
+  REQUIRE(f.flow.steps.size() == 7);
+  REQUIRE(f.leaves.size() == 3);
+  std::vector<int> written;
+  const std::vector<SurfaceMesh> steps = step_leaves(f, written);
+  REQUIRE(steps.size() == f.flow.steps.size());
+  REQUIRE(written.size() == f.leaves.size());
+  for (std::size_t i = 0; i < written.size(); ++i) {
+    REQUIRE(f.flow.steps[written[i]].step == f.leaves[i].step);
+    // The written leaf as the post-processing left it (leaf 0 is the input itself, not the first front).
+    REQUIRE(steps[written[i]].vertices == f.leaves[i].mesh.vertices);
+  }
+  // A step between written leaves is its front inverted back, as a leaf of that step would be.
+  const int between = written[0] + 1;
+  REQUIRE(between < written[1]);
+  REQUIRE(steps[between].vertices == extract_leaf(f.flow.steps[between], f.frame).mesh.vertices);
+}

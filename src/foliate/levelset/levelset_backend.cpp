@@ -70,7 +70,7 @@ void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign
   // At least two cells of margin beyond the active band: the unknowns never touch the box's outer layer,
   // and the ghost layer (one cell outside the interface) stays inside the box.
   const openvdb::CoordBBox fine = phi.evalActiveVoxelBoundingBox();
-  const auto down = [&](const openvdb::Coord& c, bool up) {
+  const auto coarse = [&](const openvdb::Coord& c, bool up) {
     openvdb::Coord r;
     for (int k = 0; k < 3; ++k) {
       const double q = double(c[k]) / lattice;
@@ -78,7 +78,7 @@ void make_dense_domain(const openvdb::FloatGrid& phi, double theta_min, int sign
     }
     return r;
   };
-  const openvdb::CoordBBox bbox(down(fine.min(), false), down(fine.max(), true));
+  const openvdb::CoordBBox bbox(coarse(fine.min(), false), coarse(fine.max(), true));
   d.origin = bbox.min() - openvdb::Coord(margin);
   const openvdb::Coord extent = bbox.dim() + openvdb::Coord(2 * margin);
   d.problem.reset({extent.x(), extent.y(), extent.z()});

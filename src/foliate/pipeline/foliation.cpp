@@ -39,6 +39,27 @@ void record_skipped(Foliation& run, const std::string& stage, const std::string&
   run.warnings.push_back(what + " (" + why + " during the " + in_words(run.stop.stage) + ")");
 }
 
+std::vector<SurfaceMesh> step_leaves(const Foliation& run, std::vector<int>& written) {
+  std::vector<SurfaceMesh> leaves;
+  written.clear();
+  std::size_t w = 0;
+  for (const FlowStep& s : run.flow.steps) {
+    if (w == run.leaves.size()) break;
+    if (run.leaves[w].step == s.step) {
+      written.push_back(int(leaves.size()));
+      leaves.push_back(run.leaves[w++].mesh);
+    } else if (w > 0) {
+      leaves.push_back(extract_leaf(s, run.frame).mesh);
+    }
+  }
+  if (written.size() != run.leaves.size()) {
+    leaves.clear();
+    written.clear();
+    for (const Leaf& leaf : run.leaves) leaves.push_back(leaf.mesh);
+  }
+  return leaves;
+}
+
 FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Leaf>& leaves, bool check_nesting) {
   FoliationMetrics m;
   if (!flow.steps.empty()) m.final_sphericity = flow.steps.back().sphericity;

@@ -120,6 +120,11 @@ Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Inter
 /// it to run.stop.skipped, and a warning that says `what` is missing and why.
 void record_skipped(Foliation& run, const std::string& stage, const std::string& what);
 
+/// The leaf of every flow step, outermost to innermost, in original coordinates, with the written leaves
+/// (`run.leaves`, as their post-processing left them) at their own steps; `written` gets their indices. A run
+/// whose leaves are not among its steps (stopped before step 0) gives the written leaves alone.
+std::vector<SurfaceMesh> step_leaves(const Foliation& run, std::vector<int>& written);
+
 /// The backend named `name` ("fem" or "levelset") with the options of `options`; UsageError otherwise.
 std::unique_ptr<FlowBackend> make_backend(const std::string& name, const FoliationOptions& options);
 
