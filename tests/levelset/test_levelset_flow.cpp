@@ -414,10 +414,63 @@ TEST_CASE("levelset, original coordinates: a thin fin keeps genus 0 as it retrac
     INFO("leaf 1 outside the input at " << first.outside_samples << " samples, by up to " << first.outside_depth / h
                                         << " voxels");
     CHECK(first.outside_depth < 0.5 * h);
+    // The pieces the genus test kept outside are counted, where leaf 1 crosses the input.
+    CHECK((r.stats.counts.at("input_samples_lost") > 0) == !first.nested());
     CHECK(nesting_violations(std::vector<SurfaceMesh>(fronts.begin() + 1, fronts.end())) == 0);
   }
   // Without the test the fin opens: the shape checks what it is meant to.
   CHECK(opened > 0);
+}
+
+namespace {
+
+// A body of radius 0.3 about the source with two parallel fingers, capsules of radius 0.06 from the origin
+// out to x = 0.8, `gap` apart: where the gap is narrower than the grid resolves, its first front webs them.
+SurfaceMesh make_fork_shape(double gap, double h) {
+  const double r = 0.06, y = r + gap / 2;
+  const auto capsule = [&](const Vec3& p, double yc) {
+    const Vec3 a(std::clamp(p.x(), 0.0, 0.8), yc, 0.0);
+    return (p - a).norm() - r;
+  };
+  const auto f = [&](const Vec3& p) { return std::min({p.norm() - 0.3, capsule(p, y), capsule(p, -y)}); };
+  return make_implicit_surface(f, Vec3(-0.4, -0.4, -0.4), Vec3(1.0, 0.4, 0.4), h);
+}
+
+}  // namespace
+
+TEST_CASE("levelset, original coordinates: fingers the grid webs are pulled apart by the first step",
+          "[levelset]") {
+  // Two fingers 0.6 voxels apart at 64 across: no lattice point lies in most of the gap, so the grid's first
+  // front fills it and the input's facing walls lie inside that front, by up to 1.5 voxels. The input
+  // containment of step 1 opens the gap (a groove from the outside in, which keeps the topology), so at the
+  // default reach leaf 1 nests in the input; with a reach of a quarter voxel it crosses the input.
+  const double e = 1.16, h = e / 64;
+  const SurfaceMesh shape = make_fork_shape(0.6 * h, 0.01);
+  REQUIRE(genus(shape) == 0);
+  const double standard = LevelSetOptions{}.input_containment;
+  for (double reach : {standard, 0.25}) {
+    LevelSetOptions lo;
+    lo.original_resolution = 64;
+    lo.input_containment = reach;
+    FlowOptions fo;
+    fo.max_steps = 1;
+    const FlowResult r = run(shape, lo, fo);
+    REQUIRE(r.steps.size() == 2);
+    const SurfaceMesh leaf1 = from_inverted(r.steps[1].surface, Frame{});
+    const NestingCheck nest = check_nesting(shape, leaf1);
+    const double lost = r.stats.counts.at("input_samples_lost");
+    INFO("reach " << reach << " voxels: input pieces outside the first front " << r.stats.counts.at("input_samples_outside")
+                  << ", up to " << r.stats.counts.at("input_largest_excess") << " voxels; still outside " << lost
+                  << "; leaf 1 outside the input at " << nest.outside_samples << " samples, by up to "
+                  << nest.outside_depth / h << " voxels");
+    CHECK(genus(r.steps[1].surface) == 0);
+    CHECK(connected_components(r.steps[1].surface) == 1);
+    CHECK(r.stats.counts.at("input_largest_excess") > 1.0);
+    // The report's count of pieces left outside says whether leaf 1 crosses the input, as an independent
+    // test of the two surfaces does.
+    CHECK((lost > 0) == !nest.nested());
+    if (reach == standard) CHECK(nest.nested());
+  }
 }
 
 TEST_CASE("levelset, original coordinates: the potential on a lattice half as fine as the front's",

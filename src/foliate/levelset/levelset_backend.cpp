@@ -558,11 +558,17 @@ class LevelSetBackend final : public FlowBackend {
         }
       });
     }
-    if (step_ == 1) {
+    if (step_ == 1 && options_.input_containment > 0) {
       // A voxel the genus test holds in the leaf leaves the input's pieces next to it outside the front; the
       // next pass asks them of the other corners of their tetrahedra.
       for (int pass = 0; pass < 4; ++pass)
         if (keeping_topology([&] { contain_input(*phi_, pass == 0); }) == 0) break;
+      // What is still outside the front, past input_containment or where the genus test held a corner, is
+      // where leaf 1 crosses the input.
+      ScopedTimer timer(stats_, "renormalization");
+      const ContainmentStats left = sign_ > 0 ? contain(*phi_, input_, 0.125, true, 0.0, false)
+                                              : contain_flat(*phi_, input_, 0.0, false);
+      stats_.counts["input_samples_lost"] = double(left.outside);
     }
     extract();
     if (sign_ < 0 && held_ == 0) switch_when_resolved(interrupter);
@@ -995,7 +1001,6 @@ class LevelSetBackend final : public FlowBackend {
 
   struct ContainmentStats {
     std::size_t outside = 0;      ///< samples outside the front or within the gap of it
-    std::size_t skipped = 0;      ///< of those, farther out than max_excess: left as they are
     double largest_excess = 0.0;  ///< voxels
   };
 
@@ -1007,17 +1012,15 @@ class LevelSetBackend final : public FlowBackend {
     ContainmentStats stats;
     std::unordered_map<Coord, double> lower;
 
-    // Whether a point `excess` (length) outside the front, or within the gap of it, is to be contained.
-    bool wanted(double excess) {
+    // Whether a point `excess` (length) lies outside the front, or within the gap of it (counted).
+    bool outside(double excess) {
       if (excess <= 0) return false;
       ++stats.outside;
       stats.largest_excess = std::max(stats.largest_excess, excess / h);
-      if (excess > max_excess * h) {
-        ++stats.skipped;
-        return false;
-      }
       return true;
     }
+    // Whether such a point is to be contained.
+    bool wanted(double excess) { return outside(excess) && excess <= max_excess * h; }
     void ask(const Coord& c, double excess) {
       double& d = lower[c];
       d = std::max(d, excess);
@@ -1028,11 +1031,12 @@ class LevelSetBackend final : public FlowBackend {
   // -separation_gap() at sample points of `surface`: the front then encloses the surface with that gap, to
   // within the sampling (whose error is second order in the spacing). Samples are `spacing` voxels apart on
   // the flat faces or, with `exact_images`, the exact images of affine points of the faces' preimages (the
-  // faces are flat in the other space). Samples farther out than `max_excess` voxels are left. Lowering all
+  // faces are flat in the other space). Samples farther out than `max_excess` voxels are left (with 0 and
+  // without `with_gap` the call only counts the samples outside the front). Lowering all
   // eight corners of a point's cube by d lowers the interpolant there by exactly d, so one pass with the
   // largest demand per corner suffices.
   ContainmentStats contain(FloatGrid& phi, const SurfaceMesh& surface, double spacing_voxels, bool exact_images,
-                           double max_excess = std::numeric_limits<double>::infinity()) {
+                           double max_excess = std::numeric_limits<double>::infinity(), bool with_gap = true) {
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
     Demands ds(h, max_excess);
@@ -1040,7 +1044,8 @@ class LevelSetBackend final : public FlowBackend {
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
     const auto demand = [&](const Vec3& p) {
       const openvdb::Vec3d x = xf.worldToIndex(openvdb::Vec3d(p.x(), p.y(), p.z()));
-      const double excess = sign_ * kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + separation_gap(p, h);
+      const double excess =
+          sign_ * kuhn_interpolate(sample, Vec3(x[0], x[1], x[2])) + (with_gap ? separation_gap(p, h) : 0.0);
       if (!ds.wanted(excess)) return;
       const Coord base = Coord::floor(x);
       for (int k = 0; k < 8; ++k) ds.ask(base.offsetBy(k & 1, (k >> 1) & 1, (k >> 2) & 1), excess);
@@ -1085,11 +1090,10 @@ class LevelSetBackend final : public FlowBackend {
   // slow far side, and the source's side, where the speed falls like |x|^5), leaf 1 came out outside the
   // input (elephant.off, armadillo.off: up to 300 of 2000 sampled vertices, depth up to 7e-4 of the size).
   // So after the first step the front is made to lie inside the input, with a gap, by lowering phi.
-  // A point farther outside than input_containment voxels is a feature the grid lost (a gap between fingers
-  // narrower than a voxel): lowering phi there would open a wet spot in it that splits the front, so such
-  // points are left and counted.
+  // What lies farther outside than input_containment voxels (on the original grid, a region with any part
+  // that far out: contain_flat) is a feature the grid lost, parts it fused or a cavity behind a narrow
+  // opening, which a correction of the first step does not carve back.
   void contain_input(FloatGrid& phi, bool report) {
-    if (options_.input_containment <= 0) return;
     ScopedTimer timer(stats_, "renormalization");
     // On the inverted grid the input's faces are curved: samples h / 8 apart of their exact images (the
     // refined boundary's vertices are exact images, so an affine point of a refined face's preimage lies on
@@ -1098,7 +1102,6 @@ class LevelSetBackend final : public FlowBackend {
                                          : contain_flat(phi, input_, options_.input_containment);
     if (!report) return;
     stats_.counts["input_samples_outside"] = double(c.outside);
-    stats_.counts["input_samples_lost"] = double(c.skipped);
     stats_.counts["input_largest_excess"] = c.largest_excess;
   }
 
@@ -1110,20 +1113,22 @@ class LevelSetBackend final : public FlowBackend {
   // lowering only adds, so each demand met stays met. Lowering all four corners by the piece's largest
   // shortfall moved the front in about a voxel around every piece: knot1.off's step 1 grew the inverted volume
   // by 6.07 for 0.11 injected, 0.25 without any containment. `outside` counts the pieces.
-  ContainmentStats contain_flat(FloatGrid& phi, const SurfaceMesh& surface, double max_excess) {
+  ContainmentStats contain_flat(FloatGrid& phi, const SurfaceMesh& surface, double max_excess, bool with_gap = true) {
     const openvdb::math::Transform& xf = phi.transform();
     const double h = phi.voxelSize()[0];
     Demands ds(h, max_excess);
     const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
-    struct Shortfall {
-      std::array<double*, 4> corner;  // into ds.lower, whose entries stay where they are
-      std::array<double, 4> lambda;
-      double e;
+    struct Piece {
+      std::array<Coord, 4> corners;
+      std::vector<std::pair<std::array<double, 4>, double>> shortfalls;  // lambda, e per vertex short
+      double worst;
+      std::size_t face;
     };
-    std::vector<Shortfall> shortfalls;
-    std::vector<double> excess;
-    for (const Face& f : surface.faces) {
+    std::vector<Piece> pieces;
+    std::vector<double> excess, face_excess(surface.faces.size(), 0.0);
+    for (std::size_t fi = 0; fi < surface.faces.size(); ++fi) {
+      const Face& f = surface.faces[fi];
       std::array<Vec3, 3> t;
       for (int m = 0; m < 3; ++m) {
         const Vec3& v = surface.vertices[f[m]];
@@ -1134,14 +1139,48 @@ class LevelSetBackend final : public FlowBackend {
         excess.clear();
         for (const Vec3& x : polygon) {
           const openvdb::Vec3d w = xf.indexToWorld(openvdb::Vec3d(x.x(), x.y(), x.z()));
-          excess.push_back(sign_ * kuhn_interpolate(sample, x) + front_floor(w, h));
+          excess.push_back(sign_ * kuhn_interpolate(sample, x) + (with_gap ? front_floor(w, h) : 0.0));
         }
-        if (!ds.wanted(*std::max_element(excess.begin(), excess.end()))) return;
-        std::array<double*, 4> at;
-        for (int m = 0; m < 4; ++m) at[m] = &ds.lower[Coord(corners[m][0], corners[m][1], corners[m][2])];
+        const double worst = *std::max_element(excess.begin(), excess.end());
+        if (!ds.outside(worst)) return;
+        face_excess[fi] = std::max(face_excess[fi], worst);
+        Piece piece{{}, {}, worst, fi};
+        for (int m = 0; m < 4; ++m) piece.corners[m] = Coord(corners[m][0], corners[m][1], corners[m][2]);
         for (std::size_t v = 0; v < polygon.size(); ++v)
-          if (excess[v] > 0) shortfalls.push_back({at, kuhn_barycentric(corners, polygon[v]), excess[v]});
+          if (excess[v] > 0) piece.shortfalls.push_back({kuhn_barycentric(corners, polygon[v]), excess[v]});
+        pieces.push_back(std::move(piece));
       });
+    }
+    // A region of the input more than a voxel outside the front (faces sharing a vertex) is a gap the grid
+    // filled. It is opened whole when all of it lies within max_excess voxels (hand.off's fingers, 1.44) and
+    // left otherwise: carving only its rim left grooves that the flow pinched into loose parts (homer.off,
+    // leaf 3 in 6 components). Within a voxel, the grid's own error, every piece is contained up to max_excess.
+    std::vector<int> root(surface.vertices.size());
+    for (std::size_t v = 0; v < root.size(); ++v) root[v] = int(v);
+    const auto find = [&](int v) {
+      while (root[v] != v) v = root[v] = root[root[v]];
+      return v;
+    };
+    for (std::size_t fi = 0; fi < surface.faces.size(); ++fi)
+      if (face_excess[fi] > h)
+        for (int m = 1; m < 3; ++m) root[find(surface.faces[fi][m])] = find(surface.faces[fi][0]);
+    std::vector<double> region(surface.vertices.size(), 0.0);
+    for (std::size_t fi = 0; fi < surface.faces.size(); ++fi) {
+      double& r = region[find(surface.faces[fi][0])];
+      r = std::max(r, face_excess[fi]);
+    }
+    struct Shortfall {
+      std::array<double*, 4> corner;  // into ds.lower, whose entries stay where they are
+      std::array<double, 4> lambda;
+      double e;
+    };
+    std::vector<Shortfall> shortfalls;
+    for (const Piece& piece : pieces) {
+      const double r = face_excess[piece.face] > h ? region[find(surface.faces[piece.face][0])] : piece.worst;
+      if (r > max_excess * h && piece.worst > std::min(1.0, max_excess) * h) continue;
+      std::array<double*, 4> at;
+      for (int m = 0; m < 4; ++m) at[m] = &ds.lower[piece.corners[m]];
+      for (const auto& [lambda, e] : piece.shortfalls) shortfalls.push_back({at, lambda, e});
     }
     std::sort(shortfalls.begin(), shortfalls.end(), [](const Shortfall& a, const Shortfall& b) { return a.e > b.e; });
     for (const Shortfall& d : shortfalls) {

@@ -82,9 +82,11 @@ struct LevelSetOptions {
   /// vertex-wise inverted leaves cannot make disjoint fronts cross (keep_separated()); 0 turns it off.
   double leaf_separation = 2.0;
   /// After the first step the front is made to enclose the exact image of the input with that gap, so
-  /// leaf 1 lies inside the input; input points farther outside the front than this many voxels, in
-  /// [0, 2], are features the grid lost and are left (counted as `input_samples_lost`); 0 turns it off.
-  double input_containment = 1.0;
+  /// leaf 1 lies inside the input. On the original grid a region of the input more than a voxel outside the
+  /// front (a gap the grid filled) is opened whole if it lies within this many voxels, in [0, 2], and left
+  /// otherwise; on the inverted grid each sample within this many voxels is contained; 0 turns it off. The
+  /// pieces still outside afterwards (left, or held by the genus test) are counted as `input_samples_lost`.
+  double input_containment = 2.0;
   /// A voxel of the leaf turns wet only where its wet Kuhn neighbours form one piece (kuhn_link_components),
   /// which cannot raise the front's genus: a sheet thinning below a voxel then retracts from its rim instead
   /// of opening holes, while a thinning neck is still cut, so handles close by themselves. This is the
@@ -145,8 +147,9 @@ std::enable_if_t<std::is_same_v<std::remove_const_t<O>, LevelSetOptions>> visit_
                R::closed(0, 10)},
     o.leaf_separation);
   v(OptionSpec{"input_containment", "--ls-input-containment",
-               "After the first step the front encloses the input's image, except where the input lies farther "
-               "outside it than this many voxels (a feature the grid lost); 0 turns it off",
+               "After the first step the front encloses the input's image; a region of the input more than a "
+               "voxel outside it (a gap the grid filled) is opened only if it lies within this many voxels; 0 "
+               "turns it off",
                R::closed(0, 2)},
     o.input_containment);
   v(OptionSpec{"keep_genus", "--ls-keep-genus",
