@@ -15,6 +15,7 @@
 
 #include "foliate/core/sha256.hpp"
 #include "foliate/input/io.hpp"
+#include "foliate/mesh/measures.hpp"
 #include "foliate/mesh/shapes.hpp"
 #include "run_tool.hpp"
 #include "test_support.hpp"
@@ -1010,6 +1011,79 @@ TEST_CASE("run writes the documented files: leaves from the input inwards, repor
   CHECK(has_png_signature(out / "sections.png"));
   CHECK(read_file(out / "viewer.html").find("<html") != std::string::npos);
   CHECK(read_file(out / "paraview" / "leaves.pvd").find("VTKFile") != std::string::npos);
+}
+
+TEST_CASE("run --same-triangulation on a textured OBJ writes every leaf with the input's UV atlas, seams included",
+          "[cli][run][texture]") {
+  // A sphere with a six-chart atlas (each face in the chart of its normal's largest axis, its corners projected
+  // onto that axis's plane and placed in the chart's cell of a 3 x 2 atlas): the chart borders are seams, where
+  // one vertex has a UV per chart. docs/mapping.md, Textures.
+  const fs::path dir = scratch_dir("cli_texture"), out = dir / "out";
+  fs::create_directories(dir / "input");
+  const SurfaceMesh sphere = make_sphere(0.5, 3);
+  TextureCoords uv;
+  std::map<std::pair<int, int>, int> corner_uv;  // (vertex, chart) -> uv index
+  for (const Face& f : sphere.faces) {
+    const Vec3 n = (sphere.vertices[f[1]] - sphere.vertices[f[0]]).cross(sphere.vertices[f[2]] - sphere.vertices[f[0]]);
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    const int chart = 2 * axis + (n[axis] > 0 ? 1 : 0);
+    std::array<int, 3> t{};
+    for (int j = 0; j < 3; ++j) {
+      const auto [it, added] = corner_uv.try_emplace({f[j], chart}, int(uv.uv.size()));
+      if (added) {
+        const Vec3& p = sphere.vertices[f[j]];
+        const double a = p[(axis + 1) % 3] + 0.5, b = p[(axis + 2) % 3] + 0.5;  // in [0, 1] on the sphere
+        uv.uv.emplace_back((chart % 3 + a) / 3.0, (chart / 3 + b) / 2.0);
+      }
+      t[j] = it->second;
+    }
+    uv.face.push_back(t);
+  }
+  uv.material_library = "atlas.mtl";
+  uv.material = "atlas";
+  { std::ofstream(dir / "input" / "atlas.mtl") << "newmtl atlas\nmap_Kd atlas.png\n"; }
+  const fs::path input = dir / "input" / "sphere.obj";
+  write_mesh(input, sphere, &uv);
+  // The seams: vertices with a UV in more than one chart, and the edges along which two faces' UVs differ.
+  std::map<int, std::set<int>> uvs_of;
+  for (std::size_t i = 0; i < sphere.faces.size(); ++i)
+    for (int j = 0; j < 3; ++j) uvs_of[sphere.faces[i][j]].insert(uv.face[i][j]);
+  const auto seam_vertices = std::count_if(uvs_of.begin(), uvs_of.end(), [](const auto& e) { return e.second.size() > 1; });
+  REQUIRE(seam_vertices > 50);
+
+  const ToolResult r = run_tool({"run", input.string(), "--out", out.string(), "--same-triangulation", "--format",
+                                 "obj", "--leaves", "3", "--max-steps", "3", "--sphericity", "1e-9", "--injection",
+                                 "0.05,0,0", "--no-pictures", "--quiet"},
+                                dir / "io", within(120.0));
+  INFO(r.describe());
+  REQUIRE(r.exit_code == 0);
+  const json report = parse_json_file(out / "report.json");
+  REQUIRE(report.at("leaves").size() == 3);
+  for (const json& leaf : report.at("leaves")) {
+    const fs::path file = out / leaf.at("file").get<std::string>();
+    INFO(file.string());
+    TextureCoords back;
+    const SurfaceMesh m = read_mesh(file, &back);
+    // The input's faces and per-corner UVs, so each seam vertex keeps one UV per chart and the charts meet
+    // along the same vertices: the seam does not open in 3D, and no chart's texture moves on its faces.
+    REQUIRE(m.faces == sphere.faces);
+    CHECK(back.uv == uv.uv);
+    CHECK(back.face == uv.face);
+    CHECK(back.material == "atlas");
+    CHECK(fs::equivalent(out / back.material_library, dir / "input" / "atlas.mtl"));
+    // The leaf is not the input (the flow moved it) but every triangle keeps its orientation in its chart and
+    // on the leaf: no face of the atlas is mirrored, which would flip the texture on it.
+    if (leaf.at("step").get<int>() > 0) CHECK(enclosed_volume(m) < 0.99 * enclosed_volume(sphere));
+    int mirrored = 0;
+    for (std::size_t i = 0; i < m.faces.size(); ++i) {
+      const Face& f = m.faces[i];
+      const Vec3 n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]);
+      const Vec3 n0 = (sphere.vertices[f[1]] - sphere.vertices[f[0]]).cross(sphere.vertices[f[2]] - sphere.vertices[f[0]]);
+      if (n.dot(n0) <= 0) ++mirrored;
+    }
+    CHECK(mirrored == 0);
+  }
 }
 
 TEST_CASE("render draws a finished run as PNG", "[cli][render]") {
