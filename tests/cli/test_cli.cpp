@@ -1045,7 +1045,7 @@ TEST_CASE("run --same-triangulation on a textured OBJ writes every leaf with the
   { std::ofstream(dir / "input" / "atlas.mtl") << "newmtl atlas\nmap_Kd atlas.png\n"; }
   const fs::path input = dir / "input" / "sphere.obj";
   write_mesh(input, sphere, &uv);
-  // The seams: vertices with a UV in more than one chart, and the edges along which two faces' UVs differ.
+  // The seams: vertices with a UV in more than one chart.
   std::map<int, std::set<int>> uvs_of;
   for (std::size_t i = 0; i < sphere.faces.size(); ++i)
     for (int j = 0; j < 3; ++j) uvs_of[sphere.faces[i][j]].insert(uv.face[i][j]);
@@ -1072,8 +1072,8 @@ TEST_CASE("run --same-triangulation on a textured OBJ writes every leaf with the
     CHECK(back.face == uv.face);
     CHECK(back.material == "atlas");
     CHECK(fs::equivalent(out / back.material_library, dir / "input" / "atlas.mtl"));
-    // The leaf is not the input (the flow moved it) but every triangle keeps its orientation in its chart and
-    // on the leaf: no face of the atlas is mirrored, which would flip the texture on it.
+    // The leaf is not the input (the flow moved it), and no triangle is mirrored against the input's, which
+    // would flip the texture on it.
     if (leaf.at("step").get<int>() > 0) CHECK(enclosed_volume(m) < 0.99 * enclosed_volume(sphere));
     int mirrored = 0;
     for (std::size_t i = 0; i < m.faces.size(); ++i) {

@@ -1154,7 +1154,7 @@ class LevelSetBackend final : public FlowBackend {
     // A region of the input more than a voxel outside the front (faces sharing a vertex) is a gap the grid
     // filled. It is opened whole when all of it lies within max_excess voxels (hand.off's fingers, 1.44) and
     // left otherwise: carving only its rim left grooves that the flow pinched into loose parts (homer.off,
-    // leaf 3 in 6 components). Within a voxel, the grid's own error, every piece is contained up to max_excess.
+    // leaf 3 in 7 components). Within a voxel, the grid's own error, every piece is contained up to max_excess.
     std::vector<int> root(surface.vertices.size());
     for (std::size_t v = 0; v < root.size(); ++v) root[v] = int(v);
     const auto find = [&](int v) {
