@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -43,6 +44,32 @@ inline SurfaceMesh rotated(SurfaceMesh m, double angle) {
   const double c = std::cos(angle), s = std::sin(angle);
   for (Vec3& p : m.vertices) p = Vec3(c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z());
   return m;
+}
+
+/// A six-chart UV atlas of `m`: each face in the chart of its normal's largest axis and sign, its corners
+/// projected onto that axis's plane and placed in the chart's cell of a 3 x 2 atlas (within the cell for a
+/// surface inside [-0.5, 0.5]^3). The chart borders are seams, where a vertex has one UV per chart.
+inline TextureCoords chart_atlas(const SurfaceMesh& m) {
+  TextureCoords uv;
+  std::map<std::pair<int, int>, int> corner_uv;  // (vertex, chart) -> uv index
+  for (const Face& f : m.faces) {
+    const Vec3 n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]);
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    const int chart = 2 * axis + (n[axis] > 0 ? 1 : 0);
+    std::array<int, 3> t{};
+    for (int j = 0; j < 3; ++j) {
+      const auto [it, added] = corner_uv.try_emplace({f[j], chart}, int(uv.uv.size()));
+      if (added) {
+        const Vec3& p = m.vertices[f[j]];
+        const double a = p[(axis + 1) % 3] + 0.5, b = p[(axis + 2) % 3] + 0.5;
+        uv.uv.emplace_back((chart % 3 + a) / 3.0, (chart / 3 + b) / 2.0);
+      }
+      t[j] = it->second;
+    }
+    uv.face.push_back(t);
+  }
+  return uv;
 }
 
 /// Path of a real CGAL mesh unpacked by scripts/setup (data/meshes/NAME).

@@ -1015,31 +1015,12 @@ TEST_CASE("run writes the documented files: leaves from the input inwards, repor
 
 TEST_CASE("run --same-triangulation on a textured OBJ writes every leaf with the input's UV atlas, seams included",
           "[cli][run][texture]") {
-  // A sphere with a six-chart atlas (each face in the chart of its normal's largest axis, its corners projected
-  // onto that axis's plane and placed in the chart's cell of a 3 x 2 atlas): the chart borders are seams, where
-  // one vertex has a UV per chart. docs/mapping.md, Textures.
+  // A sphere with a six-chart atlas (chart_atlas): the chart borders are seams, where one vertex has a UV per
+  // chart. docs/mapping.md, Textures.
   const fs::path dir = scratch_dir("cli_texture"), out = dir / "out";
   fs::create_directories(dir / "input");
   const SurfaceMesh sphere = make_sphere(0.5, 3);
-  TextureCoords uv;
-  std::map<std::pair<int, int>, int> corner_uv;  // (vertex, chart) -> uv index
-  for (const Face& f : sphere.faces) {
-    const Vec3 n = (sphere.vertices[f[1]] - sphere.vertices[f[0]]).cross(sphere.vertices[f[2]] - sphere.vertices[f[0]]);
-    int axis = 0;
-    n.cwiseAbs().maxCoeff(&axis);
-    const int chart = 2 * axis + (n[axis] > 0 ? 1 : 0);
-    std::array<int, 3> t{};
-    for (int j = 0; j < 3; ++j) {
-      const auto [it, added] = corner_uv.try_emplace({f[j], chart}, int(uv.uv.size()));
-      if (added) {
-        const Vec3& p = sphere.vertices[f[j]];
-        const double a = p[(axis + 1) % 3] + 0.5, b = p[(axis + 2) % 3] + 0.5;  // in [0, 1] on the sphere
-        uv.uv.emplace_back((chart % 3 + a) / 3.0, (chart / 3 + b) / 2.0);
-      }
-      t[j] = it->second;
-    }
-    uv.face.push_back(t);
-  }
+  TextureCoords uv = chart_atlas(sphere);
   uv.material_library = "atlas.mtl";
   uv.material = "atlas";
   { std::ofstream(dir / "input" / "atlas.mtl") << "newmtl atlas\nmap_Kd atlas.png\n"; }

@@ -157,17 +157,8 @@ TEST_CASE("textured same-triangulation leaves carry the input's UVs and material
   const fs::path dir = test::scratch_dir("mapping_texture");
   fs::create_directories(dir / "input");
   const SurfaceMesh input = make_default_shape(3);
-  TextureCoords uv;
-  // Spherical coordinates per corner: a UV table with its own indexing.
-  for (const Face& f : input.faces) {
-    std::array<int, 3> t{};
-    for (int j = 0; j < 3; ++j) {
-      const Vec3 p = input.vertices[f[j]].normalized();
-      t[j] = int(uv.uv.size());
-      uv.uv.emplace_back(0.5 + std::atan2(p.y(), p.x()) / (2 * M_PI), std::acos(std::clamp(p.z(), -1.0, 1.0)) / M_PI);
-    }
-    uv.face.push_back(t);
-  }
+  // A UV table with its own indexing and seams.
+  TextureCoords uv = test::chart_atlas(input);
   uv.material_library = "shape.mtl";
   uv.material = "skin";
   { std::ofstream(dir / "input" / "shape.mtl") << "newmtl skin\nmap_Kd skin.png\n"; }

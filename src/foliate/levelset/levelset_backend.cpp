@@ -1119,13 +1119,14 @@ class LevelSetBackend final : public FlowBackend {
     Demands ds(h, max_excess);
     const FloatGrid::ConstAccessor acc = phi.getConstAccessor();
     const auto sample = [&](int i, int j, int k) { return acc.getValue(Coord(i, j, k)); };
-    struct Piece {
+    // Each vertex of a piece outside the front, with its piece's largest excess and its face.
+    struct Outside {
       std::array<Coord, 4> corners;
-      std::vector<std::pair<std::array<double, 4>, double>> shortfalls;  // lambda, e per vertex short
-      double worst;
+      std::array<double, 4> lambda;
+      double e, piece;
       std::size_t face;
     };
-    std::vector<Piece> pieces;
+    std::vector<Outside> outside;
     std::vector<double> excess, face_excess(surface.faces.size(), 0.0);
     for (std::size_t fi = 0; fi < surface.faces.size(); ++fi) {
       const Face& f = surface.faces[fi];
@@ -1144,11 +1145,10 @@ class LevelSetBackend final : public FlowBackend {
         const double worst = *std::max_element(excess.begin(), excess.end());
         if (!ds.outside(worst)) return;
         face_excess[fi] = std::max(face_excess[fi], worst);
-        Piece piece{{}, {}, worst, fi};
-        for (int m = 0; m < 4; ++m) piece.corners[m] = Coord(corners[m][0], corners[m][1], corners[m][2]);
+        std::array<Coord, 4> c;
+        for (int m = 0; m < 4; ++m) c[m] = Coord(corners[m][0], corners[m][1], corners[m][2]);
         for (std::size_t v = 0; v < polygon.size(); ++v)
-          if (excess[v] > 0) piece.shortfalls.push_back({kuhn_barycentric(corners, polygon[v]), excess[v]});
-        pieces.push_back(std::move(piece));
+          if (excess[v] > 0) outside.push_back({c, kuhn_barycentric(corners, polygon[v]), excess[v], worst, fi});
       });
     }
     // A region of the input more than a voxel outside the front (faces sharing a vertex) is a gap the grid
@@ -1161,11 +1161,13 @@ class LevelSetBackend final : public FlowBackend {
       while (root[v] != v) v = root[v] = root[root[v]];
       return v;
     };
+    const auto deep = [&](std::size_t fi) { return face_excess[fi] > h; };
     for (std::size_t fi = 0; fi < surface.faces.size(); ++fi)
-      if (face_excess[fi] > h)
+      if (deep(fi))
         for (int m = 1; m < 3; ++m) root[find(surface.faces[fi][m])] = find(surface.faces[fi][0]);
     std::vector<double> region(surface.vertices.size(), 0.0);
     for (std::size_t fi = 0; fi < surface.faces.size(); ++fi) {
+      if (!deep(fi)) continue;
       double& r = region[find(surface.faces[fi][0])];
       r = std::max(r, face_excess[fi]);
     }
@@ -1175,12 +1177,12 @@ class LevelSetBackend final : public FlowBackend {
       double e;
     };
     std::vector<Shortfall> shortfalls;
-    for (const Piece& piece : pieces) {
-      const double r = face_excess[piece.face] > h ? region[find(surface.faces[piece.face][0])] : piece.worst;
-      if (r > max_excess * h && piece.worst > std::min(1.0, max_excess) * h) continue;
+    for (const Outside& o : outside) {
+      const bool opened = deep(o.face) && region[find(surface.faces[o.face][0])] <= max_excess * h;
+      if (!opened && o.piece > std::min(1.0, max_excess) * h) continue;
       std::array<double*, 4> at;
-      for (int m = 0; m < 4; ++m) at[m] = &ds.lower[piece.corners[m]];
-      for (const auto& [lambda, e] : piece.shortfalls) shortfalls.push_back({at, lambda, e});
+      for (int m = 0; m < 4; ++m) at[m] = &ds.lower[o.corners[m]];
+      shortfalls.push_back({at, o.lambda, o.e});
     }
     std::sort(shortfalls.begin(), shortfalls.end(), [](const Shortfall& a, const Shortfall& b) { return a.e > b.e; });
     for (const Shortfall& d : shortfalls) {

@@ -60,8 +60,9 @@ SurfaceMesh make_limbs_shape(double body, double limb, double reach, double h);
 SurfaceMesh make_default_shape(int subdivisions = 4);
 
 /// The shapes `foliate run builtin:NAME` takes, unit-sized like the default shape: "default", "sphere",
-/// "bumpy", "torus", "limbs" (make_limbs_shape: thin parts far from the source), and for the surgery (docs/fem.md, "High genus") "double-torus" (genus 2), "plate3",
-/// "plate4" and "plate5" (genus 3 to 5, holes of different sizes, so that their handles pinch at different steps).
+/// "bumpy", "torus", "limbs" (make_limbs_shape: thin parts far from the source), and for the surgery
+/// (docs/fem.md, "High genus") "double-torus" (genus 2), "plate3", "plate4" and "plate5" (genus 3 to 5, holes
+/// of different sizes, so that their handles pinch at different steps).
 /// std::nullopt for another name.
 std::optional<SurfaceMesh> builtin_shape(const std::string& name);
 
