@@ -436,6 +436,19 @@ SurfaceMesh make_fork_shape(double gap, double h) {
   return make_implicit_surface(f, Vec3(-0.4, -0.4, -0.4), Vec3(1.0, 0.4, 0.4), h);
 }
 
+// The same with flat fingers: rounded plates 0.06 thick and 0.22 tall in z. Their facing walls are flat over
+// 0.16 in z, so the web the grid fills between them holds input faces deeper inside the first front than
+// the round fingers' 1.5 voxels.
+SurfaceMesh make_plate_fork_shape(double gap, double h) {
+  const double r = 0.03, y = r + gap / 2;
+  const auto plate = [&](const Vec3& p, double yc) {
+    const Vec3 a(std::clamp(p.x(), 0.0, 0.8), yc, std::clamp(p.z(), -0.08, 0.08));
+    return (p - a).norm() - r;
+  };
+  const auto f = [&](const Vec3& p) { return std::min({p.norm() - 0.3, plate(p, y), plate(p, -y)}); };
+  return make_implicit_surface(f, Vec3(-0.4, -0.4, -0.4), Vec3(1.0, 0.4, 0.4), h);
+}
+
 }  // namespace
 
 TEST_CASE("levelset, original coordinates: fingers the grid webs are pulled apart by the first step",
@@ -471,6 +484,50 @@ TEST_CASE("levelset, original coordinates: fingers the grid webs are pulled apar
     CHECK((lost > 0) == !nest.nested());
     if (reach == standard) CHECK(nest.nested());
   }
+}
+
+TEST_CASE("levelset, original coordinates: a web reaching past the input containment is left, and counted",
+          "[levelset]") {
+  // Plates 0.6 voxels apart: the web between them reaches more than input_containment voxels into the first
+  // front (to the narrow band's 3), so step 1 leaves it whole, containing only the pieces within a voxel, as a
+  // reach of 1 does; leaf 1 crosses the input there. Containing every piece within the reach instead would
+  // carve the web's rim (docs/levelset.md, Decisions).
+  const double e = 1.16, h = e / 64;
+  const SurfaceMesh shape = make_plate_fork_shape(0.6 * h, 0.01);
+  REQUIRE(genus(shape) == 0);
+  const double standard = LevelSetOptions{}.input_containment;
+  REQUIRE(standard > 1);
+  std::vector<double> lost_at;
+  std::vector<SurfaceMesh> leaf_at;
+  for (double reach : {standard, 1.0}) {
+    LevelSetOptions lo;
+    lo.original_resolution = 64;
+    lo.input_containment = reach;
+    FlowOptions fo;
+    fo.max_steps = 1;
+    const FlowResult r = run(shape, lo, fo);
+    REQUIRE(r.steps.size() == 2);
+    const SurfaceMesh leaf1 = from_inverted(r.steps[1].surface, Frame{});
+    const NestingCheck nest = check_nesting(shape, leaf1);
+    const double outside = r.stats.counts.at("input_samples_outside"), lost = r.stats.counts.at("input_samples_lost");
+    const double excess = r.stats.counts.at("input_largest_excess");
+    INFO("reach " << reach << ": input pieces outside the first front " << outside << ", up to " << excess
+                  << " voxels; still outside " << lost << "; leaf 1 outside the input at " << nest.outside_samples
+                  << " samples, by up to " << nest.outside_depth / h << " voxels");
+    REQUIRE(excess > standard);
+    CHECK(genus(r.steps[1].surface) == 0);
+    CHECK(connected_components(r.steps[1].surface) == 1);
+    CHECK(lost > 0);
+    CHECK(lost < outside);  // the pieces within a voxel were contained
+    CHECK(!nest.nested());
+    // What leaf 1 holds outside the input is the web, in the gap: at most half its width from a wall.
+    CHECK(nest.outside_depth < 0.3 * h * 1.05);
+    lost_at.push_back(lost);
+    leaf_at.push_back(leaf1);
+  }
+  CHECK(lost_at[0] == lost_at[1]);
+  CHECK(leaf_at[0].vertices.size() == leaf_at[1].vertices.size());
+  CHECK(enclosed_volume(leaf_at[0]) == Approx(enclosed_volume(leaf_at[1])).epsilon(1e-9));
 }
 
 TEST_CASE("levelset, original coordinates: the potential on a lattice half as fine as the front's",
