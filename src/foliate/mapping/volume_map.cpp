@@ -133,15 +133,21 @@ std::optional<LeafCoordinates> LayeredVolume::locate(const Vec3& p, std::string*
   if (ambiguous) *ambiguous = false;
   if (p == d.source) return LeafCoordinates{n - 1, 0, Vec3::Constant(1.0 / 3.0), 1.0};
 
+  // Where a folded layer's prisms overlap, p has several leaf parameters (layer + t); the smallest is where
+  // the front passes it first, as the arrival time does, and it gives a point of a leaf that leaf's own
+  // coordinates. Equal parameters (a shared face) go to the most interior candidate.
   std::optional<LeafCoordinates> best;
   double best_score = -std::numeric_limits<double>::infinity();
+  double best_parameter = std::numeric_limits<double>::infinity();
   int interior = 0;  // candidates strictly inside their prism
   auto consider = [&](const LeafCoordinates& c) {
     const double score = std::min({c.barycentric.minCoeff(), c.t, 1.0 - c.t});
     if (score < -kTol) return;
     if (score > 1e-7) ++interior;
-    if (score > best_score) {
+    const double parameter = c.layer + c.t;
+    if (parameter < best_parameter - kTol || (parameter <= best_parameter + kTol && score > best_score)) {
       best_score = score;
+      best_parameter = parameter;
       best = c;
     }
   };

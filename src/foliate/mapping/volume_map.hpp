@@ -40,7 +40,8 @@ class LayeredVolume {
 
   /// The coordinates of `p`, or nullopt with `reason` set to "outside" (not inside leaf 0) or "not_covered"
   /// (inside, but in no prism: a layer whose projected leaves fold leaves gaps). `ambiguous` (optional) is set
-  /// when `p` lies strictly inside more than one prism (a folded layer); the most interior one is returned.
+  /// when `p` lies strictly inside more than one prism (a folded layer); the one of the smallest leaf parameter
+  /// (layer + t) is returned, where the front passes `p` first.
   std::optional<LeafCoordinates> locate(const Vec3& p, std::string* reason = nullptr,
                                         bool* ambiguous = nullptr) const;
   /// The point at `c` (which may come from another volume with the same faces and leaf count).
