@@ -489,8 +489,8 @@ TEST_CASE("levelset, original coordinates: fingers the grid webs are pulled apar
 TEST_CASE("levelset, original coordinates: a web reaching past the input containment is left, and counted",
           "[levelset]") {
   // Plates 0.6 voxels apart: the web between them reaches more than input_containment voxels into the first
-  // front (to the narrow band's 3), so step 1 leaves it whole, containing only the pieces within a voxel, as a
-  // reach of 1 does; leaf 1 crosses the input there. Containing every piece within the reach instead would
+  // front (to the narrow band's 3), so step 1 leaves it whole, containing only the pieces within a voxel, as
+  // a reach of 1 does; leaf 1 crosses the input there. Containing every piece within the reach instead would
   // carve the web's rim (docs/levelset.md, Decisions).
   const double e = 1.16, h = e / 64;
   const SurfaceMesh shape = make_plate_fork_shape(0.6 * h, 0.01);
@@ -509,11 +509,12 @@ TEST_CASE("levelset, original coordinates: a web reaching past the input contain
     REQUIRE(r.steps.size() == 2);
     const SurfaceMesh leaf1 = from_inverted(r.steps[1].surface, Frame{});
     const NestingCheck nest = check_nesting(shape, leaf1);
-    const double outside = r.stats.counts.at("input_samples_outside"), lost = r.stats.counts.at("input_samples_lost");
+    const double outside = r.stats.counts.at("input_samples_outside"),
+                 lost = r.stats.counts.at("input_samples_lost");
     const double excess = r.stats.counts.at("input_largest_excess");
     INFO("reach " << reach << ": input pieces outside the first front " << outside << ", up to " << excess
-                  << " voxels; still outside " << lost << "; leaf 1 outside the input at " << nest.outside_samples
-                  << " samples, by up to " << nest.outside_depth / h << " voxels");
+                  << " voxels; still outside " << lost << "; leaf 1 outside the input at "
+                  << nest.outside_samples << " samples, by up to " << nest.outside_depth / h << " voxels");
     REQUIRE(excess > standard);
     CHECK(genus(r.steps[1].surface) == 0);
     CHECK(connected_components(r.steps[1].surface) == 1);
