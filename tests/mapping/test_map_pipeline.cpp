@@ -17,6 +17,7 @@ TEST_CASE("map between two poses of the default shape through FEM leaves", "[map
   const SurfaceMesh b = smooth_deformation(a, 0.3);
   FoliationOptions o;
   o.leaves = 0;
+  o.contain_leaves = false;  // as foliate map does (docs/mapping.md, Command)
   o.flow.max_steps = 12;
   Interrupter none;
   const Foliation fa = foliate_mesh(a, o, none);
