@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/flow/driver.hpp"
@@ -424,29 +427,53 @@ TEST_CASE("levelset, original coordinates: a thin fin keeps genus 0 as it retrac
 
 namespace {
 
-// A body of radius 0.3 about the source with two parallel fingers, capsules of radius 0.06 from the origin
-// out to x = 0.8, `gap` apart: where the gap is narrower than the grid resolves, its first front webs them.
-SurfaceMesh make_fork_shape(double gap, double h) {
-  const double r = 0.06, y = r + gap / 2;
-  const auto capsule = [&](const Vec3& p, double yc) {
-    const Vec3 a(std::clamp(p.x(), 0.0, 0.8), yc, 0.0);
+// A body of radius 0.3 about the source with two parallel fingers from the origin out to x = 0.8, `gap`
+// apart: rounded by `r` about a segment (half_height 0: capsules) or about a rectangle reaching half_height
+// in z (plates, whose facing walls are flat). Where the gap is narrower than the grid resolves, its first
+// front webs them.
+SurfaceMesh make_fork_shape(double gap, double h, double r, double half_height) {
+  const double y = r + gap / 2;
+  const auto finger = [&](const Vec3& p, double yc) {
+    const Vec3 a(std::clamp(p.x(), 0.0, 0.8), yc, std::clamp(p.z(), -half_height, half_height));
     return (p - a).norm() - r;
   };
-  const auto f = [&](const Vec3& p) { return std::min({p.norm() - 0.3, capsule(p, y), capsule(p, -y)}); };
+  const auto f = [&](const Vec3& p) { return std::min({p.norm() - 0.3, finger(p, y), finger(p, -y)}); };
   return make_implicit_surface(f, Vec3(-0.4, -0.4, -0.4), Vec3(1.0, 0.4, 0.4), h);
 }
 
-// The same with flat fingers: rounded plates 0.06 thick and 0.22 tall in z. Their facing walls are flat over
-// 0.16 in z, so the web the grid fills between them holds input faces deeper inside the first front than
-// the round fingers' 1.5 voxels.
-SurfaceMesh make_plate_fork_shape(double gap, double h) {
-  const double r = 0.03, y = r + gap / 2;
-  const auto plate = [&](const Vec3& p, double yc) {
-    const Vec3 a(std::clamp(p.x(), 0.0, 0.8), yc, std::clamp(p.z(), -0.08, 0.08));
-    return (p - a).norm() - r;
-  };
-  const auto f = [&](const Vec3& p) { return std::min({p.norm() - 0.3, plate(p, y), plate(p, -y)}); };
-  return make_implicit_surface(f, Vec3(-0.4, -0.4, -0.4), Vec3(1.0, 0.4, 0.4), h);
+// One step of the original grid at 64 across with the input containment's reach `reach`, and leaf 1 against
+// the input.
+struct FirstStep {
+  FlowResult flow;
+  SurfaceMesh leaf1;
+  NestingCheck nest;
+  double outside, lost,
+      excess;  // input pieces outside the first front, still outside, largest excess (voxels)
+};
+
+FirstStep first_step(const SurfaceMesh& shape, double reach) {
+  LevelSetOptions lo;
+  lo.original_resolution = 64;
+  lo.input_containment = reach;
+  FlowOptions fo;
+  fo.max_steps = 1;
+  FirstStep s;
+  s.flow = run(shape, lo, fo);
+  REQUIRE(s.flow.steps.size() == 2);
+  s.leaf1 = from_inverted(s.flow.steps[1].surface, Frame{});
+  s.nest = check_nesting(shape, s.leaf1);
+  s.outside = s.flow.stats.counts.at("input_samples_outside");
+  s.lost = s.flow.stats.counts.at("input_samples_lost");
+  s.excess = s.flow.stats.counts.at("input_largest_excess");
+  return s;
+}
+
+std::string describe(const FirstStep& s, double reach, double h) {
+  std::ostringstream o;
+  o << "reach " << reach << " voxels: input pieces outside the first front " << s.outside << ", up to "
+    << s.excess << " voxels; still outside " << s.lost << "; leaf 1 outside the input at "
+    << s.nest.outside_samples << " samples, by up to " << s.nest.outside_depth / h << " voxels";
+  return o.str();
 }
 
 }  // namespace
@@ -458,77 +485,50 @@ TEST_CASE("levelset, original coordinates: fingers the grid webs are pulled apar
   // containment of step 1 opens the gap (a groove from the outside in, which keeps the topology), so at the
   // default reach leaf 1 nests in the input; with a reach of a quarter voxel it crosses the input.
   const double e = 1.16, h = e / 64;
-  const SurfaceMesh shape = make_fork_shape(0.6 * h, 0.01);
+  const SurfaceMesh shape = make_fork_shape(0.6 * h, 0.01, 0.06, 0.0);
   REQUIRE(genus(shape) == 0);
   const double standard = LevelSetOptions{}.input_containment;
   for (double reach : {standard, 0.25}) {
-    LevelSetOptions lo;
-    lo.original_resolution = 64;
-    lo.input_containment = reach;
-    FlowOptions fo;
-    fo.max_steps = 1;
-    const FlowResult r = run(shape, lo, fo);
-    REQUIRE(r.steps.size() == 2);
-    const SurfaceMesh leaf1 = from_inverted(r.steps[1].surface, Frame{});
-    const NestingCheck nest = check_nesting(shape, leaf1);
-    const double lost = r.stats.counts.at("input_samples_lost");
-    INFO("reach " << reach << " voxels: input pieces outside the first front " << r.stats.counts.at("input_samples_outside")
-                  << ", up to " << r.stats.counts.at("input_largest_excess") << " voxels; still outside " << lost
-                  << "; leaf 1 outside the input at " << nest.outside_samples << " samples, by up to "
-                  << nest.outside_depth / h << " voxels");
-    CHECK(genus(r.steps[1].surface) == 0);
-    CHECK(connected_components(r.steps[1].surface) == 1);
-    CHECK(r.stats.counts.at("input_largest_excess") > 1.0);
+    const FirstStep s = first_step(shape, reach);
+    INFO(describe(s, reach, h));
+    CHECK(genus(s.flow.steps[1].surface) == 0);
+    CHECK(connected_components(s.flow.steps[1].surface) == 1);
+    CHECK(s.excess > 1.0);
     // The report's count of pieces left outside says whether leaf 1 crosses the input, as an independent
     // test of the two surfaces does.
-    CHECK((lost > 0) == !nest.nested());
-    if (reach == standard) CHECK(nest.nested());
+    CHECK((s.lost > 0) == !s.nest.nested());
+    if (reach == standard) CHECK(s.nest.nested());
   }
 }
 
 TEST_CASE("levelset, original coordinates: a web reaching past the input containment is left, and counted",
           "[levelset]") {
-  // Plates 0.6 voxels apart: the web between them reaches more than input_containment voxels into the first
-  // front (to the narrow band's 3), so step 1 leaves it whole, containing only the pieces within a voxel, as
-  // a reach of 1 does; leaf 1 crosses the input there. Containing every piece within the reach instead would
-  // carve the web's rim (docs/levelset.md, Decisions).
+  // Plates 0.06 thick and 0.22 tall in z, 0.6 voxels apart: their facing walls are flat over 0.16 in z, so
+  // the web between them reaches more than input_containment voxels into the first front (to the narrow
+  // band's 3). Step 1 leaves it whole, containing only the pieces within a voxel, as a reach of 1 does; leaf
+  // 1 crosses the input there. Containing every piece within the reach instead would carve the web's rim
+  // (docs/levelset.md, Decisions).
   const double e = 1.16, h = e / 64;
-  const SurfaceMesh shape = make_plate_fork_shape(0.6 * h, 0.01);
+  const SurfaceMesh shape = make_fork_shape(0.6 * h, 0.01, 0.03, 0.08);
   REQUIRE(genus(shape) == 0);
   const double standard = LevelSetOptions{}.input_containment;
   REQUIRE(standard > 1);
-  std::vector<double> lost_at;
-  std::vector<SurfaceMesh> leaf_at;
+  std::vector<FirstStep> at;
   for (double reach : {standard, 1.0}) {
-    LevelSetOptions lo;
-    lo.original_resolution = 64;
-    lo.input_containment = reach;
-    FlowOptions fo;
-    fo.max_steps = 1;
-    const FlowResult r = run(shape, lo, fo);
-    REQUIRE(r.steps.size() == 2);
-    const SurfaceMesh leaf1 = from_inverted(r.steps[1].surface, Frame{});
-    const NestingCheck nest = check_nesting(shape, leaf1);
-    const double outside = r.stats.counts.at("input_samples_outside"),
-                 lost = r.stats.counts.at("input_samples_lost");
-    const double excess = r.stats.counts.at("input_largest_excess");
-    INFO("reach " << reach << ": input pieces outside the first front " << outside << ", up to " << excess
-                  << " voxels; still outside " << lost << "; leaf 1 outside the input at "
-                  << nest.outside_samples << " samples, by up to " << nest.outside_depth / h << " voxels");
-    REQUIRE(excess > standard);
-    CHECK(genus(r.steps[1].surface) == 0);
-    CHECK(connected_components(r.steps[1].surface) == 1);
-    CHECK(lost > 0);
-    CHECK(lost < outside);  // the pieces within a voxel were contained
-    CHECK(!nest.nested());
+    const FirstStep& s = at.emplace_back(first_step(shape, reach));
+    INFO(describe(s, reach, h));
+    REQUIRE(s.excess > standard);
+    CHECK(genus(s.flow.steps[1].surface) == 0);
+    CHECK(connected_components(s.flow.steps[1].surface) == 1);
+    CHECK(s.lost > 0);
+    CHECK(s.lost < s.outside);  // the pieces within a voxel were contained
+    CHECK(!s.nest.nested());
     // What leaf 1 holds outside the input is the web, in the gap: at most half its width from a wall.
-    CHECK(nest.outside_depth < 0.3 * h * 1.05);
-    lost_at.push_back(lost);
-    leaf_at.push_back(leaf1);
+    CHECK(s.nest.outside_depth < 0.3 * h * 1.05);
   }
-  CHECK(lost_at[0] == lost_at[1]);
-  CHECK(leaf_at[0].vertices.size() == leaf_at[1].vertices.size());
-  CHECK(enclosed_volume(leaf_at[0]) == Approx(enclosed_volume(leaf_at[1])).epsilon(1e-9));
+  CHECK(at[0].lost == at[1].lost);
+  CHECK(at[0].leaf1.vertices.size() == at[1].leaf1.vertices.size());
+  CHECK(enclosed_volume(at[0].leaf1) == Approx(enclosed_volume(at[1].leaf1)).epsilon(1e-9));
 }
 
 TEST_CASE("levelset, original coordinates: the potential on a lattice half as fine as the front's",
