@@ -72,6 +72,7 @@ TEST_CASE("removing a band around a torus's tube and filling lowers the genus; a
   CHECK(cut.genus_after == 0);
   CHECK(cut.holes == 2);
   CHECK(cut.faces_removed >= int(band.size()));
+  CHECK(cut.faces_cut_off == 0);
   CHECK(genus(cut.surface) == 0);
   CHECK(connected_components(cut.surface) == 1);
   // Closed and still outward: the enclosed volume is positive, a little below the torus's (a slice is gone).
@@ -90,6 +91,23 @@ TEST_CASE("removing a band around a torus's tube and filling lowers the genus; a
   CHECK(refused.genus_after == 1);
   CHECK(refused.holes == 1);
   CHECK(refused.surface.empty());
+
+  // Two bands cut the tube twice: the shorter arc between them (a quarter of the tube) is cut off with them
+  // and counted, which the contact surgery refuses (docs/fem.md, High genus).
+  const std::vector<int> bands = faces_where(torus, [](const Vec3& c) {
+    const double phi = std::atan2(c.y(), c.x());
+    return std::abs(phi) < 0.1 || std::abs(phi - M_PI / 2) < 0.1;
+  });
+  const SurgeryResult twice = remove_and_fill(torus, bands);
+  CHECK(twice.applied);
+  CHECK(twice.genus_after == 0);
+  CHECK(twice.holes == 2);
+  // Analytic: the arc 0.1 < phi < pi/2 - 0.1 holds (pi/2 - 0.2) / (2 pi) = 21.8 % of the faces (equal-angle
+  // grid).
+  const double arc = double(twice.faces_cut_off) / double(torus.faces.size());
+  INFO("cut off " << twice.faces_cut_off << " of " << torus.faces.size() << " faces");
+  CHECK(arc > 0.18);
+  CHECK(arc < 0.25);
 }
 
 TEST_CASE("the SDF criterion finds thin solids and not thick ones, and falls back on invalid input", "[fem][surgery]") {

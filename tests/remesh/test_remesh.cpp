@@ -52,3 +52,29 @@ TEST_CASE("remeshing answers an interrupt within a second", "[remesh][interrupt]
       },
       100);
 }
+
+TEST_CASE("the smooth lift puts a remeshed sphere back on the sphere", "[remesh]") {
+  // The subdivision-2 sphere's vertices lie on the unit sphere, its flat faces up to 0.018 inside it.
+  const SurfaceMesh sphere = make_sphere(1.0, 2);
+  RemeshOptions o;
+  o.target_edge_length = 0.1;
+  const SurfaceMesh flat = isotropic_remesh(sphere, o);
+  o.smooth = true;
+  const SurfaceMesh lifted = isotropic_remesh(sphere, o);
+  double flat_gap = 0, lifted_gap = 0;
+  for (const Vec3& v : flat.vertices) flat_gap = std::max(flat_gap, std::abs(v.norm() - 1.0));
+  for (const Vec3& v : lifted.vertices) lifted_gap = std::max(lifted_gap, std::abs(v.norm() - 1.0));
+  INFO("largest distance to the sphere: flat " << flat_gap << ", lifted " << lifted_gap);
+  CHECK(flat_gap > 0.005);
+  // Third order in the input's edge (0.3): the lift's error is a small part of the chords' sagitta.
+  CHECK(lifted_gap < 0.1 * flat_gap);
+  CHECK(genus(lifted) == 0);
+  // Inscribed in the sphere, the flat result loses volume; lifted, it has the inscribed polyhedron's volume
+  // at its own finer resolution, closer to the ball's.
+  const double ball = 4.0 * M_PI / 3.0;
+  INFO("volumes: ball " << ball << ", input " << enclosed_volume(sphere) << ", flat " << enclosed_volume(flat)
+                        << ", lifted " << enclosed_volume(lifted));
+  CHECK(std::abs(enclosed_volume(lifted) - ball) < 0.25 * std::abs(enclosed_volume(flat) - ball));
+  o.feature_angle_deg = 60;
+  CHECK_THROWS_AS(isotropic_remesh(sphere, o), UsageError);
+}

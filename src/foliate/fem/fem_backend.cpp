@@ -320,7 +320,10 @@ class FemBackend final : public FlowBackend {
       } catch (const SolverError& e) {
         throw SolverError(stage + " (contact surgery): " + e.what());
       }
-      if (!r.applied) continue;
+      // A removal that cuts off more of the surface than it removes at the contact cuts the handle twice (two
+      // sites in one sub-step): knot1.off lost a third of its leaf that way, and the next step folded. One
+      // site at a time, as the flow pinches them.
+      if (!r.applied || 2 * r.faces_cut_off > r.faces_removed) continue;
       // A filled opening that passes through the rest of the surface, as filled or as remeshed, would trade
       // one crossing for another.
       SurfaceMesh updated = std::move(surface_);
@@ -527,6 +530,11 @@ class FemBackend final : public FlowBackend {
     ro.target_edge_length = std::sqrt(4.0 * surface_area(normalized) / (std::sqrt(3.0) * target_faces_));
     ro.iterations = options_.remesh_iterations;
     ro.feature_angle_deg = feature_angle_deg;
+    // On the smooth surface, not inscribed in the last one's flat faces: inscribed, every remeshing moved the
+    // leaf inwards by the chords' sagitta, knot1.off's volume law 9.6 % (docs/fem.md, Measurements). Not at
+    // the first step's: the surface still has the input's flat faces, which are the domain (leaf 0), not a
+    // sampling.
+    ro.smooth = feature_angle_deg == 0 && step_ > options_.remesh_every;
     ro.interrupter = interrupter_;
     try {
       const SurfaceMesh remeshed = isotropic_remesh(normalized, ro);

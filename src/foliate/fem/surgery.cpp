@@ -254,7 +254,7 @@ SurgeryResult remove_and_fill(const SurfaceMesh& surface, const std::vector<int>
       }
       const int keep = int(std::max_element(size.begin(), size.end()) - size.begin());
       for (std::size_t i = 0; i < nf; ++i) {
-        if (comp[i] >= 0 && comp[i] != keep) removed[i] = 1, changed = true;
+        if (comp[i] >= 0 && comp[i] != keep) removed[i] = 1, changed = true, ++r.faces_cut_off;
       }
     }
   }

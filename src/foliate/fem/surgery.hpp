@@ -99,6 +99,7 @@ struct SurgeryResult {
   int genus_before = 0;
   int genus_after = 0;     ///< of the closed surface the removal would give (also when not applied)
   int faces_removed = 0;   ///< the faces asked for plus those removed to keep the rest manifold and connected
+  int faces_cut_off = 0;   ///< of those, the faces of the smaller pieces the removal cut off from the rest
   int holes = 0;           ///< openings filled
   SurfaceMesh surface;     ///< when applied: closed, one component, outward-oriented like the input
 };

@@ -159,6 +159,32 @@ std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh) {
   return n;
 }
 
+std::vector<Vec3> max_vertex_normals(const SurfaceMesh& mesh) {
+  std::vector<Vec3> n(mesh.vertices.size(), Vec3::Zero());
+  for (const Face& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 a = mesh.vertices[f[(k + 1) % 3]] - mesh.vertices[f[k]];
+      const Vec3 b = mesh.vertices[f[(k + 2) % 3]] - mesh.vertices[f[k]];
+      const double w = a.squaredNorm() * b.squaredNorm();
+      if (w > 0) n[f[k]] += a.cross(b) / w;
+    }
+  }
+  for (Vec3& v : n) {
+    const double len = v.norm();
+    if (len > 0) v /= len;
+  }
+  return n;
+}
+
+Vec3 phong_point(const SurfaceMesh& mesh, const std::vector<Vec3>& normals, const Face& face, const Vec3& b) {
+  Vec3 p = Vec3::Zero();
+  for (int k = 0; k < 3; ++k) p += b[k] * mesh.vertices[face[k]];
+  Vec3 lift = Vec3::Zero();
+  for (int k = 0; k < 3; ++k)
+    lift += b[k] * (mesh.vertices[face[k]] - p).dot(normals[face[k]]) * normals[face[k]];
+  return p + 0.5 * lift;
+}
+
 void grow_by_one_ring(std::vector<char>& region, const std::vector<std::vector<int>>& ring) {
   std::vector<char> grown = region;
   for (std::size_t v = 0; v < region.size(); ++v) {

@@ -55,6 +55,17 @@ inline Vec3 face_normal(const SurfaceMesh& mesh, const Face& f) {
 /// Area-weighted unit normal per vertex (zero for isolated vertices).
 std::vector<Vec3> vertex_normals(const SurfaceMesh& mesh);
 
+/// Unit normal per vertex with Max's weights (each corner's cross product over the product of its edges'
+/// squared lengths): exact for vertices on a sphere, where area weights err to first order in the edge
+/// length.
+std::vector<Vec3> max_vertex_normals(const SurfaceMesh& mesh);
+
+/// The smooth surface through a mesh's vertices above the point p of a face with barycentric coordinates b:
+/// Phong's projection onto the corners' tangent planes with shape factor 1/2, p + 1/2 sum_k b_k ((v_k - p) .
+/// n_k) n_k, which recovers a smooth surface's height over the face to third order in the edge length (the
+/// flat face is off by its sagitta). `normals` from max_vertex_normals().
+Vec3 phong_point(const SurfaceMesh& mesh, const std::vector<Vec3>& normals, const Face& face, const Vec3& b);
+
 /// Per vertex, a unit outward direction that makes a positive angle with the normal of every incident face
 /// where one exists: the area-weighted normal, tilted towards the worst face (at a sharp crease the
 /// area-weighted normal points against some faces: hand.off has 22 such faces). Moving the vertices against

@@ -1,10 +1,16 @@
 #include "foliate/remesh/remesh.hpp"
 
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Polygon_mesh_processing/detect_features.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Simple_cartesian.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "foliate/core/errors.hpp"
 #include "foliate/mesh/cgal_bridge.hpp"
@@ -26,6 +32,9 @@ void check_options(const RemeshOptions& o) {
   if (!(o.feature_angle_deg >= 0 && o.feature_angle_deg < 180)) {
     throw UsageError("remesh: the feature angle must lie in [0, 180) degrees");
   }
+  if (o.smooth && o.feature_angle_deg > 0) {
+    throw UsageError("remesh: the smooth lift would round the feature edges; use one or the other");
+  }
   if (o.max_faces < 1) throw UsageError("remesh: max_faces must be at least 1");
 }
 
@@ -43,6 +52,35 @@ Mesh to_cgal(const SurfaceMesh& mesh) {
   Mesh sm = to_cgal_mesh(mesh, "remesh");
   if (!CGAL::is_closed(sm)) throw InvalidInput("remesh: the mesh is not closed");
   return sm;
+}
+
+/// Moves every point of `points`, which lie on the faces of `input`, onto the smooth surface through input's
+/// vertices (phong_point) above its closest point.
+void lift_to_smooth(const SurfaceMesh& input, std::vector<Vec3>& points) {
+  using K = CGAL::Simple_cartesian<double>;
+  using Iterator = std::vector<K::Triangle_3>::const_iterator;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, Iterator>>>;
+  const auto point = [](const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); };
+  std::vector<K::Triangle_3> triangles;
+  triangles.reserve(input.faces.size());
+  for (const Face& f : input.faces) {
+    triangles.emplace_back(point(input.vertices[f[0]]), point(input.vertices[f[1]]),
+                           point(input.vertices[f[2]]));
+  }
+  Tree tree(triangles.begin(), triangles.end());
+  tree.accelerate_distance_queries();
+  const std::vector<Vec3> n = max_vertex_normals(input);
+  for (Vec3& q : points) {
+    const auto [closest, primitive] = tree.closest_point_and_primitive(point(q));
+    const Face& f = input.faces[std::size_t(primitive - triangles.begin())];
+    const Vec3 a = input.vertices[f[0]], b = input.vertices[f[1]], c = input.vertices[f[2]];
+    const Vec3 p(closest.x(), closest.y(), closest.z());
+    Eigen::Matrix<double, 3, 2> m;
+    m << b - a, c - a;
+    const Eigen::Vector2d uv = m.colPivHouseholderQr().solve(p - a);
+    const Vec3 w = Vec3(1.0 - uv[0] - uv[1], uv[0], uv[1]).cwiseMax(0.0);
+    if (w.sum() > 0) q = phong_point(input, n, f, w / w.sum());
+  }
 }
 
 }  // namespace
@@ -75,6 +113,7 @@ SurfaceMesh isotropic_remesh(const SurfaceMesh& mesh, const RemeshOptions& optio
     throw SolverError("remesh: the remesher returned an empty or open mesh");
   }
   SurfaceMesh out = from_cgal_mesh(sm, "remesh");
+  if (options.smooth) lift_to_smooth(mesh, out.vertices);
   for (const Vec3& p : out.vertices) {
     if (!p.allFinite()) throw SolverError("remesh: the remesher returned a non-finite vertex");
   }

@@ -18,6 +18,11 @@ struct RemeshOptions {
   /// Edges whose dihedral angle exceeds this (degrees) are feature edges: they stay on the result (vertices
   /// slide along them only). 0 detects none.
   double feature_angle_deg = 0.0;
+  /// Lift the result off the input's flat faces onto the smooth surface through its vertices (phong_point,
+  /// measures.hpp). Flat, the result is inscribed in the input's polygon and loses the chords' sagitta on
+  /// convex parts at every remeshing of a moving surface; lifted, a sphere's vertices stay on it to third
+  /// order in the edge length. Not with feature_angle_deg, whose edges it would round.
+  bool smooth = false;
   /// Refuse target lengths that would make more faces than this (the remesher's cost is linear in it, and
   /// a target orders of magnitude below the mesh's scale is almost always a unit mistake).
   std::size_t max_faces = 5'000'000;
