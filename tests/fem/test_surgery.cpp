@@ -372,7 +372,7 @@ TEST_CASE("high-genus shapes converge to a sphere through surgeries that each lo
 }
 
 TEST_CASE("knot1's leaves nest except across its surgery", "[fem][surgery][slow][!mayfail]") {
-  // Not yet (docs/fem.md, "High genus"): after the cut at step 10 the stubs cross themselves at genus 0, and
-  // leaves 4 to 8 cross their predecessors (measured 2026-12-21: 5 violations, 1 across the surgery).
+  // Not yet (docs/fem.md, "High genus"): the genus-1 fronts before the cut and the stubs of the cut handle after
+  // it cross themselves (measured 2026-12-22 at 67059d4: 5 violations, the cut at step 32).
   check_nesting_except_surgery(run_with_surgery(read_mesh(test::real_mesh("knot1.off")), SurgeryCriterion::Sdf));
 }
