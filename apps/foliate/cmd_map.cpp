@@ -146,13 +146,8 @@ int run_map(MapArgs& a) {
   const std::vector<Vec3> user_points = a.points.empty() ? std::vector<Vec3>{} : read_points_xyz(a.points);
 
   // Every flow step becomes a leaf: the projection then moves in small increments (fewer folds), and the
-  // matched leaves are interpolated at exact volume fractions afterwards. Those leaves are not clipped: the
-  // containment's clips of each against every predecessor grow with the square of the steps (hand.off's 38
-  // FEM steps: over 9 minutes, the map 24 s without), and the projection contains its own leaves.
-  FoliationOptions options = a.options;
-  options.leaves = 0;
-  options.leaf_edge_length = 0.0;
-  options.contain_leaves = false;
+  // matched leaves are interpolated at exact volume fractions afterwards.
+  const FoliationOptions options = every_step_leaves(a.options);
   auto foliate_one = [&](const Shape& s, const std::string& injection, const std::string& label) {
     FoliationOptions o = options;
     if (!injection.empty()) o.injection_point = parse_point(injection);

@@ -447,8 +447,9 @@ struct FirstStep {
   FlowResult flow;
   SurfaceMesh leaf1;
   NestingCheck nest;
-  double outside, lost,
-      excess;  // input pieces outside the first front, still outside, largest excess (voxels)
+  double outside = 0;  ///< input pieces outside the first front
+  double lost = 0;     ///< of those, still outside after the input containment
+  double excess = 0;   ///< the largest excess, voxels
 };
 
 FirstStep first_step(const SurfaceMesh& shape, double reach) {

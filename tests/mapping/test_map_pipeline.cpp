@@ -15,9 +15,7 @@ using namespace foliate;
 TEST_CASE("map between two poses of the default shape through FEM leaves", "[mapping][slow]") {
   const SurfaceMesh a = make_default_shape(4);
   const SurfaceMesh b = smooth_deformation(a, 0.3);
-  FoliationOptions o;
-  o.leaves = 0;
-  o.contain_leaves = false;  // as foliate map does (docs/mapping.md, Command)
+  FoliationOptions o = every_step_leaves({});  // as foliate map does (docs/mapping.md, Command)
   o.flow.max_steps = 12;
   Interrupter none;
   const Foliation fa = foliate_mesh(a, o, none);

@@ -85,6 +85,13 @@ FoliationMetrics measure_foliation(const FlowResult& flow, const std::vector<Lea
   return m;
 }
 
+FoliationOptions every_step_leaves(FoliationOptions options) {
+  options.leaves = 0;
+  options.leaf_edge_length = 0.0;
+  options.contain_leaves = false;
+  return options;
+}
+
 Foliation foliate_mesh(SurfaceMesh input, const FoliationOptions& options, Interrupter& caller,
                        const StepCallback& on_step) {
   Foliation out;

@@ -108,6 +108,12 @@ struct Foliation {
   RunStop stop;
 };
 
+/// `options` with every flow step written as a leaf, as the flow gave it (not remeshed, not contained): the
+/// leaves the volumetric map interpolates between. The containment's clips of each leaf against every
+/// predecessor grow with the square of the steps (hand.off's 38 FEM steps: over 9 minutes, the map 24 s
+/// without), and the map's projection contains its own leaves.
+FoliationOptions every_step_leaves(FoliationOptions options);
+
 /// Runs the whole job. Throws InvalidInput (validation, injection point), UsageError (options). Neither a
 /// solver failure during the flow nor an interruption or the memory bound in any stage after the validation
 /// throws: `flow.stop_reason` and `stop` say so, and the leaves computed so far are kept (only leaf 0, the

@@ -7,7 +7,6 @@
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Simple_cartesian.h>
 
-#include <Eigen/Dense>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -71,15 +70,11 @@ void lift_to_smooth(const SurfaceMesh& input, std::vector<Vec3>& points) {
   tree.accelerate_distance_queries();
   const std::vector<Vec3> n = max_vertex_normals(input);
   for (Vec3& q : points) {
-    const auto [closest, primitive] = tree.closest_point_and_primitive(point(q));
-    const Face& f = input.faces[std::size_t(primitive - triangles.begin())];
-    const Vec3 a = input.vertices[f[0]], b = input.vertices[f[1]], c = input.vertices[f[2]];
-    const Vec3 p(closest.x(), closest.y(), closest.z());
-    Eigen::Matrix<double, 3, 2> m;
-    m << b - a, c - a;
-    const Eigen::Vector2d uv = m.colPivHouseholderQr().solve(p - a);
-    const Vec3 w = Vec3(1.0 - uv[0] - uv[1], uv[0], uv[1]).cwiseMax(0.0);
-    if (w.sum() > 0) q = phong_point(input, n, f, w / w.sum());
+    const auto nearest = tree.closest_point_and_primitive(point(q)).second;
+    const Face& f = input.faces[std::size_t(nearest - triangles.begin())];
+    Vec3 w;
+    closest_point_on_triangle(q, input.vertices[f[0]], input.vertices[f[1]], input.vertices[f[2]], &w);
+    q = phong_point(input, n, f, w);
   }
 }
 
